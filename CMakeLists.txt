@@ -1,0 +1,93 @@
+# PERI-VISCO: ordinary state-based peridynamics for laminated glass under impact, as a LAMMPS package.
+#
+# Builds LAMMPS (PERI, PLUGIN, OPENMP, MPI) as a shared library with the PERI-VISCO styles
+# registered in it (so `lmp` knows them without `plugin load`), the same sources again as a
+# plugin (`plugin load peri-visco.so`) for other LAMMPS builds of the same version, and the tests.
+cmake_minimum_required(VERSION 3.16)
+project(peri-visco CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+option(PERI_VISCO_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PERI_VISCO_BUILD_PLUGIN "Build the plugin shared object" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(FetchDebianLammps)
+
+# ---- LAMMPS, with only what the scenes need -------------------------------------------------
+set(BUILD_SHARED_LIBS ON CACHE BOOL "" FORCE)
+set(BUILD_MPI ON CACHE BOOL "" FORCE)
+set(BUILD_OMP ON CACHE BOOL "" FORCE)
+set(LAMMPS_EXCEPTIONS ON CACHE BOOL "" FORCE)
+set(PKG_PERI ON CACHE BOOL "" FORCE)
+set(PKG_PLUGIN ON CACHE BOOL "" FORCE)
+set(PKG_OPENMP ON CACHE BOOL "" FORCE)
+set(WITH_PNG ON CACHE BOOL "" FORCE)
+set(WITH_JPEG ON CACHE BOOL "" FORCE)
+set(WITH_FFMPEG OFF CACHE BOOL "" FORCE)
+set(BUILD_TOOLS OFF CACHE BOOL "" FORCE)
+set(BUILD_DOC OFF CACHE BOOL "" FORCE)
+set(ENABLE_TESTING OFF CACHE BOOL "" FORCE)
+set(FFT KISS CACHE STRING "" FORCE)   # no style here uses an FFT
+
+set(PERI_VISCO_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/PERI-VISCO)
+file(GLOB PERI_VISCO_SOURCES ${PERI_VISCO_SOURCE_DIR}/[^.]*.cpp)
+list(FILTER PERI_VISCO_SOURCES EXCLUDE REGEX "peri_visco_plugin\\.cpp$")
+file(GLOB PERI_VISCO_HEADERS ${PERI_VISCO_SOURCE_DIR}/[^.]*.h)
+
+# Register our style headers in LAMMPS's global style lists before its CMakeLists generates
+# style_*.h; this is the same global property its RegisterStyles() appends to.
+foreach(_h ${PERI_VISCO_HEADERS})
+  file(STRINGS ${_h} _is_pair LIMIT_COUNT 1 REGEX "PairStyle\\(")
+  file(STRINGS ${_h} _is_fix LIMIT_COUNT 1 REGEX "FixStyle\\(")
+  file(STRINGS ${_h} _is_compute LIMIT_COUNT 1 REGEX "ComputeStyle\\(")
+  if(_is_pair)
+    set_property(GLOBAL APPEND PROPERTY PAIR ${_h})
+  endif()
+  if(_is_fix)
+    set_property(GLOBAL APPEND PROPERTY FIX ${_h})
+  endif()
+  if(_is_compute)
+    set_property(GLOBAL APPEND PROPERTY COMPUTE ${_h})
+  endif()
+endforeach()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+add_subdirectory(${LAMMPS_SOURCE_DIR}/cmake ${CMAKE_BINARY_DIR}/lammps EXCLUDE_FROM_ALL)
+
+target_sources(lammps PRIVATE ${PERI_VISCO_SOURCES})
+target_include_directories(lammps PRIVATE ${PERI_VISCO_SOURCE_DIR})
+target_compile_definitions(lammps PRIVATE PERI_VISCO_LAMMPS_VERSION=${PERI_VISCO_LAMMPS_VERSION})
+
+add_custom_target(peri-visco-lmp ALL DEPENDS lmp lammps)
+
+# ---- the plugin: the same sources, loaded with `plugin load` ---------------------------------
+if(PERI_VISCO_BUILD_PLUGIN)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  add_library(peri-visco-plugin MODULE ${PERI_VISCO_SOURCES} ${PERI_VISCO_SOURCE_DIR}/peri_visco_plugin.cpp)
+  target_include_directories(peri-visco-plugin PRIVATE ${PERI_VISCO_SOURCE_DIR}
+    ${LAMMPS_SOURCE_DIR}/src ${LAMMPS_SOURCE_DIR}/src/PERI ${LAMMPS_SOURCE_DIR}/src/PLUGIN)
+  target_compile_definitions(peri-visco-plugin PRIVATE LAMMPS_SMALLBIG LAMMPS_EXCEPTIONS
+    PERI_VISCO_LAMMPS_VERSION=${PERI_VISCO_LAMMPS_VERSION})
+  target_link_libraries(peri-visco-plugin PRIVATE MPI::MPI_CXX)
+  set_target_properties(peri-visco-plugin PROPERTIES PREFIX "" OUTPUT_NAME peri-visco
+    CXX_VISIBILITY_PRESET hidden)
+  # symbols come from the LAMMPS that loads the plugin
+  if(APPLE)
+    target_link_options(peri-visco-plugin PRIVATE -undefined dynamic_lookup)
+  endif()
+endif()
+
+# ---- tests -----------------------------------------------------------------------------------
+if(PERI_VISCO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(unittest)
+endif()

@@ -1,0 +1,417 @@
+/* ----------------------------------------------------------------------
+   PERI-VISCO package for LAMMPS: the bond family of peri/lps-visco and peri/lps-tc.
+------------------------------------------------------------------------- */
+
+#include "fix_peri_neigh_visco.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "pair_peri_lps_visco.h"
+#include "peri_lps_kernel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+#include <vector>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+using namespace PeriVisco;
+
+/* ---------------------------------------------------------------------- */
+
+FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
+    FixPeriNeigh(lmp, narg, arg), pair(nullptr), history_per_bond(0), history_per_atom(0),
+    bond_history(nullptr), atom_history(nullptr), history_step(-1), partner_local(nullptr),
+    partner_local_stamp(-1)
+{
+  if (narg != 3) error->all(FLERR, "Illegal fix PERI_NEIGH/VISCO command: it takes no arguments");
+  pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);
+  if (pair == nullptr)
+    error->all(FLERR, "Fix PERI_NEIGH/VISCO is created by pair style peri/lps-visco or "
+               "peri/lps-tc; it cannot be used with pair style {}", force->pair_style);
+
+  // both halves of every bond: [ed_old, eb_1 .. eb_n] each; none for purely elastic scenes
+  const int ndev = pair->deviatoric_terms_max();
+  const int nvol = pair->volumetric_terms_max();
+  history_per_bond = ndev > 0 ? 2 * (1 + ndev) : 0;
+  history_per_atom = nvol > 0 ? 1 + nvol : 0;
+
+  // the base constructor allocated its own arrays; add ours at the same size
+  grow_arrays(atom->nmax);
+}
+
+/* ---------------------------------------------------------------------- */
+
+FixPeriNeighVisco::~FixPeriNeighVisco()
+{
+  memory->destroy(bond_history);
+  memory->destroy(atom_history);
+  memory->destroy(partner_local);
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixPeriNeighVisco::setmask()
+{
+  // PRE_FORCE only for setup_pre_force: the family is built before the first force call, so
+  // that step 0 already has bond forces (LAMMPS's PERI_NEIGH builds it after)
+  return PRE_FORCE;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixPeriNeighVisco::init()
+{
+  // the base requests the occasional full list (portable across LAMMPS versions)
+  FixPeriNeigh::init();
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixPeriNeighVisco::setup_pre_force(int /*vflag*/)
+{
+  if (first) build_family();
+}
+
+void FixPeriNeighVisco::setup(int /*vflag*/)
+{
+  if (first) build_family();
+}
+
+void FixPeriNeighVisco::min_setup(int vflag)
+{
+  setup(vflag);
+}
+
+/* ----------------------------------------------------------------------
+   the family of i: every j with |X_j - X_i| <= horizon of the type pair (no bonds across an
+   interface declared 'none'), sorted by tag
+------------------------------------------------------------------------- */
+
+void FixPeriNeighVisco::build_family()
+{
+  first = 0;
+  neighbor->build_one(list);
+
+  double **x = atom->x;
+  double *vfrac = atom->vfrac;
+  int *type = atom->type;
+  tagint *tag = atom->tag;
+  const int nlocal = atom->nlocal;
+
+  std::vector<std::vector<int>> family_j(nlocal);
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const int *jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    std::vector<std::pair<tagint, int>> found;
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double delta = pair->bond_horizon(type[i], type[j]);
+      if (delta <= 0.0) continue;
+      const double delx = x[i][0] - x[j][0];
+      const double dely = x[i][1] - x[j][1];
+      const double delz = x[i][2] - x[j][2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      if (rsq <= delta * delta) found.emplace_back(tag[j], j);
+    }
+    std::sort(found.begin(), found.end());
+    for (size_t k = 1; k < found.size(); k++)
+      if (found[k].first == found[k - 1].first)
+        error->one(FLERR, "Atom {} is bonded twice to atom {}: the periodic box is smaller than "
+                   "twice the horizon", tag[i], found[k].first);
+    for (const auto &p : found) family_j[i].push_back(p.second);
+  }
+
+  int maxlocal = 0;
+  for (int i = 0; i < nlocal; i++) maxlocal = MAX(maxlocal, (int) family_j[i].size());
+  MPI_Allreduce(&maxlocal, &maxpartner, 1, MPI_INT, MPI_MAX, world);
+  maxpartner = MAX(maxpartner, 1);
+
+  // the second dimension changes: reallocate every per-bond array
+  memory->destroy(partner);
+  memory->destroy(r0);
+  memory->destroy(npartner);
+  memory->destroy(bond_history);
+  memory->destroy(partner_local);
+  grow_arrays(atom->nmax);
+
+  const double half_lc = pair->lattice_half_spacing();
+  bigint nbonds = 0;
+  for (int i = 0; i < nlocal; i++) {
+    npartner[i] = 0;
+    vinter[i] = 0.0;
+    wvolume[i] = 0.0;
+    for (int j : family_j[i]) {
+      const double delx = x[i][0] - x[j][0];
+      const double dely = x[i][1] - x[j][1];
+      const double delz = x[i][2] - x[j][2];
+      const double bond0 = sqrt(delx * delx + dely * dely + delz * delz);
+      const int n = npartner[i]++;
+      partner[i][n] = tag[j];
+      r0[i][n] = bond0;
+      vinter[i] += vfrac[j];
+      // m_i = sum_j omega r0^2 V_j beta (Silling et al. 2007, Eq. 92)
+      const double beta =
+          partial_volume_factor(bond0, pair->bond_horizon(type[i], type[j]), half_lc);
+      wvolume[i] += influence(bond0) * bond0 * bond0 * vfrac[j] * beta;
+    }
+    for (int k = 0; k < npartner[i] * history_per_bond; k++) bond_history[i][k] = 0.0;
+    for (int k = 0; k < history_per_atom; k++) atom_history[i][k] = 0.0;
+    nbonds += npartner[i];
+  }
+  history_step = -1;
+  partner_local_stamp = -1;
+
+  bigint nall = 0;
+  MPI_Allreduce(&nbonds, &nall, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (comm->me == 0) {
+    const double per_bond = sizeof(tagint) + sizeof(double) * (1 + history_per_bond) + sizeof(int);
+    utils::logmesg(lmp, "Peridynamic bonds ({}):\n  total # of bonds = {}\n  bonds/atom = {:.6g}\n"
+                   "  bytes/bond = {:.4g} ({} history values)\n", style, nall,
+                   atom->natoms ? (double) nall / atom->natoms : 0.0, per_bond, history_per_bond);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   partner tags -> local index of the closest image; bonds to partners that are no longer
+   known on this process (moved beyond the ghost cutoff) are broken
+------------------------------------------------------------------------- */
+
+int FixPeriNeighVisco::refresh_partner_local()
+{
+  if (partner_local_stamp == neighbor->ncalls) return 0;
+  partner_local_stamp = neighbor->ncalls;
+  int lost = 0;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++) {
+    for (int jj = 0; jj < npartner[i]; jj++) {
+      partner_local[i][jj] = -1;
+      if (partner[i][jj] == 0) continue;
+      const int j = atom->map(partner[i][jj]);
+      if (j < 0) {
+        partner[i][jj] = 0;
+        lost++;
+        continue;
+      }
+      partner_local[i][jj] = domain->closest_image(i, j);
+    }
+  }
+  return lost;
+}
+
+/* ----------------------------------------------------------------------
+   the pair style must need the history layout that the family was built (or restarted) with
+------------------------------------------------------------------------- */
+
+void FixPeriNeighVisco::check_history_layout()
+{
+  pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);
+  if (pair == nullptr) error->all(FLERR, "Fix PERI_NEIGH/VISCO needs pair style peri/lps-visco");
+  const int ndev = pair->deviatoric_terms_max();
+  const int nvol = pair->volumetric_terms_max();
+  const int per_bond = ndev > 0 ? 2 * (1 + ndev) : 0;
+  const int per_atom = nvol > 0 ? 1 + nvol : 0;
+  if (per_bond == history_per_bond && per_atom == history_per_atom) return;
+  if (!first)
+    error->all(FLERR, "Pair style {}: the materials now need {} history values per bond and {} "
+               "per particle, the bond family holds {} and {}; the number of Prony terms cannot "
+               "change once the family is built", force->pair_style, per_bond, per_atom,
+               history_per_bond, history_per_atom);
+  history_per_bond = per_bond;
+  history_per_atom = per_atom;
+  memory->destroy(bond_history);
+  memory->destroy(atom_history);
+  grow_arrays(atom->nmax);
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixPeriNeighVisco::memory_usage()
+{
+  const double nmax = atom->nmax;
+  double bytes = nmax * sizeof(int);
+  bytes += nmax * maxpartner * (sizeof(tagint) + sizeof(double) + sizeof(int));
+  bytes += nmax * maxpartner * history_per_bond * sizeof(double);
+  bytes += nmax * (2 + history_per_atom) * sizeof(double);
+  return bytes;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixPeriNeighVisco::grow_arrays(int nmax)
+{
+  memory->grow(npartner, nmax, "peri_neigh:npartner");
+  memory->grow(partner, nmax, maxpartner, "peri_neigh:partner");
+  memory->grow(r0, nmax, maxpartner, "peri_neigh:r0");
+  memory->grow(vinter, nmax, "peri_neigh:vinter");
+  memory->grow(wvolume, nmax, "peri_neigh:wvolume");
+  memory->grow(partner_local, nmax, maxpartner, "peri_neigh:partner_local");
+  if (history_per_bond > 0)
+    memory->grow(bond_history, nmax, maxpartner * history_per_bond, "peri_neigh:bond_history");
+  if (history_per_atom > 0)
+    memory->grow(atom_history, nmax, history_per_atom, "peri_neigh:atom_history");
+  // local indices are stale once arrays move
+  partner_local_stamp = -1;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixPeriNeighVisco::copy_arrays(int i, int j, int /*delflag*/)
+{
+  npartner[j] = npartner[i];
+  for (int m = 0; m < npartner[i]; m++) {
+    partner[j][m] = partner[i][m];
+    r0[j][m] = r0[i][m];
+  }
+  for (int k = 0; k < npartner[i] * history_per_bond; k++) bond_history[j][k] = bond_history[i][k];
+  for (int k = 0; k < history_per_atom; k++) atom_history[j][k] = atom_history[i][k];
+  vinter[j] = vinter[i];
+  wvolume[j] = wvolume[i];
+  partner_local_stamp = -1;
+}
+
+/* ----------------------------------------------------------------------
+   exchange: broken bonds are dropped (compaction) together with their history
+------------------------------------------------------------------------- */
+
+int FixPeriNeighVisco::pack_exchange(int i, double *buf)
+{
+  int m = 1, count = 0;
+  for (int n = 0; n < npartner[i]; n++) {
+    if (partner[i][n] == 0) continue;
+    buf[m++] = ubuf(partner[i][n]).d;
+    buf[m++] = r0[i][n];
+    const double *h = history_per_bond ? bond_history[i] + n * history_per_bond : nullptr;
+    for (int k = 0; k < history_per_bond; k++) buf[m++] = h[k];
+    count++;
+  }
+  buf[0] = count;
+  buf[m++] = vinter[i];
+  buf[m++] = wvolume[i];
+  for (int k = 0; k < history_per_atom; k++) buf[m++] = atom_history[i][k];
+  return m;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixPeriNeighVisco::unpack_exchange(int nlocal, double *buf)
+{
+  int m = 0;
+  npartner[nlocal] = static_cast<int>(buf[m++]);
+  for (int n = 0; n < npartner[nlocal]; n++) {
+    partner[nlocal][n] = (tagint) ubuf(buf[m++]).i;
+    r0[nlocal][n] = buf[m++];
+    double *h = history_per_bond ? bond_history[nlocal] + n * history_per_bond : nullptr;
+    for (int k = 0; k < history_per_bond; k++) h[k] = buf[m++];
+  }
+  vinter[nlocal] = buf[m++];
+  wvolume[nlocal] = buf[m++];
+  for (int k = 0; k < history_per_atom; k++) atom_history[nlocal][k] = buf[m++];
+  partner_local_stamp = -1;
+  return m;
+}
+
+/* ----------------------------------------------------------------------
+   global state: family built?, layout, history time stamp, and the pair style's running
+   totals of broken bonds and dissipated energy (summed over processes)
+------------------------------------------------------------------------- */
+
+void FixPeriNeighVisco::write_restart(FILE *fp)
+{
+  double mine[4] = {pair->bonds_broken_tension, pair->bonds_broken_compression, pair->bonds_lost,
+                    pair->energy_dissipated};
+  double total[4];
+  MPI_Allreduce(mine, total, 4, MPI_DOUBLE, MPI_SUM, world);
+  double list[9] = {(double) first, (double) maxpartner, (double) history_per_bond,
+                    (double) history_per_atom, (double) history_step,
+                    total[0], total[1], total[2], total[3]};
+  if (comm->me == 0) {
+    int size = 9 * sizeof(double);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(list, sizeof(double), 9, fp);
+  }
+}
+
+void FixPeriNeighVisco::restart(char *buf)
+{
+  auto *list = (double *) buf;
+  first = static_cast<int>(list[0]);
+  maxpartner = static_cast<int>(list[1]);
+  const int per_bond = static_cast<int>(list[2]);
+  const int per_atom = static_cast<int>(list[3]);
+  history_step = static_cast<bigint>(list[4]);
+  if (per_bond != history_per_bond || per_atom != history_per_atom)
+    error->all(FLERR, "Restart file holds {} history values per bond and {} per particle, pair "
+               "style {} needs {} and {}: restart with the same materials", per_bond, per_atom,
+               force->pair_style, history_per_bond, history_per_atom);
+  if (comm->me == 0) {
+    pair->bonds_broken_tension = list[5];
+    pair->bonds_broken_compression = list[6];
+    pair->bonds_lost = list[7];
+    pair->energy_dissipated = list[8];
+  }
+  memory->destroy(partner);
+  memory->destroy(r0);
+  memory->destroy(bond_history);
+  memory->destroy(partner_local);
+  grow_arrays(atom->nmax);
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixPeriNeighVisco::pack_restart(int i, double *buf)
+{
+  int m = 0;
+  buf[m++] = size_restart(i);
+  buf[m++] = npartner[i];
+  for (int n = 0; n < npartner[i]; n++) {
+    buf[m++] = ubuf(partner[i][n]).d;
+    buf[m++] = r0[i][n];
+    for (int k = 0; k < history_per_bond; k++) buf[m++] = bond_history[i][n * history_per_bond + k];
+  }
+  buf[m++] = vinter[i];
+  buf[m++] = wvolume[i];
+  for (int k = 0; k < history_per_atom; k++) buf[m++] = atom_history[i][k];
+  return m;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixPeriNeighVisco::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
+  m++;
+  npartner[nlocal] = static_cast<int>(extra[nlocal][m++]);
+  for (int n = 0; n < npartner[nlocal]; n++) {
+    partner[nlocal][n] = (tagint) ubuf(extra[nlocal][m++]).i;
+    r0[nlocal][n] = extra[nlocal][m++];
+    for (int k = 0; k < history_per_bond; k++)
+      bond_history[nlocal][n * history_per_bond + k] = extra[nlocal][m++];
+  }
+  vinter[nlocal] = extra[nlocal][m++];
+  wvolume[nlocal] = extra[nlocal][m++];
+  for (int k = 0; k < history_per_atom; k++) atom_history[nlocal][k] = extra[nlocal][m++];
+  partner_local_stamp = -1;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixPeriNeighVisco::size_restart(int nlocal)
+{
+  return 4 + npartner[nlocal] * (2 + history_per_bond) + history_per_atom;
+}
+
+int FixPeriNeighVisco::maxsize_restart()
+{
+  return 4 + maxpartner * (2 + history_per_bond) + history_per_atom;
+}

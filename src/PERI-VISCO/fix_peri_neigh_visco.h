@@ -1,0 +1,82 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   PERI-VISCO package for LAMMPS.
+------------------------------------------------------------------------- */
+
+#ifdef FIX_CLASS
+// clang-format off
+FixStyle(PERI_NEIGH/VISCO,FixPeriNeighVisco);
+// clang-format on
+#else
+
+#ifndef LMP_FIX_PERI_NEIGH_VISCO_H
+#define LMP_FIX_PERI_NEIGH_VISCO_H
+
+#include "fix_peri_neigh.h"
+
+namespace LAMMPS_NS {
+
+class PairPeriLPSVisco;
+
+// The bond family of the PERI-VISCO pair styles. It is a FixPeriNeigh, so LAMMPS's own
+// compute damage/atom reads it (partner tags, 0 for a broken bond, vinter), but it builds the
+// family with the per-material rules of the pair style (horizon per type pair, no bonds across
+// an interface declared 'none'), stores partners sorted by tag so that every particle sums its
+// bonds in an order independent of the domain decomposition, computes the weighted volume with
+// the pair style's influence function, and carries the per-bond viscoelastic history (both
+// halves of each bond, see PairPeriLPSVisco) with the atoms, through bond compaction and in
+// restart files. Created by the pair style; not meant to be given in an input script.
+
+class FixPeriNeighVisco : public FixPeriNeigh {
+  friend class PairPeriLPSVisco;
+
+ public:
+  FixPeriNeighVisco(class LAMMPS *, int, char **);
+  ~FixPeriNeighVisco() override;
+  void init() override;
+  int setmask() override;
+  void setup_pre_force(int) override;
+  void setup(int) override;
+  void min_setup(int) override;
+
+  double memory_usage() override;
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  void write_restart(FILE *) override;
+  void restart(char *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int size_restart(int) override;
+  int maxsize_restart() override;
+
+  // read access for other PERI-VISCO styles and tests
+  int bond_count(int i) const { return npartner[i]; }
+  tagint bond_partner(int i, int jj) const { return partner[i][jj]; }
+  double bond_length0(int i, int jj) const { return r0[i][jj]; }
+  double weighted_volume(int i) const { return wvolume[i]; }
+  double *bond_history_of(int i, int jj) { return bond_history[i] + jj * history_per_bond; }
+  int history_values_per_bond() const { return history_per_bond; }
+  bool family_built() const { return first == 0; }
+
+ protected:
+  PairPeriLPSVisco *pair;
+  int history_per_bond;     // doubles of viscoelastic history per bond (both halves), 0: elastic
+  int history_per_atom;     // doubles of volumetric viscoelastic history per particle
+  double **bond_history;    // [atom][bond * history_per_bond + k]
+  double **atom_history;    // [atom][k]
+  bigint history_step;      // timestep the stored history belongs to, -1 before the first force
+
+  // local index (closest image) of each partner, rebuilt whenever LAMMPS reneighbours
+  int **partner_local;
+  bigint partner_local_stamp;
+
+  int refresh_partner_local();    // returns the number of partners lost (bonds broken)
+  void check_history_layout();
+  void build_family();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

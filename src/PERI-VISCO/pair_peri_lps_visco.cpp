@@ -1,0 +1,908 @@
+/* ----------------------------------------------------------------------
+   PERI-VISCO package for LAMMPS.
+
+   Ordinary state-based peridynamics (LPS) with one material per atom type, Prony-series
+   viscoelasticity and tensile/compressive bond failure. References:
+     Silling, Epton, Weckner, Xu, Askari, J. Elasticity 88 (2007) 151  (LPS)
+     Mitchell, SAND2011-8064 (2011)                                     (viscoelastic states)
+     Wu, Wang, Huang, Xu, Compos. Struct. 230 (2019) 111722             (laminated glass)
+     Parks, Lehoucq, Plimpton, Silling, Comput. Phys. Commun. 179 (2008) 777  (PD in LAMMPS)
+------------------------------------------------------------------------- */
+
+#include "pair_peri_lps_visco.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "fix_peri_neigh_visco.h"
+#include "force.h"
+#include "lattice.h"
+#include "math_const.h"
+#include "memory.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "peri_visco_compat.h"
+#include "update.h"
+
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+using namespace LAMMPS_NS;
+using namespace PeriVisco;
+
+static const char FAMILY_FIX_ID[] = "PERI_NEIGH_VISCO";
+
+/* ---------------------------------------------------------------------- */
+
+PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
+{
+  for (int i = 0; i < 6; i++) virial[i] = 0.0;
+  no_virial_fdotr_compute = 1;
+  single_enable = 0;
+  restartinfo = 1;
+  one_coeff = 0;
+  viscoelastic_allowed = true;
+
+  type_material = nullptr;
+  interface_mode = nullptr;
+  interface_s0t = interface_s0c = nullptr;
+  horizon_pair = nullptr;
+  cut = nullptr;
+  failure = nullptr;
+  contact = nullptr;
+  relaxation_dt = -1.0;
+
+  fix_family = nullptr;
+  fix_family_id = nullptr;
+  theta = nullptr;
+  nmax = 0;
+
+  bonds_broken_tension = bonds_broken_compression = bonds_lost = energy_dissipated = 0.0;
+  nextra = 4;
+  pvector = new double[nextra];
+  for (int i = 0; i < nextra; i++) pvector[i] = 0.0;
+
+  // dilatation, weighted volume and bulk term of each ghost
+  comm_forward = 3;
+}
+
+/* ---------------------------------------------------------------------- */
+
+PairPeriLPSVisco::~PairPeriLPSVisco()
+{
+  if (fix_family_id && modify->nfix && find_fix(lmp, fix_family_id))
+    modify->delete_fix(fix_family_id);
+  delete[] fix_family_id;
+  delete[] pvector;
+
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+    memory->destroy(cut);
+    memory->destroy(horizon_pair);
+    memory->destroy(interface_mode);
+    memory->destroy(interface_s0t);
+    memory->destroy(interface_s0c);
+    memory->sfree(failure);
+    memory->sfree(contact);
+    delete[] type_material;
+  }
+  memory->destroy(theta);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes;
+
+  memory->create(setflag, n + 1, n + 1, "pair:setflag");
+  memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
+  memory->create(cut, n + 1, n + 1, "pair:cut");
+  memory->create(horizon_pair, n + 1, n + 1, "pair:horizon_pair");
+  memory->create(interface_mode, n + 1, n + 1, "pair:interface_mode");
+  memory->create(interface_s0t, n + 1, n + 1, "pair:interface_s0t");
+  memory->create(interface_s0c, n + 1, n + 1, "pair:interface_s0c");
+  failure = (TensionCompressionFailure **) memory->smalloc(
+      sizeof(TensionCompressionFailure *) * (n + 1), "pair:failure");
+  contact = (ShortRangeContact **) memory->smalloc(sizeof(ShortRangeContact *) * (n + 1),
+                                                   "pair:contact");
+  failure[0] = (TensionCompressionFailure *) memory->smalloc(
+      sizeof(TensionCompressionFailure) * (n + 1) * (n + 1), "pair:failure");
+  contact[0] = (ShortRangeContact *) memory->smalloc(
+      sizeof(ShortRangeContact) * (n + 1) * (n + 1), "pair:contact");
+  for (int i = 1; i <= n; i++) {
+    failure[i] = failure[0] + i * (n + 1);
+    contact[i] = contact[0] + i * (n + 1);
+  }
+  type_material = new int[n + 1];
+  for (int i = 0; i <= n; i++) {
+    type_material[i] = -1;
+    for (int j = 0; j <= n; j++) {
+      setflag[i][j] = 0;
+      interface_mode[i][j] = UNSET;
+      interface_s0t[i][j] = interface_s0c[i][j] = 0.0;
+      horizon_pair[i][j] = cut[i][j] = 0.0;
+      failure[i][j] = TensionCompressionFailure();
+      contact[i][j] = ShortRangeContact{0.0, 1.0};
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::settings(int narg, char **arg)
+{
+  if (narg > 0)
+    error->all(FLERR, "Illegal pair_style {} command: unexpected argument '{}'", force->pair_style,
+               arg[0]);
+}
+
+/* ----------------------------------------------------------------------
+   pair_coeff I J <material keywords>       material of types I..J (and bonds among them)
+   pair_coeff I J none                      no bonds between types I and J (I != J)
+   pair_coeff I J bonded [s0t x] [s0c y] [unbreakable]   bonds across an interface
+   pair_coeff * * <file> <material per type>
+------------------------------------------------------------------------- */
+
+static bool is_material_keyword(const std::string &w)
+{
+  static const char *keys[] = {"density", "bulk",   "shear",   "youngs",      "E",
+                               "poisson", "nu",     "horizon", "s0t",         "sigma_t",
+                               "G0",      "s0c",    "sigma_c", "unbreakable", "lambda",
+                               "tau",     "prony",  "prony_bulk", "wlf"};
+  for (const char *k : keys)
+    if (w == k) return true;
+  return false;
+}
+
+void PairPeriLPSVisco::coeff(int narg, char **arg)
+{
+  if (narg < 3) error->all(FLERR, "Incorrect args for pair coefficients: pair_coeff I J <material>");
+  if (!allocated) allocate();
+
+  const int ntypes = atom->ntypes;
+  if (strcmp(arg[0], "*") == 0 && strcmp(arg[1], "*") == 0 && !is_material_keyword(arg[2]) &&
+      strcmp(arg[2], "none") != 0 && strcmp(arg[2], "bonded") != 0) {
+    read_material_file_coeff(narg, arg);
+    return;
+  }
+
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, ntypes, jlo, jhi, error);
+
+  if (strcmp(arg[2], "none") == 0 || strcmp(arg[2], "bonded") == 0) {
+    const bool none = strcmp(arg[2], "none") == 0;
+    double s0t = 0.0, s0c = 0.0;
+    int iarg = 3;
+    while (iarg < narg) {
+      if (none) error->all(FLERR, "pair_coeff {} {} none: unexpected argument '{}'", arg[0], arg[1], arg[iarg]);
+      if (strcmp(arg[iarg], "unbreakable") == 0) {
+        s0t = s0c = -1.0;
+        iarg += 1;
+      } else if (strcmp(arg[iarg], "s0t") == 0 || strcmp(arg[iarg], "s0c") == 0) {
+        if (iarg + 1 >= narg) error->all(FLERR, "pair_coeff bonded: '{}' needs a value", arg[iarg]);
+        double v = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+        if (v <= 0.0) error->all(FLERR, "pair_coeff bonded: '{}' must be > 0, got {}", arg[iarg], v);
+        (arg[iarg][2] == 't' ? s0t : s0c) = v;
+        iarg += 2;
+      } else {
+        error->all(FLERR, "pair_coeff {} {} bonded: unknown keyword '{}'", arg[0], arg[1], arg[iarg]);
+      }
+    }
+    int count = 0;
+    for (int i = ilo; i <= ihi; i++)
+      for (int j = MAX(jlo, i); j <= jhi; j++) {
+        if (i == j) continue;
+        interface_mode[i][j] = none ? NONE : BONDED;
+        interface_s0t[i][j] = s0t;
+        interface_s0c[i][j] = s0c;
+        count++;
+      }
+    if (count == 0)
+      error->all(FLERR, "pair_coeff {} {} {}: needs two different atom types", arg[0], arg[1], arg[2]);
+    return;
+  }
+
+  Material m;
+  m.name = fmt::format("pair_coeff {} {}", arg[0], arg[1]);
+  parse_material_arguments(narg, arg, 2, m);
+  materials.push_back(m);
+  const int index = (int) materials.size() - 1;
+
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++)
+    for (int j = MAX(jlo, i); j <= jhi; j++) {
+      if (i == j) {
+        set_material(i, index);
+        count++;
+      } else if (i >= jlo && i <= jhi && j >= ilo && j <= ihi) {
+        // both types get this material here: bonds between them are bonds of the material
+        interface_mode[i][j] = SAME;
+        count++;
+      }
+    }
+  if (count == 0)
+    error->all(FLERR, "pair_coeff {} {}: a material is given for I = J; use 'none' or 'bonded' "
+               "for an interface between two types", arg[0], arg[1]);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::parse_material_arguments(int narg, char **arg, int first, Material &m)
+{
+  std::vector<std::string> words(arg + first, arg + narg);
+  std::string message;
+  if (!parse_material_keywords(words, m, message) || !finalize_material(m, message))
+    error->all(FLERR, "pair_coeff {} {}: {}", arg[0], arg[1], message);
+  if (!viscoelastic_allowed && m.is_viscoelastic())
+    error->all(FLERR, "pair_coeff {} {}: pair style {} is elastic; use peri/lps-visco for Prony "
+               "terms", arg[0], arg[1], force->pair_style);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::read_material_file_coeff(int narg, char **arg)
+{
+  const int ntypes = atom->ntypes;
+  if (narg != 3 + ntypes)
+    error->all(FLERR, "pair_coeff * * {}: expected {} material names (one per atom type), got {}",
+               arg[2], ntypes, narg - 3);
+
+  // rank 0 reads the file (also from LAMMPS_POTENTIALS), every rank parses the same text
+  std::string text;
+  int length = 0;
+  if (comm->me == 0) {
+    FILE *fp = utils::open_potential(arg[2], lmp, nullptr);
+    if (fp == nullptr) {
+      length = -1;
+    } else {
+      char buffer[4096];
+      size_t got;
+      while ((got = fread(buffer, 1, sizeof(buffer), fp)) > 0) text.append(buffer, got);
+      fclose(fp);
+      length = (int) text.size();
+    }
+  }
+  MPI_Bcast(&length, 1, MPI_INT, 0, world);
+  if (length < 0) error->all(FLERR, "Cannot open material file {}: {}", arg[2], utils::getsyserror());
+  text.resize(length);
+  MPI_Bcast(&text[0], length, MPI_CHAR, 0, world);
+
+  std::vector<Material> filemat;
+  std::string message;
+  if (!read_material_file(text, arg[2], filemat, message))
+    error->all(FLERR, "Material file error: {}", message);
+
+  std::vector<int> type_index(ntypes + 1, -1);
+  for (int i = 1; i <= ntypes; i++) {
+    const char *name = arg[2 + i];
+    int found = -1;
+    for (size_t k = 0; k < filemat.size(); k++)
+      if (filemat[k].name == name) found = (int) k;
+    if (found < 0)
+      error->all(FLERR, "pair_coeff * * {}: material '{}' for atom type {} is not in the file",
+                 arg[2], name, i);
+    if (!viscoelastic_allowed && filemat[found].is_viscoelastic())
+      error->all(FLERR, "pair_coeff * * {}: material '{}' is viscoelastic; pair style {} is "
+                 "elastic, use peri/lps-visco", arg[2], name, force->pair_style);
+    // one entry per material used, shared by the types that use it
+    int index = -1;
+    for (size_t k = 0; k < materials.size(); k++)
+      if (materials[k].name == name) index = (int) k;
+    if (index < 0) {
+      materials.push_back(filemat[found]);
+      index = (int) materials.size() - 1;
+    }
+    set_material(i, index);
+    type_index[i] = index;
+  }
+  // types of one material are bonded to each other; different materials are not (the paper's
+  // glass/PVB interface is carried by fix peri/adhesion): change with 'pair_coeff I J bonded'
+  for (int i = 1; i <= ntypes; i++)
+    for (int j = i + 1; j <= ntypes; j++)
+      interface_mode[i][j] = (type_index[i] == type_index[j]) ? SAME : NONE;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::set_material(int itype, int index)
+{
+  type_material[itype] = index;
+  setflag[itype][itype] = 1;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairPeriLPSVisco::init_one(int i, int j)
+{
+  if (type_material[i] < 0) error->all(FLERR, "No material (pair_coeff {} {}) for atom type {}", i, i, i);
+  if (type_material[j] < 0) error->all(FLERR, "No material (pair_coeff {} {}) for atom type {}", j, j, j);
+  const int lo = MIN(i, j), hi = MAX(i, j);
+  const Material &mi = materials[type_material[i]];
+  const Material &mj = materials[type_material[j]];
+
+  int mode = (i == j) ? SAME : interface_mode[lo][hi];
+  if (mode == UNSET) {
+    if (type_material[i] == type_material[j]) mode = SAME;
+    else
+      error->all(FLERR, "Atom types {} and {} have different materials and no pair_coeff {} {} "
+                 "none|bonded: say whether they are bonded", lo, hi, lo, hi);
+  }
+
+  const double inf = std::numeric_limits<double>::infinity();
+  auto limit = [inf](double s) { return s > 0.0 ? s : inf; };
+  TensionCompressionFailure rule;
+  if (mode == SAME) {
+    rule.critical_stretch_tension = limit(mi.critical_stretch_tension);
+    rule.critical_stretch_compression = limit(mi.critical_stretch_compression);
+  } else if (mode == BONDED) {
+    // default: the weaker of the two materials
+    double st = interface_s0t[lo][hi], sc = interface_s0c[lo][hi];
+    rule.critical_stretch_tension = st < 0.0 ? inf : st > 0.0 ? st
+        : MIN(limit(mi.critical_stretch_tension), limit(mj.critical_stretch_tension));
+    rule.critical_stretch_compression = sc < 0.0 ? inf : sc > 0.0 ? sc
+        : MIN(limit(mi.critical_stretch_compression), limit(mj.critical_stretch_compression));
+  }
+
+  const double delta_bond = (mode == NONE) ? 0.0 : MIN(mi.horizon, mj.horizon);
+  const double delta_max = MAX(mi.horizon, mj.horizon);
+  // contact of two bodies acts as two springs in series
+  const double k_contact = 2.0 * mi.bulk * mj.bulk / (mi.bulk + mj.bulk);
+  const double delta_contact = (i == j) ? mi.horizon : MIN(mi.horizon, mj.horizon);
+
+  horizon_pair[i][j] = horizon_pair[j][i] = delta_bond;
+  failure[i][j] = failure[j][i] = rule;
+  contact[i][j] = contact[j][i] = ShortRangeContact{
+      15.0 * 18.0 * k_contact / (MathConst::MY_PI * pow(delta_contact, 4)), delta_contact};
+  cut[i][j] = cut[j][i] = delta_max;
+  return delta_max;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairPeriLPSVisco::lattice_half_spacing() const
+{
+  return 0.5 * domain->lattice->xlattice;
+}
+
+int PairPeriLPSVisco::deviatoric_terms_max() const
+{
+  size_t n = 0;
+  for (const auto &m : materials) n = MAX(n, m.deviatoric_prony.size());
+  return (int) n;
+}
+
+int PairPeriLPSVisco::volumetric_terms_max() const
+{
+  size_t n = 0;
+  for (const auto &m : materials) n = MAX(n, m.volumetric_prony.size());
+  return (int) n;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::init_style()
+{
+  if (!atom->peri_flag)
+    error->all(FLERR, "Pair style {} requires atom style peri", force->pair_style);
+  if (atom->map_style == Atom::MAP_NONE)
+    error->all(FLERR, "Pair style {} requires an atom map, see atom_modify", force->pair_style);
+  if (strcmp(update->unit_style, "si") != 0)
+    error->all(FLERR, "Pair style {} requires units si (material constants are SI), got units {}",
+               force->pair_style, update->unit_style);
+  if (domain->lattice == nullptr || domain->lattice->style == Lattice::NONE)
+    error->all(FLERR, "Pair style {} requires a lattice (e.g. 'lattice sc <spacing>'): its "
+               "spacing sets the partial-volume and contact distances", force->pair_style);
+  const Lattice *lat = domain->lattice;
+  if (lat->xlattice != lat->ylattice || lat->xlattice != lat->zlattice)
+    error->all(FLERR, "Pair style {} needs a lattice with the same spacing in x, y and z, got "
+               "{} {} {}", force->pair_style, lat->xlattice, lat->ylattice, lat->zlattice);
+
+  const int ntypes = atom->ntypes;
+  for (int i = 1; i <= ntypes; i++) {
+    if (type_material[i] < 0) continue;
+    const Material &m = materials[type_material[i]];
+    if (m.horizon < lat->xlattice)
+      error->all(FLERR, "Pair style {}: horizon {} of atom type {} is smaller than the lattice "
+                 "spacing {}: no bonds would form", force->pair_style, m.horizon, i, lat->xlattice);
+  }
+
+  request_half_list(lmp, this, instance_me);
+
+  // the bond family: created on first init, found again after a restart or a re-init
+  if (fix_family_id == nullptr) fix_family_id = utils::strdup(FAMILY_FIX_ID);
+  Fix *existing = find_fix(lmp, fix_family_id);
+  if (existing == nullptr) {
+    modify->add_fix(fmt::format("{} all PERI_NEIGH/VISCO", fix_family_id));
+    existing = find_fix(lmp, fix_family_id);
+  }
+  if (existing == nullptr || strcmp(existing->style, "PERI_NEIGH/VISCO") != 0)
+    error->all(FLERR, "Pair style {}: fix {} is missing or not PERI_NEIGH/VISCO",
+               force->pair_style, fix_family_id);
+  if (modify->find_fix_by_style("^PERI_NEIGH$") >= 0)
+    error->all(FLERR, "Pair style {} cannot share the box with a LAMMPS peri pair style",
+               force->pair_style);
+  fix_family = static_cast<FixPeriNeighVisco *>(existing);
+  fix_family->check_history_layout();
+
+  relaxation_dt = -1.0;
+  report_materials();
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::report_materials()
+{
+  if (comm->me != 0) return;
+  std::string msg = fmt::format("{} materials (SI units):\n", force->pair_style);
+  for (int i = 1; i <= atom->ntypes; i++) {
+    const Material &m = materials[type_material[i]];
+    msg += fmt::format("  type {} '{}': K {:.6g} G {:.6g} E {:.6g} nu {:.4g} horizon {:.6g} "
+                       "s0t {} s0c {}", i, m.name, m.bulk, m.shear, m.youngs(), m.poisson(),
+                       m.horizon,
+                       m.critical_stretch_tension > 0.0 ? fmt::format("{:.6g}", m.critical_stretch_tension) : "none",
+                       m.critical_stretch_compression > 0.0 ? fmt::format("{:.6g}", m.critical_stretch_compression) : "none");
+    for (const auto &t : m.deviatoric_prony)
+      msg += fmt::format(" prony {:.6g} {:.6g}", t.fraction, t.tau * m.wlf.shift_factor());
+    for (const auto &t : m.volumetric_prony)
+      msg += fmt::format(" prony_bulk {:.6g} {:.6g}", t.fraction, t.tau * m.wlf.shift_factor());
+    msg += "\n";
+  }
+  utils::logmesg(lmp, msg);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::update_relaxation_steps()
+{
+  if (update->dt == relaxation_dt) return;
+  relaxation_dt = update->dt;
+  deviatoric_step.assign(materials.size(), {});
+  volumetric_step.assign(materials.size(), {});
+  for (size_t k = 0; k < materials.size(); k++) {
+    const Material &m = materials[k];
+    const double shift = m.wlf.shift_factor();
+    for (const auto &t : m.deviatoric_prony) {
+      RelaxationStep s;
+      s.set(update->dt, t.tau * shift);
+      deviatoric_step[k].push_back(s);
+    }
+    for (const auto &t : m.volumetric_prony) {
+      RelaxationStep s;
+      s.set(update->dt, t.tau * shift);
+      volumetric_step[k].push_back(s);
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  if (atom->nmax > nmax) {
+    memory->destroy(theta);
+    nmax = atom->nmax;
+    memory->create(theta, 3 * nmax, "pair:theta");
+  }
+
+  compute_contact(eflag);
+  if (!fix_family->family_built()) return;
+
+  bonds_lost += 0.5 * fix_family->refresh_partner_local();
+  update_relaxation_steps();
+  compute_dilatation();
+  comm->forward_comm_pair(this);
+
+  const bool visco = fix_family->history_per_bond > 0 || fix_family->history_per_atom > 0;
+  if (visco) {
+    if (eflag) compute_bonds<1, 1>();
+    else compute_bonds<1, 0>();
+  } else {
+    if (eflag) compute_bonds<0, 1>();
+    else compute_bonds<0, 0>();
+  }
+  if (visco) fix_family->history_step = update->ntimestep;
+
+  pvector[0] = bonds_broken_tension;
+  pvector[1] = bonds_broken_compression;
+  pvector[2] = bonds_lost;
+  pvector[3] = energy_dissipated;
+}
+
+/* ----------------------------------------------------------------------
+   short-range contact between any two particles (bonded or not) closer than
+   min(0.9 r_ref, 1.35 lc), over the half neighbor list (LAMMPS peri/lps form)
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::compute_contact(int eflag)
+{
+  double **f = atom->f;
+  double **x = atom->x;
+  double **x0 = atom->x0;
+  double *vfrac = atom->vfrac;
+  int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+  const int periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
+  const double lc = domain->lattice->xlattice;
+  const double contact_max = 1.35 * lc;
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const int itype = type[i];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double delx = x[i][0] - x[j][0];
+      const double dely = x[i][1] - x[j][1];
+      const double delz = x[i][2] - x[j][2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      if (rsq >= contact_max * contact_max) continue;
+      double delx0 = x0[i][0] - x0[j][0];
+      double dely0 = x0[i][1] - x0[j][1];
+      double delz0 = x0[i][2] - x0[j][2];
+      if (periodic) domain->minimum_image(delx0, dely0, delz0);
+      const double rsq0 = delx0 * delx0 + dely0 * dely0 + delz0 * delz0;
+      const double d_contact = MIN(0.9 * sqrt(rsq0), contact_max);
+      const double r = sqrt(rsq);
+      if (r >= d_contact || r <= 0.0) continue;
+
+      const ShortRangeContact &c = contact[itype][type[j]];
+      const double coeff = c.coefficient(r, d_contact);
+      const double fi = coeff * vfrac[j];
+      f[i][0] += delx * fi;
+      f[i][1] += dely * fi;
+      f[i][2] += delz * fi;
+      if (newton_pair || j < nlocal) {
+        const double fj = coeff * vfrac[i];
+        f[j][0] -= delx * fj;
+        f[j][1] -= dely * fj;
+        f[j][2] -= delz * fj;
+      }
+      double evdwl = 0.0;
+      if (eflag) {
+        const double dr = r - d_contact;
+        evdwl = 0.5 * c.stiffness * vfrac[j] * dr * dr / c.horizon;
+      }
+      if (evflag) ev_tally(i, j, nlocal, newton_pair, evdwl, 0.0, fi * vfrac[i], delx, dely, delz);
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   theta_i = (3 / m_i) sum_j omega r0 e V_j beta  (LPS dilatation), and the bulk term
+   p_i = K_inf theta + sum_k K_k (theta - theta_b,k) with the volumetric history advanced
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::compute_dilatation()
+{
+  double **x = atom->x;
+  double *vfrac = atom->vfrac;
+  int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const int *npartner = fix_family->npartner;
+  tagint **partner = fix_family->partner;
+  int **local = fix_family->partner_local;
+  double **r0 = fix_family->r0;
+  const double *wvolume = fix_family->wvolume;
+  const double half_lc = lattice_half_spacing();
+
+  double *dilatation = theta;
+  double *weighted = theta + nmax;
+  double *bulk_term = theta + 2 * nmax;
+
+  const bigint history_step = fix_family->history_step;
+  const bool advance = history_step >= 0 && update->ntimestep != history_step;
+  const bool initialize = history_step < 0;
+
+  for (int i = 0; i < nlocal; i++) {
+    const int itype = type[i];
+    double sum = 0.0;
+    for (int jj = 0; jj < npartner[i]; jj++) {
+      if (partner[i][jj] == 0) continue;
+      const int j = local[i][jj];
+      const double delx = x[i][0] - x[j][0];
+      const double dely = x[i][1] - x[j][1];
+      const double delz = x[i][2] - x[j][2];
+      const double r = sqrt(delx * delx + dely * dely + delz * delz);
+      const double bond0 = r0[i][jj];
+      const double beta = partial_volume_factor(bond0, horizon_pair[itype][type[j]], half_lc);
+      sum += influence(bond0) * bond0 * bond_extension(r, bond0) * vfrac[j] * beta;
+    }
+    dilatation[i] = (wvolume[i] > 0.0) ? 3.0 * sum / wvolume[i] : 0.0;
+    weighted[i] = wvolume[i];
+
+    // volumetric Prony terms: history per particle [theta_old, theta_b,1 ... theta_b,n]
+    const Material &m = materials[type_material[itype]];
+    double p = m.bulk * dilatation[i];
+    if (!m.volumetric_prony.empty()) {
+      double *h = fix_family->atom_history[i];
+      const auto &steps = volumetric_step[type_material[itype]];
+      const double th = dilatation[i];
+      for (size_t k = 0; k < m.volumetric_prony.size(); k++) {
+        double &thb = h[1 + k];
+        if (advance) {
+          const double thb_new = steps[k].advance(h[0], th, thb);
+          const double kk = m.volumetric_prony[k].fraction * m.bulk;
+          energy_dissipated += kk * 0.5 * ((h[0] - thb) + (th - thb_new)) * (thb_new - thb);
+          thb = thb_new;
+        }
+        p -= m.volumetric_prony[k].fraction * m.bulk * thb;
+      }
+      if (advance || initialize) h[0] = th;
+    }
+    bulk_term[i] = p;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   bond forces, viscoelastic history and failure. Scalar force state of one half:
+     t_ij = omega / m_i [3 p_i r0 + 15 (G_i ed_i - sum_k G_ik eb_ik)],  ed_i = e - theta_i r0 / 3
+   (LPS, Silling et al. 2007 Eq. 96; Prony/SLS split of the deviatoric part, Mitchell 2011;
+   paper Eqs. 13-19). Force density on i: (t_ij + t_ji) M V_j beta.
+------------------------------------------------------------------------- */
+
+template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
+{
+  double **f = atom->f;
+  double **x = atom->x;
+  double *vfrac = atom->vfrac;
+  int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  int *npartner = fix_family->npartner;
+  tagint **partner = fix_family->partner;
+  int **local = fix_family->partner_local;
+  double **r0 = fix_family->r0;
+  const double half_lc = lattice_half_spacing();
+  const double *dilatation = theta;
+  const double *weighted = theta + nmax;
+  const double *bulk_term = theta + 2 * nmax;
+
+  const bool bond_visco = VISCO && fix_family->history_per_bond > 0;
+  const int stride_half = fix_family->history_per_bond / 2;
+  const bigint history_step = fix_family->history_step;
+  const bool advance = VISCO && history_step >= 0 && update->ntimestep != history_step;
+  const bool initialize = VISCO && history_step < 0;
+
+  for (int i = 0; i < nlocal; i++) {
+    if (weighted[i] <= 0.0) continue;
+    const int itype = type[i];
+    const int imat = type_material[itype];
+    const Material &mi = materials[imat];
+    const double theta_i = dilatation[i];
+    const double inv_m_i = 1.0 / weighted[i];
+    double energy_dev = 0.0;
+
+    for (int jj = 0; jj < npartner[i]; jj++) {
+      if (partner[i][jj] == 0) continue;
+      const int j = local[i][jj];
+      if (weighted[j] <= 0.0) continue;
+      const int jtype = type[j];
+      const int jmat = type_material[jtype];
+      const Material &mj = materials[jmat];
+
+      const double delx = x[i][0] - x[j][0];
+      const double dely = x[i][1] - x[j][1];
+      const double delz = x[i][2] - x[j][2];
+      const double r = sqrt(delx * delx + dely * dely + delz * delz);
+      const double bond0 = r0[i][jj];
+      const double e = bond_extension(r, bond0);
+      const double omega = influence(bond0);
+      const double beta = partial_volume_factor(bond0, horizon_pair[itype][jtype], half_lc);
+      const double inv_m_j = 1.0 / weighted[j];
+
+      const double ed_i = e - dilatation[i] * bond0 / 3.0;
+      const double ed_j = e - dilatation[j] * bond0 / 3.0;
+      double dev_i = mi.shear * ed_i;
+      double dev_j = mj.shear * ed_j;
+
+      if (bond_visco) {
+        double *h = fix_family->bond_history[i] + jj * 2 * stride_half;
+        // h[0..stride_half): i's half [ed_old, eb_1..], then j's half
+        for (int side = 0; side < 2; side++) {
+          double *hs = h + side * stride_half;
+          const Material &ms = side ? mj : mi;
+          const int smat = side ? jmat : imat;
+          const double ed = side ? ed_j : ed_i;
+          double &dev = side ? dev_j : dev_i;
+          const auto &steps = deviatoric_step[smat];
+          for (size_t k = 0; k < ms.deviatoric_prony.size(); k++) {
+            double &eb = hs[1 + k];
+            const double gk = ms.deviatoric_prony[k].fraction * ms.shear;
+            if (advance) {
+              const double eb_new = steps[k].advance(hs[0], ed, eb);
+              // dissipation of i's own half only, trapezoidal in time
+              if (side == 0)
+                energy_dissipated += 15.0 * gk * omega * inv_m_i * vfrac[j] * beta * 0.5 *
+                    ((hs[0] - eb) + (ed - eb_new)) * (eb_new - eb);
+              eb = eb_new;
+            }
+            dev -= gk * eb;
+          }
+          if (advance || initialize) hs[0] = ed;
+        }
+      }
+
+      const double t_i = omega * inv_m_i * (3.0 * bulk_term[i] * bond0 + 15.0 * dev_i);
+      const double t_j = omega * inv_m_j * (3.0 * bulk_term[j] * bond0 + 15.0 * dev_j);
+      const double fbond = (r > 0.0) ? -(t_i + t_j) * vfrac[j] * beta / r : 0.0;
+
+      f[i][0] += delx * fbond;
+      f[i][1] += dely * fbond;
+      f[i][2] += delz * fbond;
+
+      if (EFLAG) {
+        // deviatoric strain energy density of i's half (Silling et al. 2007, Eq. 95)
+        double w = mi.long_term_shear() * ed_i * ed_i;
+        if (bond_visco) {
+          const double *hs = fix_family->bond_history[i] + jj * 2 * stride_half;
+          for (size_t k = 0; k < mi.deviatoric_prony.size(); k++) {
+            const double x_k = ed_i - hs[1 + k];
+            w += mi.deviatoric_prony[k].fraction * mi.shear * x_k * x_k;
+          }
+        }
+        energy_dev += 7.5 * omega * inv_m_i * w * vfrac[j] * beta;
+      }
+      if (vflag_either) ev_tally(i, i, nlocal, 0, 0.0, 0.0, 0.5 * fbond * vfrac[i], delx, dely, delz);
+
+      const int broken = failure[itype][jtype].check(e / bond0);
+      if (broken) {
+        partner[i][jj] = 0;
+        if (broken == 1) bonds_broken_tension += 0.5;
+        else bonds_broken_compression += 0.5;
+      }
+    }
+
+    if (EFLAG) {
+      // volumetric strain energy density
+      double w_vol = 0.5 * mi.long_term_bulk() * theta_i * theta_i;
+      if (!mi.volumetric_prony.empty()) {
+        const double *h = fix_family->atom_history[i];
+        for (size_t k = 0; k < mi.volumetric_prony.size(); k++) {
+          const double x_k = theta_i - h[1 + k];
+          w_vol += 0.5 * mi.volumetric_prony[k].fraction * mi.bulk * x_k * x_k;
+        }
+      }
+      const double w = w_vol + energy_dev;
+      if (eflag_global) eng_vdwl += w;
+      if (eflag_atom) eatom[i] += w;
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+int PairPeriLPSVisco::pack_forward_comm(int n, int *list, double *buf, int /*pbc_flag*/,
+                                        int * /*pbc*/)
+{
+  int m = 0;
+  for (int i = 0; i < n; i++) {
+    const int j = list[i];
+    buf[m++] = theta[j];
+    buf[m++] = theta[nmax + j];
+    buf[m++] = theta[2 * nmax + j];
+  }
+  return m;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::unpack_forward_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  const int last = first + n;
+  for (int i = first; i < last; i++) {
+    theta[i] = buf[m++];
+    theta[nmax + i] = buf[m++];
+    theta[2 * nmax + i] = buf[m++];
+  }
+}
+
+/* ----------------------------------------------------------------------
+   restart: materials are written as the keyword text they were read from, so that the
+   same parser reads them back
+------------------------------------------------------------------------- */
+
+static std::string material_to_keywords(const Material &m)
+{
+  std::string s = fmt::format("bulk {:.17g} shear {:.17g} horizon {:.17g}", m.bulk, m.shear,
+                              m.horizon);
+  if (m.density > 0.0) s += fmt::format(" density {:.17g}", m.density);
+  if (m.critical_stretch_tension > 0.0) s += fmt::format(" s0t {:.17g}", m.critical_stretch_tension);
+  if (m.critical_stretch_compression > 0.0)
+    s += fmt::format(" s0c {:.17g}", m.critical_stretch_compression);
+  for (const auto &t : m.deviatoric_prony) s += fmt::format(" prony {:.17g} {:.17g}", t.fraction, t.tau);
+  for (const auto &t : m.volumetric_prony)
+    s += fmt::format(" prony_bulk {:.17g} {:.17g}", t.fraction, t.tau);
+  if (m.wlf.active)
+    s += fmt::format(" wlf {:.17g} {:.17g} {:.17g} {:.17g}", m.wlf.c1, m.wlf.c2, m.wlf.t_ref,
+                     m.wlf.temperature);
+  return s;
+}
+
+void PairPeriLPSVisco::write_restart(FILE *fp)
+{
+  std::ostringstream out;
+  out << materials.size() << "\n";
+  for (const auto &m : materials) out << m.name << "\n" << material_to_keywords(m) << "\n";
+  for (int i = 1; i <= atom->ntypes; i++) {
+    out << type_material[i];
+    for (int j = i + 1; j <= atom->ntypes; j++)
+      out << " " << interface_mode[i][j] << " " << fmt::format("{:.17g} {:.17g}",
+                                                               interface_s0t[i][j], interface_s0c[i][j]);
+    out << "\n";
+  }
+  const std::string text = out.str();
+  const int length = (int) text.size();
+  fwrite(&length, sizeof(int), 1, fp);
+  fwrite(text.data(), 1, length, fp);
+}
+
+void PairPeriLPSVisco::read_restart(FILE *fp)
+{
+  allocate();
+  int length = 0;
+  if (comm->me == 0) utils::sfread(FLERR, &length, sizeof(int), 1, fp, nullptr, error);
+  MPI_Bcast(&length, 1, MPI_INT, 0, world);
+  std::string text(length, ' ');
+  if (comm->me == 0) utils::sfread(FLERR, &text[0], 1, length, fp, nullptr, error);
+  MPI_Bcast(&text[0], length, MPI_CHAR, 0, world);
+
+  std::istringstream in(text);
+  std::string line;
+  size_t count = 0;
+  std::getline(in, line);
+  count = std::stoul(line);
+  materials.clear();
+  for (size_t k = 0; k < count; k++) {
+    Material m;
+    std::getline(in, m.name);
+    std::getline(in, line);
+    std::istringstream words(line);
+    std::vector<std::string> w;
+    std::string word;
+    while (words >> word) w.push_back(word);
+    std::string message;
+    if (!parse_material_keywords(w, m, message) || !finalize_material(m, message))
+      error->all(FLERR, "Corrupt restart file: material '{}': {}", m.name, message);
+    materials.push_back(m);
+  }
+  for (int i = 1; i <= atom->ntypes; i++) {
+    in >> type_material[i];
+    if (type_material[i] >= 0) setflag[i][i] = 1;
+    for (int j = i + 1; j <= atom->ntypes; j++)
+      in >> interface_mode[i][j] >> interface_s0t[i][j] >> interface_s0c[i][j];
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairPeriLPSVisco::memory_usage()
+{
+  return 3.0 * nmax * sizeof(double);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void *PairPeriLPSVisco::extract(const char *name, int &dim)
+{
+  dim = 2;
+  if (strcmp(name, "horizon") == 0) return (void *) horizon_pair;
+  dim = 1;
+  if (strcmp(name, "theta") == 0) return (void *) theta;
+  return nullptr;
+}

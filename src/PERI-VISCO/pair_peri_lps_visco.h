@@ -1,0 +1,103 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   PERI-VISCO package for LAMMPS.
+------------------------------------------------------------------------- */
+
+#ifdef PAIR_CLASS
+// clang-format off
+PairStyle(peri/lps-visco,PairPeriLPSVisco);
+// clang-format on
+#else
+
+#ifndef LMP_PAIR_PERI_LPS_VISCO_H
+#define LMP_PAIR_PERI_LPS_VISCO_H
+
+#include "pair.h"
+#include "peri_lps_kernel.h"
+#include "peri_material.h"
+
+#include <string>
+#include <vector>
+
+namespace LAMMPS_NS {
+
+// Ordinary state-based peridynamics (LPS, Silling et al. 2007) with one material per atom type:
+// elastic-brittle (glass) or viscoelastic with a Prony series (PVB; Mitchell 2011, paper
+// Eqs. 13-19), a tensile/compressive critical-stretch failure rule, and LAMMPS's short-range
+// contact. pair peri/lps-tc is the same style restricted to elastic materials.
+//
+// Each bond force is (t_ij + t_ji) M V_j beta, where t_ij is evaluated with particle i's
+// material, dilatation, weighted volume and history and t_ji with j's, so equal and opposite
+// forces (linear momentum) hold for any dilatation field and across materials. Both halves of
+// a bond's viscoelastic history are kept by both particles and updated identically.
+
+class PairPeriLPSVisco : public Pair {
+  friend class FixPeriNeighVisco;
+
+ public:
+  PairPeriLPSVisco(class LAMMPS *);
+  ~PairPeriLPSVisco() override;
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
+  double memory_usage() override;
+  void *extract(const char *, int &) override;
+
+  // rules of the bond family, used by FixPeriNeighVisco
+  double bond_horizon(int itype, int jtype) const { return horizon_pair[itype][jtype]; }
+  int deviatoric_terms_max() const;
+  int volumetric_terms_max() const;
+  double lattice_half_spacing() const;
+  const PeriVisco::Material &material_of_type(int itype) const
+  {
+    return materials[type_material[itype]];
+  }
+
+ protected:
+  enum InterfaceMode { UNSET = 0, SAME, BONDED, NONE };
+
+  bool viscoelastic_allowed;    // false for peri/lps-tc
+  std::vector<PeriVisco::Material> materials;
+  int *type_material;    // material index of each atom type, -1: not set
+  int **interface_mode;
+  double **interface_s0t, **interface_s0c;    // failure of bonds between types, 0: default
+
+  // tables derived in init_one()
+  double **horizon_pair;    // horizon of bonds between the types, 0: no bonds
+  double **cut;
+  PeriVisco::TensionCompressionFailure **failure;
+  PeriVisco::ShortRangeContact **contact;
+
+  // per-type relaxation steps for the current dt
+  std::vector<std::vector<PeriVisco::RelaxationStep>> deviatoric_step, volumetric_step;
+  double relaxation_dt;
+
+  class FixPeriNeighVisco *fix_family;
+  char *fix_family_id;
+  // per particle, 3 blocks of nmax: dilatation, weighted volume, bulk term p (forward comm)
+  double *theta;
+  int nmax;
+
+  // per-process running totals, summed by compute pair (pvector)
+  double bonds_broken_tension, bonds_broken_compression, bonds_lost, energy_dissipated;
+
+  void allocate();
+  void set_material(int itype, int index);
+  void parse_material_arguments(int narg, char **arg, int first, PeriVisco::Material &m);
+  void read_material_file_coeff(int narg, char **arg);
+  void update_relaxation_steps();
+  void compute_contact(int eflag);
+  void compute_dilatation();
+  template <int VISCO, int EFLAG> void compute_bonds();
+  void report_materials();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

@@ -1,0 +1,101 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   PERI-VISCO package for LAMMPS.
+
+   The small pieces that the ordinary state-based bond loop of PairPeriLPSVisco is made of:
+   influence function, partial-volume factor, failure rule, short-range contact and the
+   exponential back-extension update. Each is a few lines with the equation it implements,
+   so that a new law or rule is a new piece, not a new copy of the loop.
+------------------------------------------------------------------------- */
+
+#ifndef LMP_PERI_LPS_KERNEL_H
+#define LMP_PERI_LPS_KERNEL_H
+
+#include <cmath>
+#include <limits>
+
+namespace LAMMPS_NS {
+namespace PeriVisco {
+
+  // omega(r0) = 1 / r0, the influence function of LAMMPS peri/lps and peri/ves
+  inline double influence(double r0) { return 1.0 / r0; }
+
+  // extension e = r - r0; below 2.2204e-16 m it is taken as zero, as LAMMPS's PERI styles do,
+  // so that rigidly moving material carries no round-off forces (units are SI: metres)
+  inline double bond_extension(double r, double r0)
+  {
+    const double e = r - r0;
+    return (std::fabs(e) < 2.2204e-16) ? 0.0 : e;
+  }
+
+  // beta_ij: fraction of the partner's volume inside the horizon, LAMMPS's linear ramp over
+  // the last half lattice spacing (its "vfrac_scale"; Parks et al., Peridynamics with LAMMPS)
+  inline double partial_volume_factor(double r0, double horizon, double half_lc)
+  {
+    if (std::fabs(r0 - horizon) <= half_lc)
+      return (-1.0 / (2.0 * half_lc)) * r0 + (1.0 + (horizon - half_lc) / (2.0 * half_lc));
+    return 1.0;
+  }
+
+  // Tensile/compressive critical stretch (MODEL.md, Bond failure): the bond breaks for good
+  // when s > s0t or s < -s0c; a limit that is not given is infinite.
+  struct TensionCompressionFailure {
+    double critical_stretch_tension = std::numeric_limits<double>::infinity();
+    double critical_stretch_compression = std::numeric_limits<double>::infinity();
+    // 0: intact, 1: broken in tension, 2: broken in compression
+    int check(double stretch) const
+    {
+      if (stretch > critical_stretch_tension) return 1;
+      if (stretch < -critical_stretch_compression) return 2;
+      return 0;
+    }
+  };
+
+  // Short-range contact between any two particles closer than d = min(0.9 r0_ref, 1.35 lc),
+  // with the spring constant of the bond-based theory, 18 K / (pi delta^4), times 15
+  // (Silling, EMU theory manual, 2005; the form of LAMMPS peri/lps). Returns the force density
+  // coefficient c so that particle i gets c * V_j * (x_i - x_j) / r.
+  struct ShortRangeContact {
+    double stiffness;    // 15 * 18 K / (pi delta^4)
+    double horizon;
+    double coefficient(double r, double d_contact) const
+    {
+      return -stiffness * (r - d_contact) / horizon / r;
+    }
+  };
+
+  // beta(x) = 1 - (1 - exp(-x)) / x with x = dt / tau, written so that it keeps its digits
+  // for x -> 0 (series) and tends to 1 for x -> infinity.
+  inline double ramp_factor(double x)
+  {
+    if (x < 1.0e-2)
+      return x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x * (1.0 / 120.0 -
+                                                       x * (1.0 / 720.0 - x / 5040.0)))));
+    return (x + std::expm1(-x)) / x;
+  }
+
+  // Exact update of a back extension eb (d eb/dt = (ed - eb) / tau) over one step in which
+  // the deviatoric extension goes linearly from ed_old to ed_new (Mitchell 2011, Eq. 21;
+  // LAMMPS peri/ves; Peridigm Viscoelastic):
+  //   eb_new = ed_old (1 - decay) + eb_old decay + beta (ed_new - ed_old),  decay = exp(-dt/tau)
+  // 'relaxed' = 1 - decay is computed with expm1 so that it keeps its digits for dt << tau.
+  struct RelaxationStep {
+    double decay = 1.0;
+    double relaxed = 0.0;
+    double beta = 0.0;
+    void set(double dt, double tau)
+    {
+      const double x = dt / tau;
+      relaxed = -std::expm1(-x);
+      decay = 1.0 - relaxed;
+      beta = ramp_factor(x);
+    }
+    double advance(double ed_old, double ed_new, double eb_old) const
+    {
+      return eb_old + relaxed * (ed_old - eb_old) + beta * (ed_new - ed_old);
+    }
+  };
+
+}    // namespace PeriVisco
+}    // namespace LAMMPS_NS
+
+#endif

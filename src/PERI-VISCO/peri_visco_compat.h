@@ -1,0 +1,53 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   PERI-VISCO package for LAMMPS: the few LAMMPS calls whose API changed after 29 Sep 2021.
+   PERI_VISCO_LAMMPS_VERSION (YYYYMMDD) is set by the build from the tree's version.h.
+------------------------------------------------------------------------- */
+
+#ifndef LMP_PERI_VISCO_COMPAT_H
+#define LMP_PERI_VISCO_COMPAT_H
+
+#include "lammps.h"
+#include "modify.h"
+#include "neighbor.h"
+
+#ifndef PERI_VISCO_LAMMPS_VERSION
+#define PERI_VISCO_LAMMPS_VERSION 20210929
+#endif
+
+// neighbor->add_request() and modify->get_fix_by_id() replaced the older calls in the
+// 2022 feature releases; the first stable release with both is 23 Jun 2022.
+#if PERI_VISCO_LAMMPS_VERSION >= 20220623
+#define PERI_VISCO_NEW_API 1
+#else
+#define PERI_VISCO_NEW_API 0
+#endif
+
+namespace LAMMPS_NS {
+namespace PeriVisco {
+
+  inline Fix *find_fix(LAMMPS *lmp, const char *id)
+  {
+#if PERI_VISCO_NEW_API
+    return lmp->modify->get_fix_by_id(id);
+#else
+    int ifix = lmp->modify->find_fix(id);
+    return (ifix < 0) ? nullptr : lmp->modify->fix[ifix];
+#endif
+  }
+
+  // default half neighbor list for a pair style
+  template <class Requestor>
+  inline void request_half_list(LAMMPS *lmp, Requestor *who, int instance)
+  {
+#if PERI_VISCO_NEW_API
+    (void) instance;
+    lmp->neighbor->add_request(who);
+#else
+    lmp->neighbor->request(who, instance);
+#endif
+  }
+
+}    // namespace PeriVisco
+}    // namespace LAMMPS_NS
+
+#endif
