@@ -1,1 +1,50 @@
-# tests
+# PERI-VISCO tests: GoogleTest executables linked to the LAMMPS library built alongside, run by
+# ctest serially and under mpirun with 2 and 4 ranks.
+find_package(GTest REQUIRED)
+find_package(MPI REQUIRED COMPONENTS CXX)
+
+set(PERI_TEST_INCLUDES ${LAMMPS_SOURCE_DIR}/src ${LAMMPS_SOURCE_DIR}/src/PERI
+    ${PERI_VISCO_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+set(PERI_TEST_DEFINES LAMMPS_SMALLBIG LAMMPS_EXCEPTIONS
+    PERI_VISCO_LAMMPS_VERSION=${PERI_VISCO_LAMMPS_VERSION})
+
+function(peri_test_executable name)
+  add_executable(${name} ${ARGN} test_main.cpp)
+  target_include_directories(${name} PRIVATE ${PERI_TEST_INCLUDES})
+  target_compile_definitions(${name} PRIVATE ${PERI_TEST_DEFINES})
+  target_link_libraries(${name} PRIVATE lammps GTest::GTest MPI::MPI_CXX)
+  add_dependencies(peri-visco-lmp ${name})
+endfunction()
+
+peri_test_executable(peri_visco_tests
+  test_pair_peri_lps_tc.cpp
+  test_bad_input.cpp
+  test_material_file.cpp)
+
+peri_test_executable(peri_visco_plugin_tests test_plugin.cpp)
+target_compile_definitions(peri_visco_plugin_tests PRIVATE
+  PERI_VISCO_PLUGIN_PATH="$<TARGET_FILE:peri-visco-plugin>")
+add_dependencies(peri_visco_plugin_tests peri-visco-plugin)
+
+# Open MPI refuses root and more ranks than cores unless told
+set(PERI_MPI_ENV OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    OMPI_MCA_rmaps_base_oversubscribe=1 OMP_NUM_THREADS=1
+    LAMMPS_POTENTIALS=${CMAKE_SOURCE_DIR}/potentials)
+
+foreach(np 1 2 4)
+  add_test(NAME peri_visco_np${np}
+    COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} ${MPIEXEC_PREFLAGS}
+            $<TARGET_FILE:peri_visco_tests> ${MPIEXEC_POSTFLAGS}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(peri_visco_np${np} PROPERTIES ENVIRONMENT "${PERI_MPI_ENV}"
+    PROCESSORS ${np} TIMEOUT 900)
+endforeach()
+
+add_test(NAME peri_visco_plugin COMMAND peri_visco_plugin_tests
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(peri_visco_plugin PROPERTIES ENVIRONMENT "${PERI_MPI_ENV}")
+
+# `lmp -h` of the binary this project builds lists the new styles
+add_test(NAME lmp_lists_styles COMMAND $<TARGET_FILE:lmp> -h)
+set_tests_properties(lmp_lists_styles PROPERTIES
+  PASS_REGULAR_EXPRESSION "peri/lps-tc.*peri/lps-visco|peri/lps-visco.*peri/lps-tc")

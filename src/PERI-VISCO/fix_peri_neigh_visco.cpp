@@ -29,7 +29,7 @@ using namespace PeriVisco;
 FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
     FixPeriNeigh(lmp, narg, arg), pair(nullptr), history_per_bond(0), history_per_atom(0),
     bond_history(nullptr), atom_history(nullptr), history_step(-1), partner_local(nullptr),
-    partner_local_stamp(-1)
+    partner_local_valid(false)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix PERI_NEIGH/VISCO command: it takes no arguments");
   pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);
@@ -60,9 +60,10 @@ FixPeriNeighVisco::~FixPeriNeighVisco()
 
 int FixPeriNeighVisco::setmask()
 {
-  // PRE_FORCE only for setup_pre_force: the family is built before the first force call, so
-  // that step 0 already has bond forces (LAMMPS's PERI_NEIGH builds it after)
-  return PRE_FORCE;
+  // PRE_FORCE for setup_pre_force: the family is built before the first force call, so that
+  // step 0 already has bond forces (LAMMPS's PERI_NEIGH builds it after);
+  // POST_NEIGHBOR: local indices of partners change only when lists are rebuilt
+  return PRE_FORCE | POST_NEIGHBOR | MIN_POST_NEIGHBOR;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -92,7 +93,7 @@ void FixPeriNeighVisco::min_setup(int vflag)
 
 /* ----------------------------------------------------------------------
    the family of i: every j with |X_j - X_i| <= horizon of the type pair (no bonds across an
-   interface declared 'none'), sorted by tag
+   interface declared 'none'), sorted by reference bond vector
 ------------------------------------------------------------------------- */
 
 void FixPeriNeighVisco::build_family()
@@ -127,6 +128,16 @@ void FixPeriNeighVisco::build_family()
       if (found[k].first == found[k - 1].first)
         error->one(FLERR, "Atom {} is bonded twice to atom {}: the periodic box is smaller than "
                    "twice the horizon", tag[i], found[k].first);
+    // bonds in the order of their reference bond vector: the sums over a family are then the
+    // same on any number of processes and for any numbering of the atoms
+    std::sort(found.begin(), found.end(), [&](const std::pair<tagint, int> &a,
+                                              const std::pair<tagint, int> &b) {
+      for (int k = 0; k < 3; k++) {
+        const double da = x[a.second][k] - x[i][k], db = x[b.second][k] - x[i][k];
+        if (da != db) return da < db;
+      }
+      return false;
+    });
     for (const auto &p : found) family_j[i].push_back(p.second);
   }
 
@@ -168,7 +179,7 @@ void FixPeriNeighVisco::build_family()
     nbonds += npartner[i];
   }
   history_step = -1;
-  partner_local_stamp = -1;
+  partner_local_valid = false;
 
   bigint nall = 0;
   MPI_Allreduce(&nbonds, &nall, 1, MPI_LMP_BIGINT, MPI_SUM, world);
@@ -187,8 +198,8 @@ void FixPeriNeighVisco::build_family()
 
 int FixPeriNeighVisco::refresh_partner_local()
 {
-  if (partner_local_stamp == neighbor->ncalls) return 0;
-  partner_local_stamp = neighbor->ncalls;
+  if (partner_local_valid) return 0;
+  partner_local_valid = true;
   int lost = 0;
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++) {
@@ -259,7 +270,7 @@ void FixPeriNeighVisco::grow_arrays(int nmax)
   if (history_per_atom > 0)
     memory->grow(atom_history, nmax, history_per_atom, "peri_neigh:atom_history");
   // local indices are stale once arrays move
-  partner_local_stamp = -1;
+  partner_local_valid = false;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -275,7 +286,7 @@ void FixPeriNeighVisco::copy_arrays(int i, int j, int /*delflag*/)
   for (int k = 0; k < history_per_atom; k++) atom_history[j][k] = atom_history[i][k];
   vinter[j] = vinter[i];
   wvolume[j] = wvolume[i];
-  partner_local_stamp = -1;
+  partner_local_valid = false;
 }
 
 /* ----------------------------------------------------------------------
@@ -315,7 +326,7 @@ int FixPeriNeighVisco::unpack_exchange(int nlocal, double *buf)
   vinter[nlocal] = buf[m++];
   wvolume[nlocal] = buf[m++];
   for (int k = 0; k < history_per_atom; k++) atom_history[nlocal][k] = buf[m++];
-  partner_local_stamp = -1;
+  partner_local_valid = false;
   return m;
 }
 
@@ -401,7 +412,7 @@ void FixPeriNeighVisco::unpack_restart(int nlocal, int nth)
   vinter[nlocal] = extra[nlocal][m++];
   wvolume[nlocal] = extra[nlocal][m++];
   for (int k = 0; k < history_per_atom; k++) atom_history[nlocal][k] = extra[nlocal][m++];
-  partner_local_stamp = -1;
+  partner_local_valid = false;
 }
 
 /* ---------------------------------------------------------------------- */

@@ -20,7 +20,7 @@ class PairPeriLPSVisco;
 // The bond family of the PERI-VISCO pair styles. It is a FixPeriNeigh, so LAMMPS's own
 // compute damage/atom reads it (partner tags, 0 for a broken bond, vinter), but it builds the
 // family with the per-material rules of the pair style (horizon per type pair, no bonds across
-// an interface declared 'none'), stores partners sorted by tag so that every particle sums its
+// an interface declared 'none'), stores partners sorted by bond vector so that every particle sums its
 // bonds in an order independent of the domain decomposition, computes the weighted volume with
 // the pair style's influence function, and carries the per-bond viscoelastic history (both
 // halves of each bond, see PairPeriLPSVisco) with the atoms, through bond compaction and in
@@ -35,6 +35,9 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   void init() override;
   int setmask() override;
   void setup_pre_force(int) override;
+  void setup_post_neighbor() override { partner_local_valid = false; }
+  void post_neighbor() override { partner_local_valid = false; }
+  void min_post_neighbor() override { partner_local_valid = false; }
   void setup(int) override;
   void min_setup(int) override;
 
@@ -67,9 +70,10 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   double **atom_history;    // [atom][k]
   bigint history_step;      // timestep the stored history belongs to, -1 before the first force
 
-  // local index (closest image) of each partner, rebuilt whenever LAMMPS reneighbours
+  // local index (closest image) of each partner, rebuilt after every neighbor list build
+  // (atoms are exchanged, sorted and ghosted only then)
   int **partner_local;
-  bigint partner_local_stamp;
+  bool partner_local_valid;
 
   int refresh_partner_local();    // returns the number of partners lost (bonds broken)
   void check_history_layout();

@@ -54,6 +54,8 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   failure = nullptr;
   contact = nullptr;
   relaxation_dt = -1.0;
+  default_horizon = 0.0;
+  lattice_spacing = 0.0;
 
   fix_family = nullptr;
   fix_family_id = nullptr;
@@ -130,6 +132,8 @@ void PairPeriLPSVisco::allocate()
       failure[i][j] = TensionCompressionFailure();
       contact[i][j] = ShortRangeContact{0.0, 1.0};
     }
+    // Pair::init() only says "All pair coeffs are not set"; init_one() names the type
+    setflag[i][i] = 1;
   }
 }
 
@@ -137,9 +141,23 @@ void PairPeriLPSVisco::allocate()
 
 void PairPeriLPSVisco::settings(int narg, char **arg)
 {
-  if (narg > 0)
-    error->all(FLERR, "Illegal pair_style {} command: unexpected argument '{}'", force->pair_style,
-               arg[0]);
+  // pair_style peri/lps-visco [horizon delta]: the horizon of materials that do not give one
+  default_horizon = 0.0;
+  int iarg = 0;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "horizon") == 0) {
+      if (iarg + 1 >= narg)
+        error->all(FLERR, "Illegal pair_style {} command: 'horizon' needs a value", force->pair_style);
+      default_horizon = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (default_horizon <= 0.0)
+        error->all(FLERR, "Illegal pair_style {} command: horizon must be > 0, got {}",
+                   force->pair_style, default_horizon);
+      iarg += 2;
+    } else {
+      error->all(FLERR, "Illegal pair_style {} command: unexpected argument '{}'",
+                 force->pair_style, arg[iarg]);
+    }
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -238,7 +256,10 @@ void PairPeriLPSVisco::parse_material_arguments(int narg, char **arg, int first,
 {
   std::vector<std::string> words(arg + first, arg + narg);
   std::string message;
-  if (!parse_material_keywords(words, m, message) || !finalize_material(m, message))
+  if (!parse_material_keywords(words, m, message))
+    error->all(FLERR, "pair_coeff {} {}: {}", arg[0], arg[1], message);
+  if (m.horizon == 0.0) m.horizon = default_horizon;
+  if (!finalize_material(m, message))
     error->all(FLERR, "pair_coeff {} {}: {}", arg[0], arg[1], message);
   if (!viscoelastic_allowed && m.is_viscoelastic())
     error->all(FLERR, "pair_coeff {} {}: pair style {} is elastic; use peri/lps-visco for Prony "
@@ -296,7 +317,13 @@ void PairPeriLPSVisco::read_material_file_coeff(int narg, char **arg)
     for (size_t k = 0; k < materials.size(); k++)
       if (materials[k].name == name) index = (int) k;
     if (index < 0) {
-      materials.push_back(filemat[found]);
+      Material m = filemat[found];
+      if (m.horizon == 0.0) m.horizon = default_horizon;
+      if (!finalize_material(m, message))
+        error->all(FLERR, "pair_coeff * * {}: material '{}': {}{}", arg[2], name, message,
+                   m.horizon > 0.0 ? "" : " (give it in the file or as 'pair_style " +
+                   std::string(force->pair_style) + " horizon <delta>')");
+      materials.push_back(m);
       index = (int) materials.size() - 1;
     }
     set_material(i, index);
@@ -368,7 +395,7 @@ double PairPeriLPSVisco::init_one(int i, int j)
 
 double PairPeriLPSVisco::lattice_half_spacing() const
 {
-  return 0.5 * domain->lattice->xlattice;
+  return 0.5 * lattice_spacing;
 }
 
 int PairPeriLPSVisco::deviatoric_terms_max() const
@@ -396,21 +423,32 @@ void PairPeriLPSVisco::init_style()
   if (strcmp(update->unit_style, "si") != 0)
     error->all(FLERR, "Pair style {} requires units si (material constants are SI), got units {}",
                force->pair_style, update->unit_style);
-  if (domain->lattice == nullptr || domain->lattice->style == Lattice::NONE)
+  // the lattice spacing sets the partial-volume ramp and the contact distance; it is kept in
+  // restart files, so a restarted run needs no lattice command
+  const Lattice *lat = domain->lattice;
+  if (lat && lat->style != Lattice::NONE) {
+    if (lat->xlattice != lat->ylattice || lat->xlattice != lat->zlattice)
+      error->all(FLERR, "Pair style {} needs a lattice with the same spacing in x, y and z, got "
+                 "{} {} {}", force->pair_style, lat->xlattice, lat->ylattice, lat->zlattice);
+    if (lattice_spacing > 0.0 && lat->xlattice != lattice_spacing && fix_family &&
+        fix_family->family_built())
+      error->all(FLERR, "Pair style {}: lattice spacing changed from {} to {} after the bond "
+                 "family was built", force->pair_style, lattice_spacing, lat->xlattice);
+    lattice_spacing = lat->xlattice;
+  } else if (lattice_spacing <= 0.0) {
     error->all(FLERR, "Pair style {} requires a lattice (e.g. 'lattice sc <spacing>'): its "
                "spacing sets the partial-volume and contact distances", force->pair_style);
-  const Lattice *lat = domain->lattice;
-  if (lat->xlattice != lat->ylattice || lat->xlattice != lat->zlattice)
-    error->all(FLERR, "Pair style {} needs a lattice with the same spacing in x, y and z, got "
-               "{} {} {}", force->pair_style, lat->xlattice, lat->ylattice, lat->zlattice);
+  }
+  const double lc = lattice_spacing;
 
   const int ntypes = atom->ntypes;
   for (int i = 1; i <= ntypes; i++) {
-    if (type_material[i] < 0) continue;
+    if (type_material[i] < 0)
+      error->all(FLERR, "No material (pair_coeff {} {}) for atom type {}", i, i, i);
     const Material &m = materials[type_material[i]];
-    if (m.horizon < lat->xlattice)
+    if (m.horizon < lc)
       error->all(FLERR, "Pair style {}: horizon {} of atom type {} is smaller than the lattice "
-                 "spacing {}: no bonds would form", force->pair_style, m.horizon, i, lat->xlattice);
+                 "spacing {}: no bonds would form", force->pair_style, m.horizon, i, lc);
   }
 
   request_half_list(lmp, this, instance_me);
@@ -532,8 +570,7 @@ void PairPeriLPSVisco::compute_contact(int eflag)
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
   const int periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
-  const double lc = domain->lattice->xlattice;
-  const double contact_max = 1.35 * lc;
+  const double contact_max = 1.35 * lattice_spacing;
 
   const int inum = list->inum;
   const int *ilist = list->ilist;
@@ -837,7 +874,7 @@ static std::string material_to_keywords(const Material &m)
 void PairPeriLPSVisco::write_restart(FILE *fp)
 {
   std::ostringstream out;
-  out << materials.size() << "\n";
+  out << fmt::format("{:.17g}", lattice_spacing) << "\n" << materials.size() << "\n";
   for (const auto &m : materials) out << m.name << "\n" << material_to_keywords(m) << "\n";
   for (int i = 1; i <= atom->ntypes; i++) {
     out << type_material[i];
@@ -864,9 +901,10 @@ void PairPeriLPSVisco::read_restart(FILE *fp)
 
   std::istringstream in(text);
   std::string line;
-  size_t count = 0;
   std::getline(in, line);
-  count = std::stoul(line);
+  lattice_spacing = std::stod(line);
+  std::getline(in, line);
+  const size_t count = std::stoul(line);
   materials.clear();
   for (size_t k = 0; k < count; k++) {
     Material m;

@@ -62,6 +62,8 @@ class PairPeriLPSVisco : public Pair {
   enum InterfaceMode { UNSET = 0, SAME, BONDED, NONE };
 
   bool viscoelastic_allowed;    // false for peri/lps-tc
+  double default_horizon;       // pair_style ... horizon <delta>, 0: none
+  double lattice_spacing;       // lc, from the lattice command or a restart file
   std::vector<PeriVisco::Material> materials;
   int *type_material;    // material index of each atom type, -1: not set
   int **interface_mode;

@@ -200,14 +200,14 @@ bool parse_material_keywords(const std::vector<std::string> &words, Material &m,
   return true;
 }
 
-bool finalize_material(Material &m, std::string &message)
+bool finalize_material(Material &m, std::string &message, bool need_horizon)
 {
   std::ostringstream out;
   if (!(m.bulk > 0.0)) {
     out << "bulk modulus must be > 0, got " << m.bulk;
   } else if (!(m.shear > 0.0)) {
     out << "shear modulus must be > 0, got " << m.shear;
-  } else if (!(m.horizon > 0.0)) {
+  } else if (m.horizon < 0.0 || (need_horizon && !(m.horizon > 0.0))) {
     out << "'horizon' must be given and > 0, got " << m.horizon;
   } else if (m.density < 0.0) {
     out << "'density' must be > 0, got " << m.density;
@@ -233,7 +233,7 @@ bool finalize_material(Material &m, std::string &message)
   if (m.sigma_c > 0.0) m.critical_stretch_compression = m.sigma_c / m.youngs();
   // ordinary state-based critical stretch from the fracture energy (Madenci & Oterkus 2014):
   // s0 = sqrt(G0 / ((3 G + (3/4)^4 (K - 5 G / 3)) delta))
-  if (m.fracture_energy > 0.0) {
+  if (m.fracture_energy > 0.0 && m.horizon > 0.0) {
     const double k = m.bulk, g = m.shear;
     const double denom = (3.0 * g + std::pow(0.75, 4) * (k - 5.0 * g / 3.0)) * m.horizon;
     if (!(denom > 0.0)) {
@@ -278,7 +278,7 @@ bool read_material_file(const std::string &text, const std::string &filename,
     }
     std::vector<std::string> keys(pending.begin() + 1, pending.end());
     std::string what;
-    if (!parse_material_keywords(keys, m, what) || !finalize_material(m, what)) {
+    if (!parse_material_keywords(keys, m, what) || !finalize_material(m, what, false)) {
       message = filename + ":" + std::to_string(first_line) + ": material '" + m.name + "': " +
           what;
       return false;

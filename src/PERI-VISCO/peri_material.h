@@ -67,7 +67,8 @@ namespace PeriVisco {
                                std::string &message);
 
   // Checks ranges and derives the critical stretches; false with 'message' naming the value.
-  bool finalize_material(Material &m, std::string &message);
+  // A material file may leave the horizon (a property of the discretisation) to the input.
+  bool finalize_material(Material &m, std::string &message, bool need_horizon = true);
 
   // Reads every material of a material file (see doc/pair_peri_lps_visco.rst for the format).
   // Returns false with 'message' = "<file>:<line>: <what>" on the first error.

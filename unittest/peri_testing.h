@@ -1,0 +1,155 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   PERI-VISCO tests: a LAMMPS instance driven through the C++ library API
+   (modelled on unittest/testing/core.h of the LAMMPS tree).
+------------------------------------------------------------------------- */
+
+#ifndef PERI_TESTING_H
+#define PERI_TESTING_H
+
+#include "atom.h"
+#include "exceptions.h"
+#include "input.h"
+#include "lammps.h"
+#include "library.h"
+#include "modify.h"
+#include "variable.h"
+
+#include "gtest/gtest.h"
+#include <mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace PeriTesting {
+
+// One LAMMPS instance on a communicator (MPI_COMM_WORLD by default), silent.
+class Instance {
+ public:
+  explicit Instance(MPI_Comm comm = MPI_COMM_WORLD, bool verbose = false)
+  {
+    std::vector<std::string> args = {"peri_tests", "-log", "none", "-nocite"};
+    if (verbose) args.insert(args.end(), {"-echo", "screen"});
+    else args.insert(args.end(), {"-echo", "none", "-screen", "none"});
+    std::vector<char *> argv;
+    for (auto &a : args) argv.push_back(&a[0]);
+    lmp = new LAMMPS_NS::LAMMPS((int) argv.size(), argv.data(), comm);
+  }
+  ~Instance() { delete lmp; }
+  Instance(const Instance &) = delete;
+  Instance &operator=(const Instance &) = delete;
+
+  void command(const std::string &line) { lmp->input->one(line); }
+  void commands(const std::string &block)
+  {
+    size_t start = 0;
+    while (start <= block.size()) {
+      size_t end = block.find('\n', start);
+      if (end == std::string::npos) end = block.size();
+      std::string line = block.substr(start, end - start);
+      if (line.find_first_not_of(" \t") != std::string::npos) command(line);
+      start = end + 1;
+    }
+  }
+  // message of the LAMMPS error that the block raises, "" if none
+  std::string error_of(const std::string &block)
+  {
+    try {
+      commands(block);
+    } catch (LAMMPS_NS::LAMMPSException &e) {
+      return e.message;
+    }
+    return "";
+  }
+  double equal(const std::string &expression)
+  {
+    return lmp->input->variable->compute_equal(expression);
+  }
+  // per-atom values ordered by atom ID, on every rank ("x", "f", "v", "c_ID", "f_ID", ...)
+  std::vector<double> gather(const std::string &name, int count)
+  {
+    const auto natoms = static_cast<size_t>(lmp->atom->natoms);
+    std::vector<double> data(natoms * count, 0.0);
+    std::string n = name;
+    if (name.rfind("c_", 0) == 0 || name.rfind("f_", 0) == 0 || name.rfind("v_", 0) == 0)
+      lammps_gather(lmp, &n[0], 1, count, data.data());
+    else
+      lammps_gather_atoms(lmp, &n[0], 1, count, data.data());
+    return data;
+  }
+
+  // the same, ordered by reference position (atom IDs depend on the decomposition that
+  // created the atoms, positions do not)
+  std::vector<double> gather_by_position(const std::string &name, int count)
+  {
+    auto values = gather(name, count);
+    auto x0 = gather("x0", 3);
+    const size_t n = x0.size() / 3;
+    std::vector<size_t> order(n);
+    for (size_t i = 0; i < n; i++) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      for (int k = 0; k < 3; k++)
+        if (x0[3 * a + k] != x0[3 * b + k]) return x0[3 * a + k] < x0[3 * b + k];
+      return false;
+    });
+    std::vector<double> sorted(values.size());
+    for (size_t i = 0; i < n; i++)
+      for (int k = 0; k < count; k++) sorted[i * count + k] = values[order[i] * count + k];
+    return sorted;
+  }
+
+  LAMMPS_NS::LAMMPS *lmp;
+};
+
+inline double max_abs(const std::vector<double> &a)
+{
+  double m = 0.0;
+  for (double v : a) m = std::fmax(m, std::fabs(v));
+  return m;
+}
+
+inline double max_abs_diff(const std::vector<double> &a, const std::vector<double> &b)
+{
+  double m = 0.0;
+  for (size_t i = 0; i < a.size() && i < b.size(); i++) m = std::fmax(m, std::fabs(a[i] - b[i]));
+  return m;
+}
+
+inline int world_rank()
+{
+  int me;
+  MPI_Comm_rank(MPI_COMM_WORLD, &me);
+  return me;
+}
+
+inline int world_size()
+{
+  int n;
+  MPI_Comm_size(MPI_COMM_WORLD, &n);
+  return n;
+}
+
+// a block of glass-like material on a simple cubic lattice, SI units
+inline std::string block_deck(int nx, int ny, int nz, double spacing, int ntypes = 1,
+                              const std::string &boundary = "s s s")
+{
+  char buf[1024];
+  snprintf(buf, sizeof(buf),
+           "units si\n"
+           "boundary %s\n"
+           "atom_style peri\n"
+           "atom_modify map array\n"
+           "lattice sc %.17g\n"
+           "region box block 0 %d 0 %d 0 %d\n"
+           "create_box %d box\n"
+           "create_atoms 1 box\n"
+           "set group all density 2500\n"
+           "set group all volume %.17g\n",
+           boundary.c_str(), spacing, nx, ny, nz, ntypes, spacing * spacing * spacing);
+  return buf;
+}
+
+}    // namespace PeriTesting
+
+#endif

@@ -1,0 +1,232 @@
+/* PERI-VISCO tests: pair peri/lps-tc (elastic-brittle glass) against LAMMPS's peri/lps,
+   failure thresholds, momentum, rank-count independence and restart. */
+
+#include "peri_testing.h"
+
+#include <cstdio>
+#include <string>
+
+using namespace PeriTesting;
+
+namespace {
+
+const double LC = 1.0e-3;          // lattice spacing, m
+const double HORIZON = 3.015e-3;   // delta = 3.015 lc, the LAMMPS examples' ratio
+const double K_GLASS = 41.1e9, G_GLASS = 30.8e9;
+
+// A bar at rest for two steps, then both ends pulled apart fast enough to break bonds.
+std::string pulled_bar(const std::string &pair_lines, double speed = 20.0, double dt = 1.0e-8)
+{
+  return block_deck(16, 4, 4, LC) + pair_lines + fmt::format("timestep {}\n", dt) +
+      "fix 1 all nve\n"
+      "compute d all damage/atom\n"
+      "thermo 0\n"
+      "run 2\n"
+      "region left block INF 2 INF INF INF INF\n"
+      "region right block 14 INF INF INF INF INF\n"
+      "group left region left\n"
+      "group right region right\n" +
+      "velocity left set -" + std::to_string(speed) + " 0 0 units box\n" +
+      "velocity right set " + std::to_string(speed) + " 0 0 units box\n";
+}
+
+std::string lps_tc_coeff(double s0t, double s0c = 0.0)
+{
+  std::string c = fmt::format("pair_style peri/lps-tc\npair_coeff * * bulk {} shear {} horizon {}"
+                              " s0t {}", K_GLASS, G_GLASS, HORIZON, s0t);
+  if (s0c > 0.0) c += fmt::format(" s0c {}", s0c);
+  return c + "\n";
+}
+
+}    // namespace
+
+// LAMMPS's peri/lps with alpha = 0 is the same model with a tension-only critical stretch:
+// same input, same steps, same forces, positions and broken bonds (to round-off).
+TEST(PairPeriLPSTC, AgreesWithLammpsPeriLPS)
+{
+  const double s0 = 2.0e-3;
+  Instance ours, lammps;
+  ours.commands(pulled_bar(lps_tc_coeff(s0)));
+  lammps.commands(pulled_bar(fmt::format("pair_style peri/lps\npair_coeff * * {} {} {} {} 0.0\n",
+                                         K_GLASS, G_GLASS, HORIZON, s0)));
+  for (int stage = 0; stage < 3; stage++) {
+    ours.command("run 100");
+    lammps.command("run 100");
+    auto x_ours = ours.gather("x", 3), x_lammps = lammps.gather("x", 3);
+    auto f_ours = ours.gather("f", 3), f_lammps = lammps.gather("f", 3);
+    auto d_ours = ours.gather("c_d", 1), d_lammps = lammps.gather("c_d", 1);
+    EXPECT_LT(max_abs_diff(x_ours, x_lammps), 1.0e-13 * LC) << "after " << (stage + 1) * 100;
+    EXPECT_LT(max_abs_diff(f_ours, f_lammps), 1.0e-10 * max_abs(f_lammps));
+    EXPECT_LT(max_abs_diff(d_ours, d_lammps), 1.0e-14);
+  }
+  // the test means something only if bonds did break
+  auto d = ours.gather("c_d", 1);
+  double total = 0.0;
+  for (double v : d) total += v;
+  EXPECT_GT(total, 1.0);
+}
+
+// Uniaxial stretch e along x: x-aligned bonds have stretch exactly e, all others less.
+// Just above s0t every x-aligned bond breaks in tension, just below none does; the same for
+// -s0c in compression.
+class Thresholds : public ::testing::TestWithParam<double> {};
+
+static double broken_after_uniaxial(double strain, double s0t, double s0c, double &compression)
+{
+  Instance lmp;
+  lmp.commands(block_deck(10, 4, 4, LC) + lps_tc_coeff(s0t, s0c) +
+               "compute p all pair peri/lps-tc\n"
+               "thermo_style custom step c_p[1] c_p[2]\n"
+               "run 0\n" +
+               fmt::format("displace_atoms all ramp x 0.0 {:.17g} x 0.0 0.010 units box\n",
+                           strain * 0.010) +
+               "run 0\n");
+  compression = lmp.equal("c_p[2]");
+  return lmp.equal("c_p[1]");
+}
+
+TEST(PairPeriLPSTC, TensileThreshold)
+{
+  const double s0t = 1.0e-4, s0c = 1.0e-3;
+  double comp;
+  // 11 x 5 x 5 atoms; x-aligned bonds within 3.015 lc: (10 + 9 + 8) per line, 25 lines
+  EXPECT_DOUBLE_EQ(broken_after_uniaxial(s0t * (1.0 + 1.0e-6), s0t, s0c, comp), 675.0);
+  EXPECT_DOUBLE_EQ(comp, 0.0);
+  EXPECT_DOUBLE_EQ(broken_after_uniaxial(s0t * (1.0 - 1.0e-6), s0t, s0c, comp), 0.0);
+  EXPECT_DOUBLE_EQ(comp, 0.0);
+}
+
+TEST(PairPeriLPSTC, CompressiveThreshold)
+{
+  const double s0t = 1.0e-4, s0c = 1.0e-3;
+  double comp;
+  EXPECT_DOUBLE_EQ(broken_after_uniaxial(-s0c * (1.0 + 1.0e-6), s0t, s0c, comp), 0.0);
+  EXPECT_DOUBLE_EQ(comp, 675.0);
+  EXPECT_DOUBLE_EQ(broken_after_uniaxial(-s0c * (1.0 - 1.0e-6), s0t, s0c, comp), 0.0);
+  EXPECT_DOUBLE_EQ(comp, 0.0);
+  // without s0c, compression never breaks a bond (the LAMMPS peri/lps rule)
+  EXPECT_DOUBLE_EQ(broken_after_uniaxial(-5.0 * s0c, s0t, 0.0, comp), 0.0);
+  EXPECT_DOUBLE_EQ(comp, 0.0);
+}
+
+// Sum of force density times volume over all particles vanishes, with two materials bonded
+// across their interface, unequal particle volumes and a random (nonuniform) dilatation.
+TEST(PairPeriLPSTC, ConservesLinearMomentumAcrossMaterials)
+{
+  Instance lmp;
+  lmp.commands(block_deck(8, 6, 6, LC, 2) +
+               "region upper block INF INF INF INF 3 INF\n"
+               "set region upper type 2\n"
+               "set type 2 volume 0.8e-9\n"
+               "pair_style peri/lps-tc\n" +
+               fmt::format("pair_coeff 1 1 bulk {} shear {} horizon {} s0t 1.0\n", K_GLASS,
+                           G_GLASS, HORIZON) +
+               fmt::format("pair_coeff 2 2 bulk 2.6e8 shear 5.3e6 horizon {} s0t 1.0\n",
+                           HORIZON) +
+               "pair_coeff 1 2 bonded\n"
+               "run 0\n"
+               "displace_atoms all random 2.0e-6 2.0e-6 2.0e-6 8123 units box\n"
+               "run 0\n");
+  auto f = lmp.gather("f", 3);
+  auto v = lmp.gather("vfrac", 1);
+  double net[3] = {0, 0, 0}, scale = 0.0;
+  for (size_t i = 0; i < v.size(); i++)
+    for (int k = 0; k < 3; k++) {
+      net[k] += f[3 * i + k] * v[i];
+      scale = std::fmax(scale, std::fabs(f[3 * i + k] * v[i]));
+    }
+  ASSERT_GT(scale, 0.0);
+  for (int k = 0; k < 3; k++) EXPECT_LT(std::fabs(net[k]), 1.0e-12 * scale * v.size()) << k;
+}
+
+// The total energy (kinetic + strain, both as sums of densities, the LAMMPS PERI convention)
+// of a freely vibrating body is conserved by velocity Verlet: the largest deviation is small
+// and falls as dt^2.
+static double energy_error(double dt, int steps, double &strain_share)
+{
+  Instance lmp;
+  lmp.commands(pulled_bar(lps_tc_coeff(1.0), 5.0, dt) +
+               "thermo_style custom step ke pe etotal\n"
+               "run 0\n");
+  const double e0 = lmp.equal("etotal");
+  double worst = 0.0, pe_max = 0.0;
+  for (int k = 0; k < 20; k++) {
+    lmp.command(fmt::format("run {}", steps / 20));
+    worst = std::fmax(worst, std::fabs(lmp.equal("etotal") - e0));
+    pe_max = std::fmax(pe_max, lmp.equal("pe"));
+  }
+  strain_share = pe_max / e0;
+  return worst / e0;
+}
+
+TEST(PairPeriLPSTC, ConservesEnergyWithoutFracture)
+{
+  double share1, share2;
+  const double err1 = energy_error(1.0e-8, 400, share1);
+  const double err2 = energy_error(0.5e-8, 800, share2);
+  EXPECT_GT(share1, 0.3);    // energy went into strain and back
+  EXPECT_LT(err1, 1.0e-3);
+  EXPECT_GT(err1 / err2, 3.0);    // second order in dt
+  EXPECT_LT(err1 / err2, 5.0);
+}
+
+// The same crack on any number of MPI ranks, bit for bit, with atoms migrating.
+TEST(PairPeriLPSTC, RankCountIndependent)
+{
+  const std::string deck = pulled_bar(lps_tc_coeff(2.0e-3), 30.0) +
+      "neighbor 1.0e-4 bin\n"
+      "neigh_modify every 1 delay 0 check yes\n"
+      "velocity all set 100.0 0 0 sum yes units box\n"
+      "run 300\n";
+  Instance world(MPI_COMM_WORLD);
+  world.commands(deck);
+  auto x_world = world.gather_by_position("x", 3);
+  auto d_world = world.gather_by_position("c_d", 1);
+
+  MPI_Comm self;
+  MPI_Comm_split(MPI_COMM_WORLD, world_rank() == 0 ? 0 : MPI_UNDEFINED, 0, &self);
+  if (world_rank() == 0) {
+    Instance serial(self);
+    serial.commands(deck);
+    auto x_serial = serial.gather_by_position("x", 3);
+    auto d_serial = serial.gather_by_position("c_d", 1);
+    double total = 0.0;
+    for (double v : d_serial) total += v;
+    EXPECT_GT(total, 1.0);
+    EXPECT_EQ(max_abs_diff(x_world, x_serial), 0.0) << world_size() << " ranks";
+    EXPECT_EQ(max_abs_diff(d_world, d_serial), 0.0) << world_size() << " ranks";
+  }
+  if (self != MPI_COMM_NULL) MPI_Comm_free(&self);
+}
+
+// write_restart / read_restart and continue: the same as the uninterrupted run
+TEST(PairPeriLPSTC, RestartContinues)
+{
+  const std::string deck = pulled_bar(lps_tc_coeff(2.0e-3), 30.0) + "run 150\n";
+  char file[64];
+  snprintf(file, sizeof(file), "peri_tc_restart_%d.bin", world_size());
+  std::vector<double> x_full, d_full;
+  {
+    Instance lmp;
+    lmp.commands(deck);
+    lmp.command(std::string("write_restart ") + file);
+    lmp.command("run 150");
+    x_full = lmp.gather("x", 3);
+    d_full = lmp.gather("c_d", 1);
+  }
+  Instance again;
+  again.commands(std::string("read_restart ") + file + "\n"
+                 "fix 1 all nve\n"
+                 "compute d all damage/atom\n"
+                 "run 150\n");
+  auto x = again.gather("x", 3);
+  auto d = again.gather("c_d", 1);
+  if (world_size() == 1) {
+    EXPECT_EQ(max_abs_diff(x, x_full), 0.0);
+    EXPECT_EQ(max_abs_diff(d, d_full), 0.0);
+  } else {
+    EXPECT_LT(max_abs_diff(x, x_full), 1.0e-12 * LC);
+    EXPECT_LT(max_abs_diff(d, d_full), 1.0e-12);
+  }
+  if (world_rank() == 0) remove(file);
+}
