@@ -65,7 +65,8 @@ add_subdirectory(${LAMMPS_SOURCE_DIR}/cmake ${CMAKE_BINARY_DIR}/lammps EXCLUDE_F
 
 target_sources(lammps PRIVATE ${PERI_VISCO_SOURCES})
 target_include_directories(lammps PRIVATE ${PERI_VISCO_SOURCE_DIR})
-target_compile_definitions(lammps PRIVATE PERI_VISCO_LAMMPS_VERSION=${PERI_VISCO_LAMMPS_VERSION})
+target_compile_definitions(lammps PRIVATE PERI_VISCO_LAMMPS_VERSION=${PERI_VISCO_LAMMPS_VERSION}
+  PERI_VISCO_POTENTIALS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/potentials")
 
 add_custom_target(peri-visco-lmp ALL DEPENDS lmp lammps)
 

@@ -19,7 +19,8 @@ endfunction()
 peri_test_executable(peri_visco_tests
   test_pair_peri_lps_tc.cpp
   test_bad_input.cpp
-  test_material_file.cpp)
+  test_material_file.cpp
+  test_pair_peri_lps_visco.cpp)
 
 peri_test_executable(peri_visco_plugin_tests test_plugin.cpp)
 target_compile_definitions(peri_visco_plugin_tests PRIVATE

@@ -24,6 +24,7 @@
 #include "neigh_list.h"
 #include "neighbor.h"
 #include "peri_visco_compat.h"
+#include "tokenizer.h"
 #include "update.h"
 
 #include <cmath>
@@ -279,7 +280,7 @@ void PairPeriLPSVisco::read_material_file_coeff(int narg, char **arg)
   std::string text;
   int length = 0;
   if (comm->me == 0) {
-    FILE *fp = utils::open_potential(arg[2], lmp, nullptr);
+    FILE *fp = open_material_file(arg[2]);
     if (fp == nullptr) {
       length = -1;
     } else {
@@ -334,6 +335,30 @@ void PairPeriLPSVisco::read_material_file_coeff(int narg, char **arg)
   for (int i = 1; i <= ntypes; i++)
     for (int j = i + 1; j <= ntypes; j++)
       interface_mode[i][j] = (type_index[i] == type_index[j]) ? SAME : NONE;
+}
+
+/* ----------------------------------------------------------------------
+   a material file as given, else in each folder of $LAMMPS_POTENTIALS, else this package's
+   potentials folder, else wherever LAMMPS's own potential search finds it (Debian's LAMMPS
+   patches that search to /usr/share/lammps/potentials and ignores $LAMMPS_POTENTIALS)
+------------------------------------------------------------------------- */
+
+FILE *PairPeriLPSVisco::open_material_file(const std::string &name)
+{
+  std::vector<std::string> candidates = {name};
+  if (!name.empty() && name[0] != '/') {
+    const char *env = getenv("LAMMPS_POTENTIALS");
+    if (env) {
+      for (const auto &dir : Tokenizer(env, ":").as_vector())
+        candidates.push_back(utils::path_join(dir, name));
+    }
+#ifdef PERI_VISCO_POTENTIALS_DIR
+    candidates.push_back(utils::path_join(PERI_VISCO_POTENTIALS_DIR, name));
+#endif
+  }
+  for (const auto &path : candidates)
+    if (utils::file_is_readable(path)) return fopen(path.c_str(), "r");
+  return utils::open_potential(name, lmp, nullptr);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -642,9 +667,10 @@ void PairPeriLPSVisco::compute_dilatation()
   double *weighted = theta + nmax;
   double *bulk_term = theta + 2 * nmax;
 
+  // the history advances once per timestep; a second force call on the same step (the setup
+  // of a new run, a restart) leaves it where it is
   const bigint history_step = fix_family->history_step;
   const bool advance = history_step >= 0 && update->ntimestep != history_step;
-  const bool initialize = history_step < 0;
 
   for (int i = 0; i < nlocal; i++) {
     const int itype = type[i];
@@ -680,7 +706,9 @@ void PairPeriLPSVisco::compute_dilatation()
         }
         p -= m.volumetric_prony[k].fraction * m.bulk * thb;
       }
-      if (advance || initialize) h[0] = th;
+      // positions changed between runs (displace_atoms, change_box) are a jump: the
+      // dashpots do not move, the elastic part takes it
+      h[0] = th;
     }
     bulk_term[i] = p;
   }
@@ -713,7 +741,6 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
   const int stride_half = fix_family->history_per_bond / 2;
   const bigint history_step = fix_family->history_step;
   const bool advance = VISCO && history_step >= 0 && update->ntimestep != history_step;
-  const bool initialize = VISCO && history_step < 0;
 
   for (int i = 0; i < nlocal; i++) {
     if (weighted[i] <= 0.0) continue;
@@ -770,7 +797,7 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
             }
             dev -= gk * eb;
           }
-          if (advance || initialize) hs[0] = ed;
+          hs[0] = ed;
         }
       }
 

@@ -15,6 +15,7 @@ PairStyle(peri/lps-visco,PairPeriLPSVisco);
 #include "peri_lps_kernel.h"
 #include "peri_material.h"
 
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -92,6 +93,7 @@ class PairPeriLPSVisco : public Pair {
   void set_material(int itype, int index);
   void parse_material_arguments(int narg, char **arg, int first, PeriVisco::Material &m);
   void read_material_file_coeff(int narg, char **arg);
+  FILE *open_material_file(const std::string &name);
   void update_relaxation_steps();
   void compute_contact(int eflag);
   void compute_dilatation();

@@ -67,9 +67,15 @@ namespace PeriVisco {
   // for x -> 0 (series) and tends to 1 for x -> infinity.
   inline double ramp_factor(double x)
   {
-    if (x < 1.0e-2)
-      return x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x * (1.0 / 120.0 -
-                                                       x * (1.0 / 720.0 - x / 5040.0)))));
+    if (x < 0.1) {
+      // x/2 - x^2/6 + x^3/24 - ... = sum_n (-1)^n x^(n+1) / (n+2)!, 11 terms: 1e-19 at x = 0.1
+      double term = x / 2.0, sum = 0.0;
+      for (int n = 0; n < 11; n++) {
+        sum += term;
+        term *= -x / (n + 3);
+      }
+      return sum;
+    }
     return (x + std::expm1(-x)) / x;
   }
 

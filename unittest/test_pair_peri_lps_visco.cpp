@@ -1,0 +1,450 @@
+/* PERI-VISCO tests: pair peri/lps-visco (Prony viscoelasticity, PVB) and laminated scenes. */
+
+#include "peri_testing.h"
+
+#include "domain.h"
+#include "fix_peri_neigh_visco.h"
+#include "force.h"
+#include "modify.h"
+#include "pair_peri_lps_visco.h"
+#include "peri_lps_kernel.h"
+#include "update.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+using namespace PeriTesting;
+using LAMMPS_NS::PeriVisco::RelaxationStep;
+using LAMMPS_NS::PeriVisco::ramp_factor;
+
+namespace {
+
+const double LC = 1.0e-3;
+const double HORIZON = 3.015e-3;
+// a PVB-like material stiff enough to run at glass time steps: K, G of the paper's PVB x 100
+const double K_PVB = 2.633e10, G_PVB = 5.302e8;
+
+std::string visco_coeff(const std::string &prony, double s0t = 0.0)
+{
+  std::string c = fmt::format("pair_style peri/lps-visco\npair_coeff * * bulk {} shear {} horizon "
+                              "{} {}", K_PVB, G_PVB, HORIZON, prony);
+  if (s0t > 0.0) c += fmt::format(" s0t {}", s0t);
+  return c + "\n";
+}
+
+std::string elastic_coeff(double shear, double s0t = 0.0)
+{
+  std::string c = fmt::format("pair_style peri/lps-tc\npair_coeff * * bulk {} shear {} horizon {}",
+                              K_PVB, shear, HORIZON);
+  if (s0t > 0.0) c += fmt::format(" s0t {}", s0t);
+  return c + "\n";
+}
+
+// a bar at rest for two steps, then both ends pulled apart
+std::string pulled_bar(const std::string &pair_lines, double speed, double dt = 2.0e-8)
+{
+  return block_deck(16, 4, 4, LC) + pair_lines + fmt::format("timestep {}\n", dt) +
+      "fix 1 all nve\n"
+      "compute d all damage/atom\n"
+      "compute p all pair " + std::string(pair_lines.find("visco") != std::string::npos ?
+                                          "peri/lps-visco" : "peri/lps-tc") + "\n"
+      "thermo_style custom step ke pe c_p[1] c_p[4]\n"
+      "thermo 0\n"
+      "run 2\n"
+      "region left block INF 2 INF INF INF INF\n"
+      "region right block 14 INF INF INF INF INF\n"
+      "group left region left\n"
+      "group right region right\n" +
+      fmt::format("velocity left set -{} 0 0 units box\n", speed) +
+      fmt::format("velocity right set {} 0 0 units box\n", speed);
+}
+
+}    // namespace
+
+/* ---- the exponential update, alone ---------------------------------------------------------- */
+
+// beta(x) = 1 - (1 - exp(-x)) / x in long double from its series or closed form
+static long double ramp_reference(long double x)
+{
+  if (x < 2.0L) {
+    long double term = x / 2.0L, sum = 0.0L;
+    for (int n = 0; n < 60; n++) {
+      sum += term;
+      term *= -x / (n + 3);
+    }
+    return sum;
+  }
+  return (x - 1.0L + expl(-x)) / x;
+}
+
+TEST(RelaxationStep, RampFactorKeepsItsDigits)
+{
+  for (double x : {1e-14, 1e-10, 1e-6, 1e-3, 0.0999, 0.1001, 0.5, 1.0, 10.0, 1e3, 1e8, 1e15}) {
+    const double ref = (double) ramp_reference(x);
+    EXPECT_NEAR(ramp_factor(x), ref, 1e-14 * ref) << "x = " << x;
+  }
+}
+
+// held deviatoric extension ed from eb = 0: eb(t) = ed (1 - exp(-t/tau)) exactly, so the bond
+// force follows f0 [(1 - lambda) + lambda exp(-t/tau)] (Peridigm's twoPoint_SLS_Relaxation)
+TEST(RelaxationStep, HeldExtensionRelaxesExactly)
+{
+  const double lambda = 0.5, tau = 2.0e-4, ed = 1.0e-3;
+  for (double dt : {1.0e-9, 1.0e-6, 1.0e-4, 1.0e-2}) {
+    RelaxationStep step;
+    step.set(dt, tau);
+    double eb = 0.0;
+    for (int n = 1; n <= 200; n++) {
+      eb = step.advance(ed, ed, eb);
+      const double t = n * dt;
+      const double f = (1.0 - lambda) * ed + lambda * (ed - eb);
+      const double f_exact = ed * ((1.0 - lambda) + lambda * exp(-t / tau));
+      ASSERT_NEAR(f, f_exact, 1e-6 * ed) << "dt " << dt << " step " << n;
+    }
+  }
+}
+
+// tau << dt: the dashpot is relaxed at once and stays bounded; tau >> dt: nothing relaxes
+TEST(RelaxationStep, StableAtBothLimits)
+{
+  RelaxationStep fast, slow;
+  fast.set(1.0e-6, 1.0e-18);
+  slow.set(1.0e-6, 1.0e12);
+  double eb_fast = 0.0, eb_slow = 0.0, ed = 0.0;
+  for (int n = 1; n <= 1000; n++) {
+    const double ed_new = 1.0e-3 * sin(0.01 * n);
+    eb_fast = fast.advance(ed, ed_new, eb_fast);
+    eb_slow = slow.advance(ed, ed_new, eb_slow);
+    ed = ed_new;
+    ASSERT_NEAR(eb_fast, ed, 1e-12 * 1e-3);
+    ASSERT_LT(std::fabs(eb_slow), 1e-3 * 1e-6 * n);
+  }
+}
+
+/* ---- the pair style ------------------------------------------------------------------------- */
+
+// lambda = 0 is the elastic material, bit for bit, fracture included
+TEST(PairPeriLPSVisco, LambdaZeroIsPeriLPSTC)
+{
+  Instance visco, elastic;
+  visco.commands(pulled_bar(visco_coeff("lambda 0.0 tau 1.0e-7", 2.0e-3), 40.0) + "run 300\n");
+  elastic.commands(pulled_bar(elastic_coeff(G_PVB, 2.0e-3), 40.0) + "run 300\n");
+  EXPECT_EQ(max_abs_diff(visco.gather("x", 3), elastic.gather("x", 3)), 0.0);
+  EXPECT_GT(visco.equal("c_p[1]"), 10.0);
+}
+
+// tau << dt behaves as the long-term material, tau >> dt as the instantaneous one
+TEST(PairPeriLPSVisco, LimitsOfTheRelaxationTime)
+{
+  const double lambda = 0.6;
+  struct Limit {
+    double tau, shear;
+  };
+  for (const Limit &lim : {Limit{1.0e-16, (1.0 - lambda) * G_PVB}, Limit{1.0e6, G_PVB}}) {
+    Instance visco, elastic;
+    visco.commands(pulled_bar(visco_coeff(fmt::format("lambda {} tau {}", lambda, lim.tau)), 5.0) +
+                   "run 300\n");
+    elastic.commands(pulled_bar(elastic_coeff(lim.shear), 5.0) + "run 300\n");
+    const auto x0 = elastic.gather("x0", 3);
+    auto xv = visco.gather("x", 3), xe = elastic.gather("x", 3);
+    double umax = 0.0;
+    for (size_t i = 0; i < xe.size(); i++) umax = std::fmax(umax, std::fabs(xe[i] - x0[i]));
+    EXPECT_LT(max_abs_diff(xv, xe), 1.0e-7 * umax) << "tau " << lim.tau;
+  }
+}
+
+// Hold a uniaxial strain on a periodic block (no integrator): the stress relaxes from the
+// instantaneous to the long-term modulus with the Prony series' own time history, and the
+// strain energy lost is exactly the dissipated energy.
+struct HeldStrain {
+  std::vector<double> t, sigma, energy, dissipated;
+};
+
+static HeldStrain hold_uniaxial_strain(const std::string &prony, double dt, int samples, int every)
+{
+  Instance lmp;
+  lmp.commands(block_deck(8, 8, 8, LC, 1, "p p p") + "neighbor 1.0e-4 bin\n" +
+               fmt::format("pair_style peri/lps-visco\npair_coeff * * bulk {} shear {} horizon "
+                           "{} {}\n", K_PVB, G_PVB, HORIZON, prony) +
+               fmt::format("timestep {}\n", dt) +
+               "compute p all pair peri/lps-visco\n"
+               "compute s all pressure NULL virial\n"
+               "thermo_style custom step pe c_s[1] c_p[4]\n"
+               "run 0\n"
+               "change_box all x scale 1.0001 remap\n");
+  HeldStrain h;
+  for (int k = 0; k <= samples; k++) {
+    lmp.command(fmt::format("run {}", k == 0 ? 0 : every));
+    h.t.push_back(lmp.lmp->update->ntimestep * dt);
+    h.sigma.push_back(-lmp.equal("c_s[1]"));
+    h.energy.push_back(lmp.equal("pe"));
+    h.dissipated.push_back(lmp.equal("c_p[4]"));
+  }
+  return h;
+}
+
+TEST(PairPeriLPSVisco, StressRelaxesWithThePronySeries)
+{
+  // two deviatoric terms
+  const double g1 = 0.3, tau1 = 2.0e-7, g2 = 0.5, tau2 = 2.0e-6;
+  auto h = hold_uniaxial_strain(fmt::format("prony {} {} prony {} {}", g1, tau1, g2, tau2),
+                                2.0e-8, 40, 25);
+  auto hinf = hold_uniaxial_strain(fmt::format("prony {} {} prony {} {}", g1, tau1, g2, tau2),
+                                   1.0e-5, 1, 1000);    // long after both times
+  const double s0 = h.sigma.front(), sinf = hinf.sigma.back();
+  ASSERT_GT(s0, sinf * 1.01);
+  for (size_t k = 0; k < h.t.size(); k++) {
+    const double shape = (g1 * exp(-h.t[k] / tau1) + g2 * exp(-h.t[k] / tau2)) / (g1 + g2);
+    EXPECT_NEAR((h.sigma[k] - sinf) / (s0 - sinf), shape, 1e-9) << "t = " << h.t[k];
+    // strain energy + dissipated energy = the energy put in at t = 0
+    EXPECT_NEAR(h.energy[k] + h.dissipated[k], h.energy[0], 1e-9 * h.energy[0]);
+    if (k > 0) EXPECT_GE(h.dissipated[k], h.dissipated[k - 1]);
+  }
+  // instantaneous and long-term uniaxial-strain moduli K + 4/3 G(t), to the discretisation
+  const double strain = 1.0e-4;
+  EXPECT_NEAR(s0 / strain, K_PVB + 4.0 / 3.0 * G_PVB, 0.05 * (K_PVB + 4.0 / 3.0 * G_PVB));
+  const double g_inf = G_PVB * (1.0 - g1 - g2);
+  EXPECT_NEAR(sinf / strain, K_PVB + 4.0 / 3.0 * g_inf, 0.05 * (K_PVB + 4.0 / 3.0 * g_inf));
+}
+
+TEST(PairPeriLPSVisco, VolumetricPronyRelaxesThePressure)
+{
+  const double g = 0.4, tau = 5.0e-7;
+  auto h = hold_uniaxial_strain(fmt::format("prony_bulk {} {}", g, tau), 2.0e-8, 20, 25);
+  auto hinf = hold_uniaxial_strain(fmt::format("prony_bulk {} {}", g, tau), 1.0e-5, 1, 1000);
+  const double s0 = h.sigma.front(), sinf = hinf.sigma.back();
+  for (size_t k = 0; k < h.t.size(); k++) {
+    EXPECT_NEAR((h.sigma[k] - sinf) / (s0 - sinf), exp(-h.t[k] / tau), 1e-9) << h.t[k];
+    EXPECT_NEAR(h.energy[k] + h.dissipated[k], h.energy[0], 1e-9 * h.energy[0]);
+  }
+  const double strain = 1.0e-4;
+  EXPECT_NEAR(sinf / strain, (1.0 - g) * K_PVB + 4.0 / 3.0 * G_PVB,
+              0.05 * ((1.0 - g) * K_PVB + 4.0 / 3.0 * G_PVB));
+}
+
+// Where the dilatation is uniform, LAMMPS's peri/ves is right and ours equals it. A regular
+// tetrahedron vibrating along one of its axes keeps all four particles equivalent (uniform
+// dilatation) while its bonds carry deviatoric extension. (A periodic block cannot serve:
+// LAMMPS's PERI_NEIGH computes the weighted volume without the minimum image convention, so
+// peri/ves and peri/lps are wrong for bonds that cross a periodic boundary.)
+TEST(PairPeriLPSVisco, EqualsPeriVesUnderUniformDilatation)
+{
+  const double lambda = 0.5, tau = 4.0e-7, dt = 1.0e-8, a = 1.0e-3;
+  auto deck = [&](const std::string &pair) {
+    std::string d = "units si\nboundary s s s\natom_style peri\natom_modify map array\n"
+                    "lattice sc 1.0e-3\nregion box block -2 3 -2 3 -2 3\ncreate_box 1 box\n";
+    const double corners[4][3] = {{0, 0, 0}, {1, 1, 0}, {1, 0, 1}, {0, 1, 1}};
+    for (const auto &c : corners)
+      d += fmt::format("create_atoms 1 single {} {} {} units box\n", a * c[0], a * c[1], a * c[2]);
+    d += "set group all density 2500\nset group all volume 1.0e-9\n" + pair +
+        fmt::format("timestep {}\n", dt) +
+        "fix 1 all nve\n"
+        "thermo 0\n"
+        "run 1\n"
+        "region low block INF INF INF INF INF 0.5 units lattice\n"
+        "group low region low\n"
+        "group high subtract all low\n"
+        "velocity low set 0 0 -2.0 units box\n"
+        "velocity high set 0 0 2.0 units box\n";
+    return d;
+  };
+  Instance ours, ves;
+  ours.commands(deck(fmt::format("pair_style peri/lps-visco\npair_coeff * * bulk {} shear {} "
+                                 "horizon 3.0e-3 lambda {} tau {}\n", K_PVB, G_PVB, lambda, tau)));
+  ves.commands(deck(fmt::format("pair_style peri/ves\npair_coeff * * {} {} 3.0e-3 1.0 0.0 {} {}\n",
+                                K_PVB, G_PVB, lambda, tau)));
+  // one run: LAMMPS's peri/ves advances its history once more at the setup of every run
+  ours.command("run 1000");
+  ves.command("run 1000");
+  auto xo = ours.gather("x", 3), xv = ves.gather("x", 3), x0 = ours.gather("x0", 3);
+  auto fo = ours.gather("f", 3), fv = ves.gather("f", 3);
+  double moved = 0.0;
+  for (size_t i = 0; i < xo.size(); i++) moved = std::fmax(moved, std::fabs(xo[i] - x0[i]));
+  EXPECT_LT(max_abs_diff(xo, xv), 1.0e-9 * moved);
+  EXPECT_LT(max_abs_diff(fo, fv), 1.0e-9 * max_abs(fv));
+
+  // ours does not care how the steps are split into runs
+  Instance split;
+  split.commands(deck(fmt::format("pair_style peri/lps-visco\npair_coeff * * bulk {} shear {} "
+                                  "horizon 3.0e-3 lambda {} tau {}\n", K_PVB, G_PVB, lambda, tau)) +
+                 "run 300\nrun 200\nrun 500\n");
+  EXPECT_EQ(max_abs_diff(split.gather("x", 3), xo), 0.0);
+  EXPECT_GT(moved, 1.0e-7);
+}
+
+// With a nonuniform dilatation (random displacements) our forces still sum to zero; LAMMPS's
+// peri/ves, which uses particle i's dilatation for both ends of a bond, does not.
+TEST(PairPeriLPSVisco, ConservesMomentumWhereLammpsPeriVesDoesNot)
+{
+  auto net_force = [](const std::string &pair) {
+    Instance lmp;
+    lmp.commands(block_deck(8, 6, 6, LC) + pair +
+                 "timestep 1.0e-8\n"
+                 "fix 1 all nve\n"
+                 "run 1\n"
+                 "displace_atoms all random 2.0e-6 2.0e-6 2.0e-6 8123 units box\n"
+                 "run 20\n");
+    auto f = lmp.gather("f", 3);
+    auto v = lmp.gather("vfrac", 1);
+    double net = 0.0, scale = 0.0;
+    for (int k = 0; k < 3; k++) {
+      double s = 0.0;
+      for (size_t i = 0; i < v.size(); i++) {
+        s += f[3 * i + k] * v[i];
+        scale = std::fmax(scale, std::fabs(f[3 * i + k] * v[i]));
+      }
+      net = std::fmax(net, std::fabs(s));
+    }
+    return net / scale;
+  };
+  const double ours = net_force(fmt::format("pair_style peri/lps-visco\npair_coeff * * bulk {} "
+                                            "shear {} horizon {} lambda 0.5 tau 1e-7\n", K_PVB,
+                                            G_PVB, HORIZON));
+  const double ves = net_force(fmt::format("pair_style peri/ves\npair_coeff * * {} {} {} 1.0 0.0 "
+                                           "0.5 1e-7\n", K_PVB, G_PVB, HORIZON));
+  EXPECT_LT(ours, 1.0e-11);
+  EXPECT_GT(ves, 1.0e-6);
+}
+
+// A vibrating viscoelastic bar: kinetic + strain + dissipated energy is conserved to the
+// accuracy of velocity Verlet, and the dissipated part is substantial and never decreases.
+TEST(PairPeriLPSVisco, EnergyBalances)
+{
+  Instance lmp;
+  lmp.commands(pulled_bar(visco_coeff("lambda 0.5 tau 2.0e-6"), 5.0, 1.0e-8) +
+               "thermo_style custom step ke pe c_p[4]\n"
+               "run 0\n");
+  const double e0 = lmp.equal("ke") + lmp.equal("pe");
+  double last = 0.0;
+  for (int k = 0; k < 20; k++) {
+    lmp.command("run 50");
+    const double d = lmp.equal("c_p[4]");
+    EXPECT_GE(d, last);
+    last = d;
+    EXPECT_NEAR(lmp.equal("ke") + lmp.equal("pe") + d, e0, 2.0e-3 * e0) << "after " << 50 * (k + 1);
+  }
+  EXPECT_GT(last, 0.05 * e0);
+}
+
+// the WLF shift scales every tau by a_T, nothing else
+TEST(PairPeriLPSVisco, WLFShiftScalesRelaxationTimes)
+{
+  const double c1 = 17.44, c2 = 51.6, tref = 293.0, temp = 303.0;
+  const double a_t = pow(10.0, -c1 * (temp - tref) / (c2 + temp - tref));
+  Instance shifted, scaled;
+  shifted.commands(pulled_bar(visco_coeff(fmt::format("prony 0.5 1e-6 prony 0.3 1e-5 wlf {} {} {} "
+                                                      "{}", c1, c2, tref, temp)), 5.0) +
+                   "run 200\n");
+  scaled.commands(pulled_bar(visco_coeff(fmt::format("prony 0.5 {:.17g} prony 0.3 {:.17g}",
+                                                     1e-6 * a_t, 1e-5 * a_t)), 5.0) +
+                  "run 200\n");
+  EXPECT_LT(max_abs_diff(shifted.gather("x", 3), scaled.gather("x", 3)), 1e-14 * LC);
+}
+
+// viscoelastic history on any number of ranks and through a restart, bit for bit
+TEST(PairPeriLPSVisco, HistoryIsRankCountIndependentAndRestarts)
+{
+  const std::string deck = pulled_bar(visco_coeff("prony 0.5 2e-7 prony 0.2 2e-6 prony_bulk 0.3 "
+                                                  "1e-6", 1.5e-3), 30.0) +
+      "neighbor 1.0e-4 bin\n"
+      "neigh_modify every 1 delay 0 check yes\n"
+      "velocity all set 100.0 0 0 sum yes units box\n"
+      "run 150\n";
+  char file[64];
+  snprintf(file, sizeof(file), "peri_visco_restart_%d.bin", world_size());
+  std::vector<double> x_world, x_restart;
+  {
+    Instance world;
+    world.commands(deck);
+    world.command(std::string("write_restart ") + file);
+    world.command("run 150");
+    EXPECT_GT(world.equal("c_p[1]"), 10.0);
+    x_world = world.gather_by_position("x", 3);
+  }
+  {
+    Instance again;
+    again.commands(std::string("read_restart ") + file + "\nfix 1 all nve\nrun 150\n");
+    x_restart = again.gather_by_position("x", 3);
+  }
+  EXPECT_EQ(max_abs_diff(x_restart, x_world), 0.0);
+
+  MPI_Comm self;
+  MPI_Comm_split(MPI_COMM_WORLD, world_rank() == 0 ? 0 : MPI_UNDEFINED, 0, &self);
+  if (world_rank() == 0) {
+    Instance serial(self);
+    serial.commands(deck + "run 150\n");
+    EXPECT_EQ(max_abs_diff(serial.gather_by_position("x", 3), x_world), 0.0);
+    remove(file);
+  }
+  if (self != MPI_COMM_NULL) MPI_Comm_free(&self);
+}
+
+/* ---- laminated scenes ----------------------------------------------------------------------- */
+
+// glass / PVB / glass in one pair style: no bonds across the glass-PVB interfaces (the paper's
+// choice), the weighted volume counts only the bonds a material keeps, momentum is conserved,
+// and an elastic-only scene carries no history at all
+TEST(Laminated, OneStyleHoldsGlassAndPVB)
+{
+  Instance lmp;
+  lmp.commands(block_deck(8, 4, 8, LC, 3) +
+               "region pvb block INF INF INF INF 2.5 5.5\n"
+               "region top block INF INF INF INF 5.5 INF\n"
+               "set region pvb type 2\n"
+               "set region top type 3\n"
+               "set type 2 density 1000\n"
+               "pair_style peri/lps-visco horizon 0.003015\n"
+               "pair_coeff * * laminated-glass.materials glass pvb glass\n"
+               "timestep 1.0e-8\n"
+               "fix 1 all nve\n"
+               "run 0\n");
+  auto *fix = dynamic_cast<LAMMPS_NS::FixPeriNeighVisco *>(
+      lmp.lmp->modify->fix[lmp.lmp->modify->find_fix("PERI_NEIGH_VISCO")]);
+  ASSERT_NE(fix, nullptr);
+  EXPECT_EQ(fix->history_values_per_bond(), 2 * (1 + 1));
+  auto *atom = lmp.lmp->atom;
+  int interface_particles = 0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    const bool pvb_i = atom->type[i] == 2;
+    double m_ref = 0.0;
+    int cross = 0;
+    for (int jj = 0; jj < fix->bond_count(i); jj++) {
+      const int j = atom->map(fix->bond_partner(i, jj));
+      ASSERT_GE(j, 0);
+      EXPECT_EQ(atom->type[j] == 2, pvb_i) << "bond across the glass/PVB interface";
+      const double r0 = fix->bond_length0(i, jj);
+      m_ref += r0 * atom->vfrac[j] *
+          LAMMPS_NS::PeriVisco::partial_volume_factor(r0, 0.003015, 0.5e-3);
+    }
+    // particles next to the interface lost the bonds across it
+    if (!pvb_i && std::fabs(atom->x0[i][2] - 2.0e-3) < 1e-9) interface_particles++;
+    EXPECT_NEAR(fix->weighted_volume(i), m_ref, 1e-12 * m_ref);
+    (void) cross;
+  }
+  if (world_size() == 1) EXPECT_EQ(interface_particles, 9 * 5);
+
+  lmp.commands("displace_atoms all random 1.0e-8 1.0e-8 1.0e-8 77 units box\nrun 20\n");
+  auto f = lmp.gather("f", 3);
+  auto v = lmp.gather("vfrac", 1);
+  double net = 0.0, scale = 0.0;
+  for (int k = 0; k < 3; k++) {
+    double s = 0.0;
+    for (size_t i = 0; i < v.size(); i++) {
+      s += f[3 * i + k] * v[i];
+      scale = std::fmax(scale, std::fabs(f[3 * i + k] * v[i]));
+    }
+    net = std::fmax(net, std::fabs(s));
+  }
+  EXPECT_LT(net, 1e-11 * scale);
+
+  Instance glass;
+  glass.commands(block_deck(4, 4, 4, LC) +
+                 "pair_style peri/lps-tc horizon 0.003015\n"
+                 "pair_coeff * * laminated-glass.materials glass\n"
+                 "run 0\n");
+  auto *gfix = dynamic_cast<LAMMPS_NS::FixPeriNeighVisco *>(
+      glass.lmp->modify->fix[glass.lmp->modify->find_fix("PERI_NEIGH_VISCO")]);
+  ASSERT_NE(gfix, nullptr);
+  EXPECT_EQ(gfix->history_values_per_bond(), 0);
+}
