@@ -28,7 +28,7 @@ using namespace PeriVisco;
 
 FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
     FixPeriNeigh(lmp, narg, arg), pair(nullptr), history_per_bond(0), history_per_atom(0),
-    bond_history(nullptr), atom_history(nullptr), history_step(-1), partner_local(nullptr),
+    atom_history(nullptr), history_step(-1), partner_local(nullptr),
     partner_local_valid(false)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix PERI_NEIGH/VISCO command: it takes no arguments");
@@ -45,13 +45,23 @@ FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
 
   // the base constructor allocated its own arrays; add ours at the same size
   grow_arrays(atom->nmax);
+  maxexchange_dynamic = 1;
+  update_maxexchange();
+}
+
+/* ----------------------------------------------------------------------
+   largest exchange record of one atom (see pack_exchange), so that Comm sizes its buffers
+------------------------------------------------------------------------- */
+
+void FixPeriNeighVisco::update_maxexchange()
+{
+  maxexchange = 4 + maxpartner * (2 + history_per_bond) + history_per_atom;
 }
 
 /* ---------------------------------------------------------------------- */
 
 FixPeriNeighVisco::~FixPeriNeighVisco()
 {
-  memory->destroy(bond_history);
   memory->destroy(atom_history);
   memory->destroy(partner_local);
 }
@@ -145,12 +155,12 @@ void FixPeriNeighVisco::build_family()
   for (int i = 0; i < nlocal; i++) maxlocal = MAX(maxlocal, (int) family_j[i].size());
   MPI_Allreduce(&maxlocal, &maxpartner, 1, MPI_INT, MPI_MAX, world);
   maxpartner = MAX(maxpartner, 1);
+  update_maxexchange();
 
   // the second dimension changes: reallocate every per-bond array
   memory->destroy(partner);
   memory->destroy(r0);
   memory->destroy(npartner);
-  memory->destroy(bond_history);
   memory->destroy(partner_local);
   grow_arrays(atom->nmax);
 
@@ -174,21 +184,29 @@ void FixPeriNeighVisco::build_family()
           partial_volume_factor(bond0, pair->bond_horizon(type[i], type[j]), half_lc);
       wvolume[i] += influence(bond0) * bond0 * bond0 * vfrac[j] * beta;
     }
-    for (int k = 0; k < npartner[i] * history_per_bond; k++) bond_history[i][k] = 0.0;
+    // history only where a bond has a viscoelastic half
+    bool visco = history_per_bond > 0 && pair->material_of_type(type[i]).is_viscoelastic();
+    for (int j : family_j[i])
+      visco = visco || (history_per_bond > 0 && pair->material_of_type(type[j]).is_viscoelastic());
+    bond_history[i].assign(visco ? npartner[i] * history_per_bond : 0, 0.0);
     for (int k = 0; k < history_per_atom; k++) atom_history[i][k] = 0.0;
     nbonds += npartner[i];
   }
   history_step = -1;
   partner_local_valid = false;
 
-  bigint nall = 0;
-  MPI_Allreduce(&nbonds, &nall, 1, MPI_LMP_BIGINT, MPI_SUM, world);
-  if (comm->me == 0) {
-    const double per_bond = sizeof(tagint) + sizeof(double) * (1 + history_per_bond) + sizeof(int);
+  bigint nhist = 0;
+  for (int i = 0; i < nlocal; i++) nhist += bond_history[i].size() / MAX(history_per_bond, 1);
+  bigint mine[2] = {nbonds, nhist}, all[2];
+  MPI_Allreduce(mine, all, 2, MPI_LMP_BIGINT, MPI_SUM, world);
+  double bytes = memory_usage(), bytes_all;
+  MPI_Allreduce(&bytes, &bytes_all, 1, MPI_DOUBLE, MPI_SUM, world);
+  if (comm->me == 0)
     utils::logmesg(lmp, "Peridynamic bonds ({}):\n  total # of bonds = {}\n  bonds/atom = {:.6g}\n"
-                   "  bytes/bond = {:.4g} ({} history values)\n", style, nall,
-                   atom->natoms ? (double) nall / atom->natoms : 0.0, per_bond, history_per_bond);
-  }
+                   "  bonds with viscoelastic history = {} ({} values each)\n"
+                   "  bond family memory = {:.4g} bytes/bond\n", style, all[0],
+                   atom->natoms ? (double) all[0] / atom->natoms : 0.0, all[1], history_per_bond,
+                   all[0] ? bytes_all / all[0] : 0.0);
 }
 
 /* ----------------------------------------------------------------------
@@ -238,7 +256,7 @@ void FixPeriNeighVisco::check_history_layout()
                history_per_bond, history_per_atom);
   history_per_bond = per_bond;
   history_per_atom = per_atom;
-  memory->destroy(bond_history);
+  update_maxexchange();
   memory->destroy(atom_history);
   grow_arrays(atom->nmax);
 }
@@ -250,7 +268,8 @@ double FixPeriNeighVisco::memory_usage()
   const double nmax = atom->nmax;
   double bytes = nmax * sizeof(int);
   bytes += nmax * maxpartner * (sizeof(tagint) + sizeof(double) + sizeof(int));
-  bytes += nmax * maxpartner * history_per_bond * sizeof(double);
+  for (int i = 0; i < atom->nlocal; i++) bytes += bond_history[i].capacity() * sizeof(double);
+  bytes += bond_history.capacity() * sizeof(std::vector<double>);
   bytes += nmax * (2 + history_per_atom) * sizeof(double);
   return bytes;
 }
@@ -265,8 +284,7 @@ void FixPeriNeighVisco::grow_arrays(int nmax)
   memory->grow(vinter, nmax, "peri_neigh:vinter");
   memory->grow(wvolume, nmax, "peri_neigh:wvolume");
   memory->grow(partner_local, nmax, maxpartner, "peri_neigh:partner_local");
-  if (history_per_bond > 0)
-    memory->grow(bond_history, nmax, maxpartner * history_per_bond, "peri_neigh:bond_history");
+  bond_history.resize(nmax);
   if (history_per_atom > 0)
     memory->grow(atom_history, nmax, history_per_atom, "peri_neigh:atom_history");
   // local indices are stale once arrays move
@@ -282,7 +300,7 @@ void FixPeriNeighVisco::copy_arrays(int i, int j, int /*delflag*/)
     partner[j][m] = partner[i][m];
     r0[j][m] = r0[i][m];
   }
-  for (int k = 0; k < npartner[i] * history_per_bond; k++) bond_history[j][k] = bond_history[i][k];
+  bond_history[j] = bond_history[i];
   for (int k = 0; k < history_per_atom; k++) atom_history[j][k] = atom_history[i][k];
   vinter[j] = vinter[i];
   wvolume[j] = wvolume[i];
@@ -295,16 +313,18 @@ void FixPeriNeighVisco::copy_arrays(int i, int j, int /*delflag*/)
 
 int FixPeriNeighVisco::pack_exchange(int i, double *buf)
 {
-  int m = 1, count = 0;
+  const bool hist = !bond_history[i].empty();
+  int m = 2, count = 0;
   for (int n = 0; n < npartner[i]; n++) {
     if (partner[i][n] == 0) continue;
     buf[m++] = ubuf(partner[i][n]).d;
     buf[m++] = r0[i][n];
-    const double *h = history_per_bond ? bond_history[i] + n * history_per_bond : nullptr;
-    for (int k = 0; k < history_per_bond; k++) buf[m++] = h[k];
+    if (hist)
+      for (int k = 0; k < history_per_bond; k++) buf[m++] = bond_history[i][n * history_per_bond + k];
     count++;
   }
   buf[0] = count;
+  buf[1] = hist ? 1.0 : 0.0;
   buf[m++] = vinter[i];
   buf[m++] = wvolume[i];
   for (int k = 0; k < history_per_atom; k++) buf[m++] = atom_history[i][k];
@@ -317,11 +337,14 @@ int FixPeriNeighVisco::unpack_exchange(int nlocal, double *buf)
 {
   int m = 0;
   npartner[nlocal] = static_cast<int>(buf[m++]);
+  const bool hist = buf[m++] > 0.5;
+  bond_history[nlocal].assign(hist ? npartner[nlocal] * history_per_bond : 0, 0.0);
   for (int n = 0; n < npartner[nlocal]; n++) {
     partner[nlocal][n] = (tagint) ubuf(buf[m++]).i;
     r0[nlocal][n] = buf[m++];
-    double *h = history_per_bond ? bond_history[nlocal] + n * history_per_bond : nullptr;
-    for (int k = 0; k < history_per_bond; k++) h[k] = buf[m++];
+    if (hist)
+      for (int k = 0; k < history_per_bond; k++)
+        bond_history[nlocal][n * history_per_bond + k] = buf[m++];
   }
   vinter[nlocal] = buf[m++];
   wvolume[nlocal] = buf[m++];
@@ -359,6 +382,7 @@ void FixPeriNeighVisco::restart(char *buf)
   const int per_bond = static_cast<int>(list[2]);
   const int per_atom = static_cast<int>(list[3]);
   history_step = static_cast<bigint>(list[4]);
+  update_maxexchange();
   if (per_bond != history_per_bond || per_atom != history_per_atom)
     error->all(FLERR, "Restart file holds {} history values per bond and {} per particle, pair "
                "style {} needs {} and {}: restart with the same materials", per_bond, per_atom,
@@ -371,7 +395,6 @@ void FixPeriNeighVisco::restart(char *buf)
   }
   memory->destroy(partner);
   memory->destroy(r0);
-  memory->destroy(bond_history);
   memory->destroy(partner_local);
   grow_arrays(atom->nmax);
 }
@@ -380,13 +403,16 @@ void FixPeriNeighVisco::restart(char *buf)
 
 int FixPeriNeighVisco::pack_restart(int i, double *buf)
 {
+  const bool hist = !bond_history[i].empty();
   int m = 0;
   buf[m++] = size_restart(i);
   buf[m++] = npartner[i];
+  buf[m++] = hist ? 1.0 : 0.0;
   for (int n = 0; n < npartner[i]; n++) {
     buf[m++] = ubuf(partner[i][n]).d;
     buf[m++] = r0[i][n];
-    for (int k = 0; k < history_per_bond; k++) buf[m++] = bond_history[i][n * history_per_bond + k];
+    if (hist)
+      for (int k = 0; k < history_per_bond; k++) buf[m++] = bond_history[i][n * history_per_bond + k];
   }
   buf[m++] = vinter[i];
   buf[m++] = wvolume[i];
@@ -403,11 +429,14 @@ void FixPeriNeighVisco::unpack_restart(int nlocal, int nth)
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
   m++;
   npartner[nlocal] = static_cast<int>(extra[nlocal][m++]);
+  const bool hist = extra[nlocal][m++] > 0.5;
+  bond_history[nlocal].assign(hist ? npartner[nlocal] * history_per_bond : 0, 0.0);
   for (int n = 0; n < npartner[nlocal]; n++) {
     partner[nlocal][n] = (tagint) ubuf(extra[nlocal][m++]).i;
     r0[nlocal][n] = extra[nlocal][m++];
-    for (int k = 0; k < history_per_bond; k++)
-      bond_history[nlocal][n * history_per_bond + k] = extra[nlocal][m++];
+    if (hist)
+      for (int k = 0; k < history_per_bond; k++)
+        bond_history[nlocal][n * history_per_bond + k] = extra[nlocal][m++];
   }
   vinter[nlocal] = extra[nlocal][m++];
   wvolume[nlocal] = extra[nlocal][m++];
@@ -419,10 +448,11 @@ void FixPeriNeighVisco::unpack_restart(int nlocal, int nth)
 
 int FixPeriNeighVisco::size_restart(int nlocal)
 {
-  return 4 + npartner[nlocal] * (2 + history_per_bond) + history_per_atom;
+  const int hist = bond_history[nlocal].empty() ? 0 : history_per_bond;
+  return 5 + npartner[nlocal] * (2 + hist) + history_per_atom;
 }
 
 int FixPeriNeighVisco::maxsize_restart()
 {
-  return 4 + maxpartner * (2 + history_per_bond) + history_per_atom;
+  return 5 + maxpartner * (2 + history_per_bond) + history_per_atom;
 }

@@ -13,6 +13,8 @@ FixStyle(PERI_NEIGH/VISCO,FixPeriNeighVisco);
 
 #include "fix_peri_neigh.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class PairPeriLPSVisco;
@@ -58,15 +60,17 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   tagint bond_partner(int i, int jj) const { return partner[i][jj]; }
   double bond_length0(int i, int jj) const { return r0[i][jj]; }
   double weighted_volume(int i) const { return wvolume[i]; }
-  double *bond_history_of(int i, int jj) { return bond_history[i] + jj * history_per_bond; }
   int history_values_per_bond() const { return history_per_bond; }
   bool family_built() const { return first == 0; }
+  bool has_bond_history(int i) const { return !bond_history[i].empty(); }
 
  protected:
   PairPeriLPSVisco *pair;
   int history_per_bond;     // doubles of viscoelastic history per bond (both halves), 0: elastic
   int history_per_atom;     // doubles of volumetric viscoelastic history per particle
-  double **bond_history;    // [atom][bond * history_per_bond + k]
+  // [atom][bond * history_per_bond + k], empty for particles whose bonds are all elastic
+  // (glass in a laminated scene carries no viscoelastic history)
+  std::vector<std::vector<double>> bond_history;
   double **atom_history;    // [atom][k]
   bigint history_step;      // timestep the stored history belongs to, -1 before the first force
 
@@ -78,6 +82,7 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   int refresh_partner_local();    // returns the number of partners lost (bonds broken)
   void check_history_layout();
   void build_family();
+  void update_maxexchange();
 };
 
 }    // namespace LAMMPS_NS

@@ -749,6 +749,7 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
     const Material &mi = materials[imat];
     const double theta_i = dilatation[i];
     const double inv_m_i = 1.0 / weighted[i];
+    const bool bond_visco_i = bond_visco && fix_family->has_bond_history(i);
     double energy_dev = 0.0;
 
     for (int jj = 0; jj < npartner[i]; jj++) {
@@ -774,8 +775,8 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
       double dev_i = mi.shear * ed_i;
       double dev_j = mj.shear * ed_j;
 
-      if (bond_visco) {
-        double *h = fix_family->bond_history[i] + jj * 2 * stride_half;
+      if (bond_visco_i) {
+        double *h = fix_family->bond_history[i].data() + jj * 2 * stride_half;
         // h[0..stride_half): i's half [ed_old, eb_1..], then j's half
         for (int side = 0; side < 2; side++) {
           double *hs = h + side * stride_half;
@@ -812,8 +813,8 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
       if (EFLAG) {
         // deviatoric strain energy density of i's half (Silling et al. 2007, Eq. 95)
         double w = mi.long_term_shear() * ed_i * ed_i;
-        if (bond_visco) {
-          const double *hs = fix_family->bond_history[i] + jj * 2 * stride_half;
+        if (bond_visco_i) {
+          const double *hs = fix_family->bond_history[i].data() + jj * 2 * stride_half;
           for (size_t k = 0; k < mi.deviatoric_prony.size(); k++) {
             const double x_k = ed_i - hs[1 + k];
             w += mi.deviatoric_prony[k].fraction * mi.shear * x_k * x_k;
