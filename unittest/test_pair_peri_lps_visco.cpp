@@ -417,6 +417,8 @@ TEST(Laminated, OneStyleHoldsGlassAndPVB)
       m_ref += r0 * atom->vfrac[j] *
           LAMMPS_NS::PeriVisco::partial_volume_factor(r0, 0.003015, 0.5e-3);
     }
+    // glass carries no viscoelastic history, PVB does
+    EXPECT_EQ(fix->has_bond_history(i), pvb_i);
     // particles next to the interface lost the bonds across it
     if (!pvb_i && std::fabs(atom->x0[i][2] - 2.0e-3) < 1e-9) interface_particles++;
     EXPECT_NEAR(fix->weighted_volume(i), m_ref, 1e-12 * m_ref);
