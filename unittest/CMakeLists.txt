@@ -20,7 +20,8 @@ peri_test_executable(peri_visco_tests
   test_pair_peri_lps_tc.cpp
   test_bad_input.cpp
   test_material_file.cpp
-  test_pair_peri_lps_visco.cpp)
+  test_pair_peri_lps_visco.cpp
+  test_fix_peri_damage.cpp)
 
 peri_test_executable(peri_visco_plugin_tests test_plugin.cpp)
 target_compile_definitions(peri_visco_plugin_tests PRIVATE
@@ -38,7 +39,7 @@ foreach(np 1 2 4)
             $<TARGET_FILE:peri_visco_tests> ${MPIEXEC_POSTFLAGS}
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(peri_visco_np${np} PROPERTIES ENVIRONMENT "${PERI_MPI_ENV}"
-    PROCESSORS ${np} TIMEOUT 900)
+    PROCESSORS ${np} TIMEOUT 400)
 endforeach()
 
 add_test(NAME peri_visco_plugin COMMAND peri_visco_plugin_tests

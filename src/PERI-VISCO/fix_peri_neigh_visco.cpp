@@ -13,6 +13,7 @@
 #include "neigh_list.h"
 #include "neighbor.h"
 #include "pair_peri_lps_visco.h"
+#include "update.h"
 #include "peri_lps_kernel.h"
 
 #include <algorithm>
@@ -28,7 +29,7 @@ using namespace PeriVisco;
 
 FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
     FixPeriNeigh(lmp, narg, arg), pair(nullptr), history_per_bond(0), history_per_atom(0),
-    atom_history(nullptr), history_step(-1), partner_local(nullptr),
+    atom_history(nullptr), breaks(nullptr), history_step(-1), partner_local(nullptr),
     partner_local_valid(false)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix PERI_NEIGH/VISCO command: it takes no arguments");
@@ -55,7 +56,7 @@ FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
 
 void FixPeriNeighVisco::update_maxexchange()
 {
-  maxexchange = 4 + maxpartner * (2 + history_per_bond) + history_per_atom;
+  maxexchange = 4 + maxpartner * (2 + history_per_bond) + history_per_atom + BREAK_RECORD_SIZE;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -63,6 +64,7 @@ void FixPeriNeighVisco::update_maxexchange()
 FixPeriNeighVisco::~FixPeriNeighVisco()
 {
   memory->destroy(atom_history);
+  memory->destroy(breaks);
   memory->destroy(partner_local);
 }
 
@@ -189,6 +191,8 @@ void FixPeriNeighVisco::build_family()
     for (int j : family_j[i])
       visco = visco || (history_per_bond > 0 && pair->material_of_type(type[j]).is_viscoelastic());
     bond_history[i].assign(visco ? npartner[i] * history_per_bond : 0, 0.0);
+    for (int k = 0; k < BREAK_RECORD_SIZE; k++) breaks[i][k] = 0.0;
+    breaks[i][FIRST_BREAK_TIME] = -1.0;
     for (int k = 0; k < history_per_atom; k++) atom_history[i][k] = 0.0;
     nbonds += npartner[i];
   }
@@ -209,6 +213,23 @@ void FixPeriNeighVisco::build_family()
                    all[0] ? bytes_all / all[0] : 0.0);
 }
 
+/* ---------------------------------------------------------------------- */
+
+void FixPeriNeighVisco::break_bond(int i, int jj, int kind, double partner_volume)
+{
+  partner[i][jj] = 0;
+  double *rec = breaks[i];
+  rec[BROKEN_COUNT] += 1.0;
+  rec[kind == 2 ? BROKEN_VOLUME_COMPRESSION : BROKEN_VOLUME_TENSION] += partner_volume;
+  if (rec[FIRST_BREAK_TIME] < 0.0)
+    rec[FIRST_BREAK_TIME] = update->atime + (update->ntimestep - update->atimestep) * update->dt;
+}
+
+double FixPeriNeighVisco::lattice_spacing() const
+{
+  return 2.0 * pair->lattice_half_spacing();
+}
+
 /* ----------------------------------------------------------------------
    partner tags -> local index of the closest image; bonds to partners that are no longer
    known on this process (moved beyond the ghost cutoff) are broken
@@ -226,7 +247,8 @@ int FixPeriNeighVisco::refresh_partner_local()
       if (partner[i][jj] == 0) continue;
       const int j = atom->map(partner[i][jj]);
       if (j < 0) {
-        partner[i][jj] = 0;
+        // moved beyond the ghost cutoff: broken in tension (its volume is not known here)
+        break_bond(i, jj, 1, 0.0);
         lost++;
         continue;
       }
@@ -270,7 +292,7 @@ double FixPeriNeighVisco::memory_usage()
   bytes += nmax * maxpartner * (sizeof(tagint) + sizeof(double) + sizeof(int));
   for (int i = 0; i < atom->nlocal; i++) bytes += bond_history[i].capacity() * sizeof(double);
   bytes += bond_history.capacity() * sizeof(std::vector<double>);
-  bytes += nmax * (2 + history_per_atom) * sizeof(double);
+  bytes += nmax * (2 + history_per_atom + BREAK_RECORD_SIZE) * sizeof(double);
   return bytes;
 }
 
@@ -285,6 +307,7 @@ void FixPeriNeighVisco::grow_arrays(int nmax)
   memory->grow(wvolume, nmax, "peri_neigh:wvolume");
   memory->grow(partner_local, nmax, maxpartner, "peri_neigh:partner_local");
   bond_history.resize(nmax);
+  memory->grow(breaks, nmax, BREAK_RECORD_SIZE, "peri_neigh:breaks");
   if (history_per_atom > 0)
     memory->grow(atom_history, nmax, history_per_atom, "peri_neigh:atom_history");
   // local indices are stale once arrays move
@@ -301,6 +324,7 @@ void FixPeriNeighVisco::copy_arrays(int i, int j, int /*delflag*/)
     r0[j][m] = r0[i][m];
   }
   bond_history[j] = bond_history[i];
+  for (int k = 0; k < BREAK_RECORD_SIZE; k++) breaks[j][k] = breaks[i][k];
   for (int k = 0; k < history_per_atom; k++) atom_history[j][k] = atom_history[i][k];
   vinter[j] = vinter[i];
   wvolume[j] = wvolume[i];
@@ -328,6 +352,7 @@ int FixPeriNeighVisco::pack_exchange(int i, double *buf)
   buf[m++] = vinter[i];
   buf[m++] = wvolume[i];
   for (int k = 0; k < history_per_atom; k++) buf[m++] = atom_history[i][k];
+  for (int k = 0; k < BREAK_RECORD_SIZE; k++) buf[m++] = breaks[i][k];
   return m;
 }
 
@@ -349,6 +374,7 @@ int FixPeriNeighVisco::unpack_exchange(int nlocal, double *buf)
   vinter[nlocal] = buf[m++];
   wvolume[nlocal] = buf[m++];
   for (int k = 0; k < history_per_atom; k++) atom_history[nlocal][k] = buf[m++];
+  for (int k = 0; k < BREAK_RECORD_SIZE; k++) breaks[nlocal][k] = buf[m++];
   partner_local_valid = false;
   return m;
 }
@@ -417,6 +443,7 @@ int FixPeriNeighVisco::pack_restart(int i, double *buf)
   buf[m++] = vinter[i];
   buf[m++] = wvolume[i];
   for (int k = 0; k < history_per_atom; k++) buf[m++] = atom_history[i][k];
+  for (int k = 0; k < BREAK_RECORD_SIZE; k++) buf[m++] = breaks[i][k];
   return m;
 }
 
@@ -441,6 +468,7 @@ void FixPeriNeighVisco::unpack_restart(int nlocal, int nth)
   vinter[nlocal] = extra[nlocal][m++];
   wvolume[nlocal] = extra[nlocal][m++];
   for (int k = 0; k < history_per_atom; k++) atom_history[nlocal][k] = extra[nlocal][m++];
+  for (int k = 0; k < BREAK_RECORD_SIZE; k++) breaks[nlocal][k] = extra[nlocal][m++];
   partner_local_valid = false;
 }
 
@@ -449,10 +477,10 @@ void FixPeriNeighVisco::unpack_restart(int nlocal, int nth)
 int FixPeriNeighVisco::size_restart(int nlocal)
 {
   const int hist = bond_history[nlocal].empty() ? 0 : history_per_bond;
-  return 5 + npartner[nlocal] * (2 + hist) + history_per_atom;
+  return 5 + npartner[nlocal] * (2 + hist) + history_per_atom + BREAK_RECORD_SIZE;
 }
 
 int FixPeriNeighVisco::maxsize_restart()
 {
-  return 5 + maxpartner * (2 + history_per_bond) + history_per_atom;
+  return 5 + maxpartner * (2 + history_per_bond) + history_per_atom + BREAK_RECORD_SIZE;
 }

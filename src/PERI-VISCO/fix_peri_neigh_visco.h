@@ -62,6 +62,18 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   double weighted_volume(int i) const { return wvolume[i]; }
   int history_values_per_bond() const { return history_per_bond; }
   bool family_built() const { return first == 0; }
+  double initial_volume(int i) const { return vinter[i]; }
+  int local_partner(int i, int jj) const { return partner_local[i][jj]; }
+  double lattice_spacing() const;
+
+  // Breaks bond jj of particle i for good (kind 1: tension, 2: compression) and records it for
+  // fix peri/damage; partner_volume is V_j. The partner's half is broken by its own owner.
+  void break_bond(int i, int jj, int kind, double partner_volume);
+  // per particle: [0] bonds broken, [1] volume of partners lost in tension, [2] in compression,
+  // [3] time of the first broken bond (-1: none)
+  const double *break_record(int i) const { return breaks[i]; }
+  enum { BROKEN_COUNT = 0, BROKEN_VOLUME_TENSION, BROKEN_VOLUME_COMPRESSION, FIRST_BREAK_TIME,
+         BREAK_RECORD_SIZE };
   bool has_bond_history(int i) const { return !bond_history[i].empty(); }
 
  protected:
@@ -72,6 +84,7 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   // (glass in a laminated scene carries no viscoelastic history)
   std::vector<std::vector<double>> bond_history;
   double **atom_history;    // [atom][k]
+  double **breaks;          // [atom][BREAK_RECORD_SIZE]
   bigint history_step;      // timestep the stored history belongs to, -1 before the first force
 
   // local index (closest image) of each partner, rebuilt after every neighbor list build

@@ -826,7 +826,7 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
 
       const int broken = failure[itype][jtype].check(e / bond0);
       if (broken) {
-        partner[i][jj] = 0;
+        fix_family->break_bond(i, jj, broken, vfrac[j]);
         if (broken == 1) bonds_broken_tension += 0.5;
         else bonds_broken_compression += 0.5;
       }

@@ -6,6 +6,7 @@
 #include "lammpsplugin.h"
 #include "version.h"
 
+#include "fix_peri_damage.h"
 #include "fix_peri_neigh_visco.h"
 #include "pair_peri_lps_tc.h"
 #include "pair_peri_lps_visco.h"
@@ -25,6 +26,11 @@ static Pair *lps_tc_creator(LAMMPS *lmp)
 static Fix *family_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixPeriNeighVisco(lmp, argc, argv);
+}
+
+static Fix *damage_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixPeriDamage(lmp, argc, argv);
 }
 
 extern "C" __attribute__((visibility("default"))) void lammpsplugin_init(void *lmp, void *handle,
@@ -52,5 +58,10 @@ extern "C" __attribute__((visibility("default"))) void lammpsplugin_init(void *l
   plugin.name = "PERI_NEIGH/VISCO";
   plugin.info = "bond family and viscoelastic bond history of the PERI-VISCO pair styles";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &family_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "peri/damage";
+  plugin.info = "per-particle damage and crack measurements of a group";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &damage_creator;
   (*register_plugin)(&plugin, lmp);
 }
