@@ -8,6 +8,7 @@
 
 #include "lammps.h"
 #include "modify.h"
+#include "neigh_request.h"
 #include "neighbor.h"
 
 #ifndef PERI_VISCO_LAMMPS_VERSION
@@ -44,6 +45,23 @@ namespace PeriVisco {
     lmp->neighbor->add_request(who);
 #else
     lmp->neighbor->request(who, instance);
+#endif
+  }
+
+  // an occasional full neighbor list for a fix (built on demand with neighbor->build_one)
+  template <class Requestor>
+  inline void request_occasional_full_list(LAMMPS *lmp, Requestor *who, int instance)
+  {
+#if PERI_VISCO_NEW_API
+    (void) instance;
+    lmp->neighbor->add_request(who, NeighConst::REQ_FULL | NeighConst::REQ_OCCASIONAL);
+#else
+    int irequest = lmp->neighbor->request(who, instance);
+    lmp->neighbor->requests[irequest]->pair = 0;
+    lmp->neighbor->requests[irequest]->fix = 1;
+    lmp->neighbor->requests[irequest]->half = 0;
+    lmp->neighbor->requests[irequest]->full = 1;
+    lmp->neighbor->requests[irequest]->occasional = 1;
 #endif
   }
 

@@ -6,7 +6,9 @@
 #include "lammpsplugin.h"
 #include "version.h"
 
+#include "fix_peri_adhesion.h"
 #include "fix_peri_damage.h"
+#include "fix_peri_impactor.h"
 #include "fix_peri_neigh_visco.h"
 #include "pair_peri_lps_tc.h"
 #include "pair_peri_lps_visco.h"
@@ -31,6 +33,16 @@ static Fix *family_creator(LAMMPS *lmp, int argc, char **argv)
 static Fix *damage_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixPeriDamage(lmp, argc, argv);
+}
+
+static Fix *adhesion_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixPeriAdhesion(lmp, argc, argv);
+}
+
+static Fix *impactor_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixPeriImpactor(lmp, argc, argv);
 }
 
 extern "C" __attribute__((visibility("default"))) void lammpsplugin_init(void *lmp, void *handle,
@@ -63,5 +75,15 @@ extern "C" __attribute__((visibility("default"))) void lammpsplugin_init(void *l
   plugin.name = "peri/damage";
   plugin.info = "per-particle damage and crack measurements of a group";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &damage_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "peri/adhesion";
+  plugin.info = "penalty springs between glass and PVB particles, with debonding";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &adhesion_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "peri/impactor";
+  plugin.info = "rigid impactor with mass and penalty contact";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &impactor_creator;
   (*register_plugin)(&plugin, lmp);
 }

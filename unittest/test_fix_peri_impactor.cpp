@@ -1,0 +1,106 @@
+/* PERI-VISCO tests: fix peri/impactor, a rigid impactor with mass. */
+
+#include "peri_testing.h"
+
+#include <cmath>
+
+using namespace PeriTesting;
+
+namespace {
+const double LC = 1.0e-3, DT = 2.0e-8;
+
+// a glass block 11 x 11 x 5 particles, its top face at z = 4 lc
+std::string block(const std::string &impactor, bool held = false)
+{
+  return block_deck(10, 10, 4, LC) +
+      "pair_style peri/lps-tc\n"
+      "pair_coeff * * youngs 74e9 poisson 0.2 horizon 0.003015\n" +
+      fmt::format("timestep {}\n", DT) + (held ? "" : "fix 1 all nve\n") +
+      "fix ball all peri/impactor " + impactor + "\n"
+      "variable px equal vcm(all,x)\n"
+      "thermo_style custom step f_ball[3] f_ball[7] f_ball[10] f_ball[11]\n"
+      "run 0\n";
+}
+
+// total momentum of the particles, sum rho V v (kg m/s)
+std::vector<double> particle_momentum(Instance &lmp)
+{
+  auto v = lmp.gather("v", 3), rho = lmp.gather("rmass", 1), vol = lmp.gather("vfrac", 1);
+  std::vector<double> p(3, 0.0);
+  for (size_t i = 0; i < vol.size(); i++)
+    for (int k = 0; k < 3; k++) p[k] += rho[i] * vol[i] * v[3 * i + k];
+  return p;
+}
+}    // namespace
+
+// nothing in the way: free flight, with and without gravity (Verlet is exact for it)
+TEST(FixPeriImpactor, FlightWithoutContact)
+{
+  Instance lmp;
+  lmp.commands(block("sphere 0.002 mass 0.1 position 0.005 0.005 0.05 velocity 1.0 0 -3.0 "
+                     "gravity 0 0 -9.81"));
+  lmp.command("run 1000");
+  const double t = 1000 * DT;
+  EXPECT_NEAR(lmp.equal("f_ball[10]"), -3.0 - 9.81 * t, 1e-12);
+  EXPECT_NEAR(lmp.equal("f_ball[7]"), 0.05 - 3.0 * t - 0.5 * 9.81 * t * t, 1e-12);
+  EXPECT_NEAR(lmp.equal("f_ball[5]"), 0.005 + 1.0 * t, 1e-12);
+  EXPECT_EQ(lmp.equal("f_ball[4]"), 0.0);
+  EXPECT_NEAR(lmp.equal("f_ball[11]"), 0.5 * 0.1 * (1.0 + pow(3.0 + 9.81 * t, 2)), 1e-9);
+}
+
+// a sphere hits a free glass block: the momentum lost by the sphere is in the block
+TEST(FixPeriImpactor, ConservesMomentumWithTheTarget)
+{
+  const double mass = 1.0e-3, v0 = 10.0;
+  Instance lmp;
+  lmp.commands(block(fmt::format("sphere 0.003 mass {} position 0.005 0.005 {:.17g} velocity 0 0 "
+                                 "-{}", mass, 4 * LC + 0.003 + 1e-6, v0)));
+  double peak = 0.0;
+  for (int k = 0; k < 20; k++) {
+    lmp.command("run 100");
+    peak = std::fmax(peak, lmp.equal("f_ball[4]"));
+    auto p = particle_momentum(lmp);
+    const double vz = lmp.equal("f_ball[10]");
+    EXPECT_NEAR(p[2] + mass * vz, -mass * v0, 1e-10 * mass * v0) << "after " << 100 * (k + 1);
+    EXPECT_NEAR(p[0], 0.0, 1e-12 * mass * v0);
+  }
+  EXPECT_GT(peak, 10.0);                          // there was a contact
+  EXPECT_GT(lmp.equal("f_ball[10]"), -0.9 * v0);  // and it slowed the sphere
+}
+
+// a sphere dropped on a rigid (unmoving) glass surface bounces back with the speed it came in:
+// the contact law is elastic
+TEST(FixPeriImpactor, ReboundsElasticallyFromARigidBlock)
+{
+  const double v0 = 2.0;
+  Instance lmp;
+  lmp.commands(block(fmt::format("sphere 0.003 mass 1.0e-3 position 0.005 0.005 {:.17g} velocity 0 0 "
+                                 "-{}", 4 * LC + 0.003 + 1e-7, v0), true));
+  lmp.command("run 20000");
+  EXPECT_EQ(lmp.equal("f_ball[4]"), 0.0);    // contact is over
+  EXPECT_NEAR(lmp.equal("f_ball[10]"), v0, 1e-4 * v0);
+}
+
+TEST(FixPeriImpactor, BadArgumentsAreNamed)
+{
+  struct Case {
+    std::string args, expected;
+  };
+  for (const Case &c : std::vector<Case>{
+           {"cube 0.01 mass 1 position 0 0 0", "shape must be sphere or cylinder, got 'cube'"},
+           {"sphere -0.01 mass 1 position 0 0 0", "radius must be > 0, got -0.01"},
+           {"sphere 0.01 position 0 0 0", "'mass' is required"},
+           {"sphere 0.01 mass 0 position 0 0 0", "mass must be > 0, got 0"},
+           {"sphere 0.01 mass 1", "'position' is required"},
+           {"sphere 0.01 mass 1 position 0 0", "keyword 'position' needs 3 values"},
+           {"sphere 0.01 mass 1 position 0 0 0 axis y", "'axis' is for a cylinder"},
+           {"cylinder 0.01 mass 1 position 0 0 0 axis w", "axis must be x, y or z, got 'w'"},
+           {"sphere 0.01 mass 1 position 0 0 0 contact hertz", "contact law must be linear or indent"},
+           {"sphere 0.01 mass 1 position 0 0 0 contact indent -5", "contact stiffness must be > 0"},
+           {"sphere 0.01 mass 1 position 0 0 0 spin 3", "unknown keyword 'spin'"},
+       }) {
+    Instance lmp;
+    const std::string message = lmp.error_of(block(c.args));
+    EXPECT_NE(message.find(c.expected), std::string::npos) << c.args << " -> " << message;
+  }
+}
