@@ -4,7 +4,7 @@ set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 "$top/scripts/setup-debian.sh"
 "$top/scripts/build.sh"
-scene=${1:-glass-impact}
+scene=${1:-lg-beam}
 cd "$top/examples/$scene"
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
 "$top/build/lmp" -in "in.$scene" -log "log.$scene"

@@ -52,3 +52,21 @@ set_tests_properties(peri_visco_plugin PROPERTIES ENVIRONMENT "${PERI_MPI_ENV}")
 add_test(NAME lmp_lists_styles COMMAND $<TARGET_FILE:lmp> -h)
 set_tests_properties(lmp_lists_styles PROPERTIES
   PASS_REGULAR_EXPRESSION "peri/lps-tc.*peri/lps-visco|peri/lps-visco.*peri/lps-tc")
+
+# the examples run (short, coarse versions) and write their outputs
+add_test(NAME example_lg_beam_smoke
+  COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=1 $<TARGET_FILE:lmp> -in in.lg-beam -log none
+          -var dx 3.0e-3 -var tend 60.0e-6 -var out ${CMAKE_CURRENT_BINARY_DIR}
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/examples/lg-beam)
+set_tests_properties(example_lg_beam_smoke PROPERTIES PASS_REGULAR_EXPRESSION "Total wall time"
+  FAIL_REGULAR_EXPRESSION "ERROR|nan|inf ")
+add_test(NAME example_lg_beam_outputs
+  COMMAND ${CMAKE_COMMAND} -E cat ${CMAKE_CURRENT_BINARY_DIR}/history.dat
+          ${CMAKE_CURRENT_BINARY_DIR}/damage-1300.png ${CMAKE_CURRENT_BINARY_DIR}/dump.lg-beam.1500)
+set_tests_properties(example_lg_beam_outputs PROPERTIES DEPENDS example_lg_beam_smoke)
+add_test(NAME example_glass_impact_smoke
+  COMMAND $<TARGET_FILE:lmp> -in in.glass-impact -log none -var steps 200
+          -var out ${CMAKE_CURRENT_BINARY_DIR}
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/examples/glass-impact)
+set_tests_properties(example_glass_impact_smoke PROPERTIES PASS_REGULAR_EXPRESSION "Total wall time"
+  FAIL_REGULAR_EXPRESSION "ERROR")

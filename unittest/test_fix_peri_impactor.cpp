@@ -3,6 +3,7 @@
 #include "peri_testing.h"
 
 #include <cmath>
+#include <cstdio>
 
 using namespace PeriTesting;
 
@@ -103,4 +104,32 @@ TEST(FixPeriImpactor, BadArgumentsAreNamed)
     const std::string message = lmp.error_of(block(c.args));
     EXPECT_NE(message.find(c.expected), std::string::npos) << c.args << " -> " << message;
   }
+}
+
+// the impactor's state goes into restart files: the continued run is the uninterrupted one
+TEST(FixPeriImpactor, RestartContinues)
+{
+  const std::string fix = fmt::format("sphere 0.003 mass 1.0e-3 position 0.005 0.005 {:.17g} "
+                                      "velocity 0 0 -10", 4 * LC + 0.003 + 1e-6);
+  char file[64];
+  snprintf(file, sizeof(file), "peri_impactor_restart_%d.bin", world_size());
+  double z_full, v_full;
+  std::vector<double> x_full;
+  {
+    Instance lmp;
+    lmp.commands(block(fix) + "run 300\n");
+    lmp.command(std::string("write_restart ") + file);
+    lmp.command("run 300");
+    z_full = lmp.equal("f_ball[7]");
+    v_full = lmp.equal("f_ball[10]");
+    x_full = lmp.gather_by_position("x", 3);
+  }
+  Instance again;
+  again.commands(std::string("read_restart ") + file + "\nfix 1 all nve\n"
+                 "fix ball all peri/impactor " + fix + "\n"
+                 "thermo_style custom step f_ball[7] f_ball[10]\nrun 300\n");
+  EXPECT_EQ(again.equal("f_ball[7]"), z_full);
+  EXPECT_EQ(again.equal("f_ball[10]"), v_full);
+  EXPECT_EQ(max_abs_diff(again.gather_by_position("x", 3), x_full), 0.0);
+  if (world_rank() == 0) remove(file);
 }

@@ -106,7 +106,6 @@ FixPeriImpactor::FixPeriImpactor(LAMMPS *lmp, int narg, char **arg) :
   extvector = 0;
   global_freq = 1;
   restart_global = 1;
-  time_integrate = 1;
 }
 
 /* ---------------------------------------------------------------------- */
