@@ -133,3 +133,22 @@ TEST(FixPeriImpactor, RestartContinues)
   EXPECT_EQ(max_abs_diff(again.gather_by_position("x", 3), x_full), 0.0);
   if (world_rank() == 0) remove(file);
 }
+
+// a cylinder across the block (axis y) pushes it along -z over the whole width: momentum is
+// exchanged exactly and the contact force has no component along the axis
+TEST(FixPeriImpactor, CylinderExchangesMomentum)
+{
+  const double mass = 2.0e-3, v0 = 8.0;
+  Instance lmp;
+  lmp.commands(block(fmt::format("cylinder 0.003 mass {} position 0.005 0 {:.17g} axis y "
+                                 "velocity 0 0 -{}", mass, 4 * LC + 0.003 + 1e-6, v0)));
+  double peak = 0.0;
+  for (int k = 0; k < 10; k++) {
+    lmp.command("run 100");
+    peak = std::fmax(peak, lmp.equal("f_ball[4]"));
+    EXPECT_EQ(lmp.equal("f_ball[2]"), 0.0);
+    auto p = particle_momentum(lmp);
+    EXPECT_NEAR(p[2] + mass * lmp.equal("f_ball[10]"), -mass * v0, 1e-10 * mass * v0);
+  }
+  EXPECT_GT(peak, 10.0);
+}
