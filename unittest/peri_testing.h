@@ -116,6 +116,41 @@ inline double max_abs_diff(const std::vector<double> &a, const std::vector<doubl
   return m;
 }
 
+// largest |sum_i f_i V_i| over the three components (N), relative to the largest |f_i V_i|:
+// zero to round-off when linear momentum is conserved
+inline double relative_net_force(Instance &lmp)
+{
+  auto f = lmp.gather("f", 3);
+  auto v = lmp.gather("vfrac", 1);
+  double net = 0.0, scale = 0.0;
+  for (int k = 0; k < 3; k++) {
+    double s = 0.0;
+    for (size_t i = 0; i < v.size(); i++) {
+      s += f[3 * i + k] * v[i];
+      scale = std::fmax(scale, std::fabs(f[3 * i + k] * v[i]));
+    }
+    net = std::fmax(net, std::fabs(s));
+  }
+  return scale > 0.0 ? net / scale : 0.0;
+}
+
+int world_rank();
+
+// runs 'check' with a LAMMPS instance of its own on rank 0 alone (the serial reference of a
+// parallel run); the other ranks wait
+template <class Check> inline void on_serial_instance(Check check)
+{
+  MPI_Comm self;
+  int me;
+  MPI_Comm_rank(MPI_COMM_WORLD, &me);
+  MPI_Comm_split(MPI_COMM_WORLD, me == 0 ? 0 : MPI_UNDEFINED, 0, &self);
+  if (me == 0) {
+    Instance serial(self);
+    check(serial);
+  }
+  if (self != MPI_COMM_NULL) MPI_Comm_free(&self);
+}
+
 inline int world_rank()
 {
   int me;

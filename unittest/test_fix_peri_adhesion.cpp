@@ -142,15 +142,11 @@ TEST(FixPeriAdhesion, RankCountIndependentAndRestarts)
     EXPECT_DOUBLE_EQ(again.equal("f_adh[3]"), broken_full);
   }
   EXPECT_EQ(max_abs_diff(x_again, x_full), 0.0);
-  MPI_Comm self;
-  MPI_Comm_split(MPI_COMM_WORLD, world_rank() == 0 ? 0 : MPI_UNDEFINED, 0, &self);
-  if (world_rank() == 0) {
-    Instance serial(self);
+  on_serial_instance([&](Instance &serial) {
     serial.commands(deck + "run 200\n");
     EXPECT_EQ(max_abs_diff(serial.gather_by_position("x", 3), x_full), 0.0);
     remove(file);
-  }
-  if (self != MPI_COMM_NULL) MPI_Comm_free(&self);
+  });
 }
 
 TEST(FixPeriAdhesion, BadArgumentsAreNamed)

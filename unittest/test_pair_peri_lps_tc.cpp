@@ -127,16 +127,7 @@ TEST(PairPeriLPSTC, ConservesLinearMomentumAcrossMaterials)
                "run 0\n"
                "displace_atoms all random 2.0e-6 2.0e-6 2.0e-6 8123 units box\n"
                "run 0\n");
-  auto f = lmp.gather("f", 3);
-  auto v = lmp.gather("vfrac", 1);
-  double net[3] = {0, 0, 0}, scale = 0.0;
-  for (size_t i = 0; i < v.size(); i++)
-    for (int k = 0; k < 3; k++) {
-      net[k] += f[3 * i + k] * v[i];
-      scale = std::fmax(scale, std::fabs(f[3 * i + k] * v[i]));
-    }
-  ASSERT_GT(scale, 0.0);
-  for (int k = 0; k < 3; k++) EXPECT_LT(std::fabs(net[k]), 1.0e-12 * scale * v.size()) << k;
+  EXPECT_LT(relative_net_force(lmp), 1.0e-12);
 }
 
 // The total energy (kinetic + strain, both as sums of densities, the LAMMPS PERI convention)
@@ -183,10 +174,7 @@ TEST(PairPeriLPSTC, RankCountIndependent)
   auto x_world = world.gather_by_position("x", 3);
   auto d_world = world.gather_by_position("c_d", 1);
 
-  MPI_Comm self;
-  MPI_Comm_split(MPI_COMM_WORLD, world_rank() == 0 ? 0 : MPI_UNDEFINED, 0, &self);
-  if (world_rank() == 0) {
-    Instance serial(self);
+  on_serial_instance([&](Instance &serial) {
     serial.commands(deck);
     auto x_serial = serial.gather_by_position("x", 3);
     auto d_serial = serial.gather_by_position("c_d", 1);
@@ -195,8 +183,7 @@ TEST(PairPeriLPSTC, RankCountIndependent)
     EXPECT_GT(total, 1.0);
     EXPECT_EQ(max_abs_diff(x_world, x_serial), 0.0) << world_size() << " ranks";
     EXPECT_EQ(max_abs_diff(d_world, d_serial), 0.0) << world_size() << " ranks";
-  }
-  if (self != MPI_COMM_NULL) MPI_Comm_free(&self);
+  });
 }
 
 // write_restart / read_restart and continue: the same as the uninterrupted run

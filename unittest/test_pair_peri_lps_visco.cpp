@@ -285,18 +285,7 @@ TEST(PairPeriLPSVisco, ConservesMomentumWhereLammpsPeriVesDoesNot)
                  "run 1\n"
                  "displace_atoms all random 2.0e-6 2.0e-6 2.0e-6 8123 units box\n"
                  "run 20\n");
-    auto f = lmp.gather("f", 3);
-    auto v = lmp.gather("vfrac", 1);
-    double net = 0.0, scale = 0.0;
-    for (int k = 0; k < 3; k++) {
-      double s = 0.0;
-      for (size_t i = 0; i < v.size(); i++) {
-        s += f[3 * i + k] * v[i];
-        scale = std::fmax(scale, std::fabs(f[3 * i + k] * v[i]));
-      }
-      net = std::fmax(net, std::fabs(s));
-    }
-    return net / scale;
+    return relative_net_force(lmp);
   };
   const double ours = net_force(fmt::format("pair_style peri/lps-visco\npair_coeff * * bulk {} "
                                             "shear {} horizon {} lambda 0.5 tau 1e-7\n", K_PVB,
@@ -369,15 +358,11 @@ TEST(PairPeriLPSVisco, HistoryIsRankCountIndependentAndRestarts)
   }
   EXPECT_EQ(max_abs_diff(x_restart, x_world), 0.0);
 
-  MPI_Comm self;
-  MPI_Comm_split(MPI_COMM_WORLD, world_rank() == 0 ? 0 : MPI_UNDEFINED, 0, &self);
-  if (world_rank() == 0) {
-    Instance serial(self);
+  on_serial_instance([&](Instance &serial) {
     serial.commands(deck + "run 150\n");
     EXPECT_EQ(max_abs_diff(serial.gather_by_position("x", 3), x_world), 0.0);
     remove(file);
-  }
-  if (self != MPI_COMM_NULL) MPI_Comm_free(&self);
+  });
 }
 
 /* ---- laminated scenes ----------------------------------------------------------------------- */
@@ -427,18 +412,7 @@ TEST(Laminated, OneStyleHoldsGlassAndPVB)
   if (world_size() == 1) EXPECT_EQ(interface_particles, 9 * 5);
 
   lmp.commands("displace_atoms all random 1.0e-8 1.0e-8 1.0e-8 77 units box\nrun 20\n");
-  auto f = lmp.gather("f", 3);
-  auto v = lmp.gather("vfrac", 1);
-  double net = 0.0, scale = 0.0;
-  for (int k = 0; k < 3; k++) {
-    double s = 0.0;
-    for (size_t i = 0; i < v.size(); i++) {
-      s += f[3 * i + k] * v[i];
-      scale = std::fmax(scale, std::fabs(f[3 * i + k] * v[i]));
-    }
-    net = std::fmax(net, std::fabs(s));
-  }
-  EXPECT_LT(net, 1e-11 * scale);
+  EXPECT_LT(relative_net_force(lmp), 1e-11);
 
   Instance glass;
   glass.commands(block_deck(4, 4, 4, LC) +
