@@ -3,6 +3,9 @@
 
 #include "peri_testing.h"
 
+#include "force.h"
+#include "pair_peri_lps_visco.h"
+
 #include <cstdio>
 #include <string>
 
@@ -216,4 +219,19 @@ TEST(PairPeriLPSTC, RestartContinues)
     EXPECT_LT(max_abs_diff(d, d_full), 1.0e-12);
   }
   if (world_rank() == 0) remove(file);
+}
+
+// the stable time step: the Silling-Askari bound of an interior particle is close to its
+// continuum value delta sqrt(rho / (18 K)) (the lattice sum differs a little from the
+// integral), the dilatational-wave bound is delta / c_d exactly
+TEST(PairPeriLPSTC, ReportsTheStableTimeStep)
+{
+  Instance lmp;
+  lmp.commands(block_deck(10, 10, 10, LC) + lps_tc_coeff(1.0) + "timestep 1.0e-8\nrun 0\n");
+  auto *pair = dynamic_cast<LAMMPS_NS::PairPeriLPSVisco *>(lmp.lmp->force->pair);
+  ASSERT_NE(pair, nullptr);
+  const double continuum = HORIZON * sqrt(2500.0 / (18.0 * K_GLASS));
+  EXPECT_NEAR(pair->stable_timestep_silling(), continuum, 0.25 * continuum);
+  EXPECT_DOUBLE_EQ(pair->stable_timestep_wave(),
+                   HORIZON / sqrt((K_GLASS + 4.0 / 3.0 * G_GLASS) / 2500.0));
 }

@@ -57,6 +57,8 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   relaxation_dt = -1.0;
   default_horizon = 0.0;
   lattice_spacing = 0.0;
+  dt_stable_silling = dt_stable_wave = 0.0;
+  dt_reported = -1.0;
 
   fix_family = nullptr;
   fix_family_id = nullptr;
@@ -560,6 +562,7 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   if (!fix_family->family_built()) return;
 
   bonds_lost += 0.5 * fix_family->refresh_partner_local();
+  if (update->setupflag && update->dt != dt_reported) report_stable_timestep();
   update_relaxation_steps();
   compute_dilatation();
   comm->forward_comm_pair(this);
@@ -578,6 +581,70 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   pvector[1] = bonds_broken_compression;
   pvector[2] = bonds_lost;
   pvector[3] = energy_dissipated;
+}
+
+/* ----------------------------------------------------------------------
+   stable time step, reported at the setup of a run whenever dt changed:
+     Silling & Askari (2005), Eq. 13: dt_i = sqrt(2 rho_i / sum_j V_j c_ij / r0),
+       c_ij = 18 K / (pi delta^4) the bond-based micromodulus of the stiffer end;
+     paper Eq. 27: dt <= delta / c_d, c_d = sqrt((K + 4 G / 3) / rho)
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::report_stable_timestep()
+{
+  dt_reported = update->dt;
+  const int ntypes = atom->ntypes;
+  const int nlocal = atom->nlocal;
+  int *type = atom->type;
+  double *rmass = atom->rmass;
+  double *vfrac = atom->vfrac;
+  double **r0 = fix_family->r0;
+
+  std::vector<double> silling(ntypes + 1, HUGE_VAL), silling_all(ntypes + 1);
+  for (int i = 0; i < nlocal; i++) {
+    const Material &mi = materials[type_material[type[i]]];
+    double sum = 0.0;
+    for (int jj = 0; jj < fix_family->npartner[i]; jj++) {
+      if (fix_family->partner[i][jj] == 0) continue;
+      const int j = fix_family->partner_local[i][jj];
+      if (j < 0) continue;
+      const Material &mj = materials[type_material[type[j]]];
+      const double k = MAX(mi.bulk, mj.bulk);
+      const double delta = horizon_pair[type[i]][type[j]];
+      const double c = 18.0 * k / (MathConst::MY_PI * pow(delta, 4));
+      sum += vfrac[j] * c / r0[i][jj];
+    }
+    if (sum > 0.0) silling[type[i]] = MIN(silling[type[i]], sqrt(2.0 * rmass[i] / sum));
+  }
+  MPI_Allreduce(silling.data(), silling_all.data(), ntypes + 1, MPI_DOUBLE, MPI_MIN, world);
+
+  // the densities present, per type, for the wave bound
+  std::vector<double> rho(ntypes + 1, 0.0), rho_all(ntypes + 1);
+  for (int i = 0; i < nlocal; i++) rho[type[i]] = MAX(rho[type[i]], rmass[i]);
+  MPI_Allreduce(rho.data(), rho_all.data(), ntypes + 1, MPI_DOUBLE, MPI_MAX, world);
+
+  dt_stable_silling = dt_stable_wave = HUGE_VAL;
+  std::string msg = fmt::format("{} stable time step (s):\n", force->pair_style);
+  for (int t = 1; t <= ntypes; t++) {
+    if (rho_all[t] <= 0.0) continue;
+    const Material &m = materials[type_material[t]];
+    const double wave = m.horizon / sqrt(m.p_wave_modulus() / rho_all[t]);
+    dt_stable_wave = MIN(dt_stable_wave, wave);
+    if (silling_all[t] < HUGE_VAL) dt_stable_silling = MIN(dt_stable_silling, silling_all[t]);
+    msg += fmt::format("  type {} '{}': Silling-Askari {:.4g}, dilatational wave {:.4g}\n", t,
+                       m.name, silling_all[t] < HUGE_VAL ? silling_all[t] : 0.0, wave);
+  }
+  const double bound = MIN(dt_stable_silling, dt_stable_wave);
+  if (bound == HUGE_VAL) return;
+  msg += fmt::format("  dt = {:.4g} is {:.3g} of the smallest bound {:.4g}\n", update->dt,
+                     update->dt / bound, bound);
+  if (comm->me == 0) {
+    utils::logmesg(lmp, msg);
+    if (update->dt > bound)
+      error->warning(FLERR, "Pair style {}: time step {:.4g} is {:.3g} times the stable bound {:.4g} "
+                     "(Silling & Askari 2005 / dilatational wave): the run may blow up",
+                     force->pair_style, update->dt, update->dt / bound, bound);
+  }
 }
 
 /* ----------------------------------------------------------------------

@@ -54,6 +54,10 @@ class PairPeriLPSVisco : public Pair {
   int deviatoric_terms_max() const;
   int volumetric_terms_max() const;
   double lattice_half_spacing() const;
+  // smallest stable time step over the particles (Silling & Askari 2005) and over the
+  // materials (dilatational wave, paper Eq. 27), from the last report; 0 before the first
+  double stable_timestep_silling() const { return dt_stable_silling; }
+  double stable_timestep_wave() const { return dt_stable_wave; }
   const PeriVisco::Material &material_of_type(int itype) const
   {
     return materials[type_material[itype]];
@@ -99,6 +103,8 @@ class PairPeriLPSVisco : public Pair {
   void compute_dilatation();
   template <int VISCO, int EFLAG> void compute_bonds();
   void report_materials();
+  void report_stable_timestep();
+  double dt_stable_silling, dt_stable_wave, dt_reported;
 };
 
 }    // namespace LAMMPS_NS
