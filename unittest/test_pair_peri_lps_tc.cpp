@@ -235,3 +235,17 @@ TEST(PairPeriLPSTC, ReportsTheStableTimeStep)
   EXPECT_DOUBLE_EQ(pair->stable_timestep_wave(),
                    HORIZON / sqrt((K_GLASS + 4.0 / 3.0 * G_GLASS) / 2500.0));
 }
+
+// a NaN stops the run with an error that names the step and the atom
+TEST(PairPeriLPSTC, StopsOnNonFiniteValues)
+{
+  Instance lmp;
+  lmp.commands(block_deck(6, 4, 4, LC) + lps_tc_coeff(1.0) +
+               "timestep 1.0e-8\nfix 1 all nve\nrun 10\n");
+  auto *atom = lmp.lmp->atom;
+  const int i = atom->map(7);
+  if (i >= 0 && i < atom->nlocal) atom->v[i][2] = std::nan("");
+  const std::string message = lmp.error_of("run 10\n");
+  EXPECT_NE(message.find("position of atom 7 is not finite at step 11"), std::string::npos)
+      << message;
+}

@@ -133,6 +133,9 @@ void FixPeriNeighVisco::build_family()
       const double dely = x[i][1] - x[j][1];
       const double delz = x[i][2] - x[j][2];
       const double rsq = delx * delx + dely * dely + delz * delz;
+      if (rsq == 0.0)
+        error->one(FLERR, "Atoms {} and {} are at the same position: create each particle once",
+                   tag[i], tag[j]);
       if (rsq <= delta * delta) found.emplace_back(tag[j], j);
     }
     std::sort(found.begin(), found.end());

@@ -91,7 +91,9 @@ PairPeriLPSVisco::~PairPeriLPSVisco()
     memory->destroy(interface_mode);
     memory->destroy(interface_s0t);
     memory->destroy(interface_s0c);
+    memory->sfree(failure[0]);
     memory->sfree(failure);
+    memory->sfree(contact[0]);
     memory->sfree(contact);
     delete[] type_material;
   }
@@ -576,6 +578,7 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
     else compute_bonds<0, 0>();
   }
   if (visco) fix_family->history_step = update->ntimestep;
+  check_finite();
 
   pvector[0] = bonds_broken_tension;
   pvector[1] = bonds_broken_compression;
@@ -645,6 +648,31 @@ void PairPeriLPSVisco::report_stable_timestep()
                      "(Silling & Askari 2005 / dilatational wave): the run may blow up",
                      force->pair_style, update->dt, update->dt / bound, bound);
   }
+}
+
+/* ----------------------------------------------------------------------
+   a NaN or infinity in a position or force stops the run here, naming the step and the
+   particle, before it spreads through the bonds and into dumps
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::check_finite()
+{
+  double **x = atom->x;
+  double **f = atom->f;
+  const int nlocal = atom->nlocal;
+  // a bad position is where it started; its partners' forces go bad in the same step
+  tagint bad[2] = {MAXTAGINT, MAXTAGINT};
+  for (int i = 0; i < nlocal; i++) {
+    if (!std::isfinite(x[i][0] + x[i][1] + x[i][2])) bad[0] = MIN(bad[0], atom->tag[i]);
+    if (!std::isfinite(f[i][0] + f[i][1] + f[i][2])) bad[1] = MIN(bad[1], atom->tag[i]);
+  }
+  tagint bad_all[2];
+  MPI_Allreduce(bad, bad_all, 2, MPI_LMP_TAGINT, MPI_MIN, world);
+  if (bad_all[0] != MAXTAGINT || bad_all[1] != MAXTAGINT)
+    error->all(FLERR, "Pair style {}: {} of atom {} is not finite at step {} (time step above the "
+               "stable bound? see the stable time step report)", force->pair_style,
+               bad_all[0] != MAXTAGINT ? "position" : "force",
+               bad_all[0] != MAXTAGINT ? bad_all[0] : bad_all[1], update->ntimestep);
 }
 
 /* ----------------------------------------------------------------------
