@@ -70,7 +70,7 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   pvector = new double[nextra];
   for (int i = 0; i < nextra; i++) pvector[i] = 0.0;
 
-  // dilatation, weighted volume and bulk term of each ghost
+  // dilatation, inverse weighted volume and bulk term of each ghost
   comm_forward = 3;
 }
 
@@ -480,7 +480,9 @@ void PairPeriLPSVisco::init_style()
                  "spacing {}: no bonds would form", force->pair_style, m.horizon, i, lc);
   }
 
-  request_half_list(lmp, this, instance_me);
+  // the list serves only the short-range contact, which acts below 1.35 lc: bonds are found
+  // through the family, so the list need not reach the horizon
+  request_half_list(lmp, this, instance_me, 1.35 * lc + neighbor->skin);
 
   // the bond family: created on first init, found again after a restart or a re-init
   if (fix_family_id == nullptr) fix_family_id = utils::strdup(FAMILY_FIX_ID);
@@ -759,8 +761,10 @@ void PairPeriLPSVisco::compute_dilatation()
   const double half_lc = lattice_half_spacing();
 
   double *dilatation = theta;
-  double *weighted = theta + nmax;
+  double *inv_weighted = theta + nmax;
   double *bulk_term = theta + 2 * nmax;
+  const int maxpartner = fix_family->maxpartner;
+  if ((int) deformed_length.size() < nlocal * maxpartner) deformed_length.resize(nlocal * maxpartner);
 
   // the history advances once per timestep; a second force call on the same step (the setup
   // of a new run, a restart) leaves it where it is
@@ -769,6 +773,7 @@ void PairPeriLPSVisco::compute_dilatation()
 
   for (int i = 0; i < nlocal; i++) {
     const int itype = type[i];
+    double *r_now = deformed_length.data() + (size_t) i * maxpartner;
     double sum = 0.0;
     for (int jj = 0; jj < npartner[i]; jj++) {
       if (partner[i][jj] == 0) continue;
@@ -777,12 +782,14 @@ void PairPeriLPSVisco::compute_dilatation()
       const double dely = x[i][1] - x[j][1];
       const double delz = x[i][2] - x[j][2];
       const double r = sqrt(delx * delx + dely * dely + delz * delz);
+      r_now[jj] = r;    // reused by the force pass
       const double bond0 = r0[i][jj];
       const double beta = partial_volume_factor(bond0, horizon_pair[itype][type[j]], half_lc);
       sum += influence(bond0) * bond0 * bond_extension(r, bond0) * vfrac[j] * beta;
     }
     dilatation[i] = (wvolume[i] > 0.0) ? 3.0 * sum / wvolume[i] : 0.0;
-    weighted[i] = wvolume[i];
+    // 0 marks a particle without bonds
+    inv_weighted[i] = (wvolume[i] > 0.0) ? 1.0 / wvolume[i] : 0.0;
 
     // volumetric Prony terms: history per particle [theta_old, theta_b,1 ... theta_b,n]
     const Material &m = materials[type_material[itype]];
@@ -829,8 +836,10 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
   double **r0 = fix_family->r0;
   const double half_lc = lattice_half_spacing();
   const double *dilatation = theta;
-  const double *weighted = theta + nmax;
+  const double *inv_weighted = theta + nmax;
   const double *bulk_term = theta + 2 * nmax;
+  const int maxpartner = fix_family->maxpartner;
+  const double third = 1.0 / 3.0;
 
   const bool bond_visco = VISCO && fix_family->history_per_bond > 0;
   const int stride_half = fix_family->history_per_bond / 2;
@@ -838,19 +847,20 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
   const bool advance = VISCO && history_step >= 0 && update->ntimestep != history_step;
 
   for (int i = 0; i < nlocal; i++) {
-    if (weighted[i] <= 0.0) continue;
+    if (inv_weighted[i] == 0.0) continue;
     const int itype = type[i];
     const int imat = type_material[itype];
     const Material &mi = materials[imat];
     const double theta_i = dilatation[i];
-    const double inv_m_i = 1.0 / weighted[i];
+    const double inv_m_i = inv_weighted[i];
+    const double *r_now = deformed_length.data() + (size_t) i * maxpartner;
     const bool bond_visco_i = bond_visco && fix_family->has_bond_history(i);
     double energy_dev = 0.0;
 
     for (int jj = 0; jj < npartner[i]; jj++) {
       if (partner[i][jj] == 0) continue;
       const int j = local[i][jj];
-      if (weighted[j] <= 0.0) continue;
+      if (inv_weighted[j] == 0.0) continue;
       const int jtype = type[j];
       const int jmat = type_material[jtype];
       const Material &mj = materials[jmat];
@@ -858,15 +868,15 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
       const double delx = x[i][0] - x[j][0];
       const double dely = x[i][1] - x[j][1];
       const double delz = x[i][2] - x[j][2];
-      const double r = sqrt(delx * delx + dely * dely + delz * delz);
+      const double r = r_now[jj];
       const double bond0 = r0[i][jj];
       const double e = bond_extension(r, bond0);
       const double omega = influence(bond0);
       const double beta = partial_volume_factor(bond0, horizon_pair[itype][jtype], half_lc);
-      const double inv_m_j = 1.0 / weighted[j];
+      const double inv_m_j = inv_weighted[j];
 
-      const double ed_i = e - dilatation[i] * bond0 / 3.0;
-      const double ed_j = e - dilatation[j] * bond0 / 3.0;
+      const double ed_i = e - dilatation[i] * bond0 * third;
+      const double ed_j = e - dilatation[j] * bond0 * third;
       double dev_i = mi.shear * ed_i;
       double dev_j = mj.shear * ed_j;
 
@@ -1054,7 +1064,7 @@ void PairPeriLPSVisco::read_restart(FILE *fp)
 
 double PairPeriLPSVisco::memory_usage()
 {
-  return 3.0 * nmax * sizeof(double);
+  return 3.0 * nmax * sizeof(double) + deformed_length.capacity() * sizeof(double);
 }
 
 /* ---------------------------------------------------------------------- */

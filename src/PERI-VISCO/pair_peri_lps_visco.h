@@ -86,8 +86,10 @@ class PairPeriLPSVisco : public Pair {
 
   class FixPeriNeighVisco *fix_family;
   char *fix_family_id;
-  // per particle, 3 blocks of nmax: dilatation, weighted volume, bulk term p (forward comm)
+  // per particle, 3 blocks of nmax: dilatation, 1 / weighted volume (0: no bonds), bulk term p
+  // (forward communicated)
   double *theta;
+  std::vector<double> deformed_length;    // r of each bond of the step, [i * maxpartner + jj]
   int nmax;
 
   // per-process running totals, summed by compute pair (pvector)

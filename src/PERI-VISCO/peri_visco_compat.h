@@ -36,15 +36,18 @@ namespace PeriVisco {
 #endif
   }
 
-  // default half neighbor list for a pair style
+  // half neighbor list for a pair style, with its own cutoff (the pair cutoff still sets the
+  // ghost cutoff)
   template <class Requestor>
-  inline void request_half_list(LAMMPS *lmp, Requestor *who, int instance)
+  inline void request_half_list(LAMMPS *lmp, Requestor *who, int instance, double cutoff)
   {
 #if PERI_VISCO_NEW_API
     (void) instance;
-    lmp->neighbor->add_request(who);
+    lmp->neighbor->add_request(who)->set_cutoff(cutoff);
 #else
-    lmp->neighbor->request(who, instance);
+    int irequest = lmp->neighbor->request(who, instance);
+    lmp->neighbor->requests[irequest]->cut = 1;
+    lmp->neighbor->requests[irequest]->cutoff = cutoff;
 #endif
   }
 
