@@ -70,3 +70,35 @@ add_test(NAME example_glass_impact_smoke
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/examples/glass-impact)
 set_tests_properties(example_glass_impact_smoke PROPERTIES PASS_REGULAR_EXPRESSION "Total wall time"
   FAIL_REGULAR_EXPRESSION "ERROR")
+
+# the material-file parser against bad input: a replay of the corpus of bad files (always), and
+# a libFuzzer run with AddressSanitizer for 20 s when clang with libFuzzer is there
+add_executable(material_file_replay fuzz_material_file.cpp ${PERI_VISCO_SOURCE_DIR}/peri_material.cpp)
+target_include_directories(material_file_replay PRIVATE ${PERI_VISCO_SOURCE_DIR})
+add_dependencies(peri-visco-lmp material_file_replay)
+file(GLOB PERI_FUZZ_CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus/*)
+add_test(NAME material_file_corpus COMMAND material_file_replay ${PERI_FUZZ_CORPUS})
+
+find_program(CLANGXX_FOR_FUZZING NAMES clang++ clang++-14)
+if(CLANGXX_FOR_FUZZING)
+  set(_probe ${CMAKE_CURRENT_BINARY_DIR}/fuzz_probe.cpp)
+  file(WRITE ${_probe} "#include <cstdint>\n#include <cstddef>\nextern \"C\" int LLVMFuzzerTestOneInput(const uint8_t *, size_t) { return 0; }\n")
+  execute_process(COMMAND ${CLANGXX_FOR_FUZZING} -fsanitize=fuzzer,address ${_probe} -o ${CMAKE_CURRENT_BINARY_DIR}/fuzz_probe
+                  RESULT_VARIABLE _fuzz_rc OUTPUT_QUIET ERROR_QUIET)
+  if(_fuzz_rc EQUAL 0)
+    set(_fuzzer ${CMAKE_CURRENT_BINARY_DIR}/material_file_fuzzer)
+    add_custom_command(OUTPUT ${_fuzzer}
+      COMMAND ${CLANGXX_FOR_FUZZING} -std=c++17 -O1 -g -fsanitize=fuzzer,address -DPERI_VISCO_LIBFUZZER
+              -I${PERI_VISCO_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_material_file.cpp
+              ${PERI_VISCO_SOURCE_DIR}/peri_material.cpp -o ${_fuzzer}
+      DEPENDS fuzz_material_file.cpp ${PERI_VISCO_SOURCE_DIR}/peri_material.cpp
+              ${PERI_VISCO_SOURCE_DIR}/peri_material.h)
+    add_custom_target(peri_material_fuzzer ALL DEPENDS ${_fuzzer})
+    add_test(NAME material_file_fuzz
+      COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
+              sh -c "rm -rf fuzz_work && mkdir fuzz_work && cp ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus/* fuzz_work/ && ${_fuzzer} -max_total_time=20 -max_len=2048 fuzz_work"
+      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  else()
+    message(STATUS "clang++ without libFuzzer: the material-file fuzz test is left out")
+  endif()
+endif()
