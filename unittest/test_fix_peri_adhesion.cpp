@@ -2,6 +2,11 @@
 
 #include "peri_testing.h"
 
+#include "fix_peri_adhesion.h"
+#include "force.h"
+#include "modify.h"
+#include "pair_peri_lps_visco.h"
+
 #include <cmath>
 #include <cstdio>
 
@@ -178,4 +183,23 @@ TEST(FixPeriAdhesion, BadArgumentsAreNamed)
       "region b block INF INF INF INF 5.5 INF\ngroup top region b\n"
       "fix adh2 bottom peri/adhesion top\nrun 0\n";
   EXPECT_NE(far.error_of(deck).find("the interface has no pairs"), std::string::npos);
+}
+
+// the springs enter the stable time step: 1 / dt^2 = 1 / dt_bonds^2 + 1 / dt_springs^2
+TEST(FixPeriAdhesion, EntersTheStableTimeStep)
+{
+  Instance lmp;
+  lmp.commands(laminate());
+  auto *fix = dynamic_cast<LAMMPS_NS::FixPeriAdhesion *>(
+      lmp.lmp->modify->fix[lmp.lmp->modify->find_fix("adh")]);
+  auto *pair = dynamic_cast<LAMMPS_NS::PairPeriLPSVisco *>(lmp.lmp->force->pair);
+  ASSERT_NE(fix, nullptr);
+  const double k = 3.0 * K_PVB, h = LC, vol = LC * LC * LC;
+  // the lightest tied particle (PVB, rho 1000) with one spring
+  const double dt_springs = sqrt(2.0 * 1000.0 * vol / (k * h));
+  const double dt_bonds = std::fmin(pair->stable_timestep_silling(), pair->stable_timestep_wave());
+  EXPECT_NEAR(fix->stable_timestep(), 1.0 / sqrt(1.0 / (dt_bonds * dt_bonds) +
+                                                 1.0 / (dt_springs * dt_springs)),
+              1e-12 * dt_bonds);
+  EXPECT_LT(fix->stable_timestep(), dt_bonds);
 }

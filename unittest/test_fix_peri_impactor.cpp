@@ -2,6 +2,11 @@
 
 #include "peri_testing.h"
 
+#include "fix_peri_impactor.h"
+#include "force.h"
+#include "modify.h"
+#include "pair_peri_lps_visco.h"
+
 #include <cmath>
 #include <cstdio>
 
@@ -151,4 +156,22 @@ TEST(FixPeriImpactor, CylinderExchangesMomentum)
     EXPECT_NEAR(p[2] + mass * lmp.equal("f_ball[10]"), -mass * v0, 1e-10 * mass * v0);
   }
   EXPECT_GT(peak, 10.0);
+}
+
+// the contact enters the stable time step with the stiffness of the linear law
+TEST(FixPeriImpactor, EntersTheStableTimeStep)
+{
+  Instance lmp;
+  lmp.commands(block("sphere 0.002 mass 0.1 position 0.005 0.005 0.05 velocity 0 0 -1"));
+  auto *fix = dynamic_cast<LAMMPS_NS::FixPeriImpactor *>(
+      lmp.lmp->modify->fix[lmp.lmp->modify->find_fix("ball")]);
+  auto *pair = dynamic_cast<LAMMPS_NS::PairPeriLPSVisco *>(lmp.lmp->force->pair);
+  ASSERT_NE(fix, nullptr);
+  const double bulk = 74e9 / (3.0 * (1.0 - 0.4)), delta = 0.003015, vol = LC * LC * LC;
+  const double k = 15.0 * 18.0 * bulk / (M_PI * pow(delta, 4)) * vol / delta;
+  const double dt_contact = sqrt(2.0 * 2500.0 / k);
+  const double dt_bonds = std::fmin(pair->stable_timestep_silling(), pair->stable_timestep_wave());
+  EXPECT_NEAR(fix->stable_timestep(),
+              1.0 / sqrt(1.0 / (dt_bonds * dt_bonds) + 1.0 / (dt_contact * dt_contact)),
+              1e-9 * dt_bonds);
 }

@@ -33,7 +33,7 @@ FixPeriAdhesion::FixPeriAdhesion(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), other_group_name(nullptr), tolerance(1.05), stiffness_normal(0.0),
     stiffness_tangential(0.0), stiffness_given(false), normal_given(false), break_separation(0.0),
     break_force(0.0), tied(false), ntie(nullptr), tie(nullptr), list(nullptr), energy(0.0),
-    springs_broken_local(0.0), counts_current(false)
+    springs_broken_local(0.0), counts_current(false), stable_dt(0.0)
 {
   if (narg < 4) error->all(FLERR, "Illegal fix peri/adhesion command: fix ID group peri/adhesion group2 ...");
   other_group = group->find(arg[3]);
@@ -272,7 +272,46 @@ void FixPeriAdhesion::make_springs()
 void FixPeriAdhesion::setup(int vflag)
 {
   if (!tied) make_springs();
+  report_stable_timestep();
   post_force(vflag);
+}
+
+/* ----------------------------------------------------------------------
+   the springs in the stable time step: a particle with springs of stiffness k has
+   K_eff = sum k h / V (force density per metre), so dt_s = sqrt(2 rho / K_eff) in the form of
+   Silling & Askari's bound; with the bonds, 1 / dt^2 = 1 / dt_bonds^2 + 1 / dt_s^2 (worst
+   case: the stiffest bonds and springs on one particle)
+------------------------------------------------------------------------- */
+
+void FixPeriAdhesion::report_stable_timestep()
+{
+  const double h = spacing();
+  const double k = MAX(stiffness_normal, stiffness_tangential);
+  double dt_springs = HUGE_VAL;
+  for (int i = 0; i < atom->nlocal; i++) {
+    int n = 0;
+    for (int t = 0; t < ntie[i]; t++)
+      if (tie[i][t] != 0) n++;
+    if (n == 0) continue;
+    const double keff = n * k * h / atom->vfrac[i];
+    dt_springs = MIN(dt_springs, sqrt(2.0 * atom->rmass[i] / keff));
+  }
+  double all;
+  MPI_Allreduce(&dt_springs, &all, 1, MPI_DOUBLE, MPI_MIN, world);
+  if (all == HUGE_VAL) return;
+  auto *pair = static_cast<PairPeriLPSVisco *>(force->pair);
+  const double dt_bonds = MIN(pair->stable_timestep_silling(), pair->stable_timestep_wave());
+  const double combined = (dt_bonds > 0.0 && dt_bonds < HUGE_VAL)
+      ? 1.0 / sqrt(1.0 / (dt_bonds * dt_bonds) + 1.0 / (all * all)) : all;
+  stable_dt = combined;
+  if (comm->me == 0) {
+    utils::logmesg(lmp, "fix peri/adhesion {}: springs alone allow dt {:.4g} s, with the bonds "
+                   "{:.4g} s; dt = {:.4g} is {:.3g} of it\n", id, all, combined, update->dt,
+                   update->dt / combined);
+    if (update->dt > combined)
+      error->warning(FLERR, "Fix peri/adhesion {}: time step {:.4g} is above the stable bound "
+                     "{:.4g} of bonds and springs", id, update->dt, combined);
+  }
 }
 
 void FixPeriAdhesion::min_setup(int vflag)

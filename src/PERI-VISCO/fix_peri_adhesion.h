@@ -48,6 +48,7 @@ class FixPeriAdhesion : public Fix {
   int maxsize_restart() override;
 
   static constexpr int MAXTIE = 4;
+  double stable_timestep() const { return stable_dt; }
 
  protected:
   int other_group, other_groupbit;
@@ -66,10 +67,12 @@ class FixPeriAdhesion : public Fix {
   double energy, springs_broken_local;
   double counts[4];                 // tied, untied near the interface, broken, (spare)
   bool counts_current;
+  double stable_dt;    // with the bonds, from the last setup
 
   void make_springs();
   void apply(int vflag);
   double spacing() const;
+  void report_stable_timestep();
 };
 
 }    // namespace LAMMPS_NS

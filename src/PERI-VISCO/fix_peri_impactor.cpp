@@ -27,7 +27,7 @@ enum { FX = 0, FY, FZ, FMAG, X, Y, Z, VX, VY, VZ, KE, NVALUES };
 
 FixPeriImpactor::FixPeriImpactor(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), shape(SPHERE), axis(1), law(LINEAR), radius(0.0), mass(0.0),
-    stiffness(0.0), stiffness_given(false), contact_energy(0.0)
+    stiffness(0.0), stiffness_given(false), contact_energy(0.0), stable_dt(0.0)
 {
   if (narg < 5)
     error->all(FLERR, "Illegal fix peri/impactor command: fix ID group peri/impactor sphere|cylinder "
@@ -136,7 +136,48 @@ void FixPeriImpactor::reset_dt()
 
 void FixPeriImpactor::setup(int /*vflag*/)
 {
+  report_stable_timestep();
   compute_contact();
+}
+
+/* ----------------------------------------------------------------------
+   the linear contact in the stable time step: a particle in contact has K_eff = k, so
+   dt_c = sqrt(2 rho / k), combined with the bonds as 1 / dt^2 = 1 / dt_bonds^2 + 1 / dt_c^2
+   (indent law: its stiffness grows with the overlap, no estimate)
+------------------------------------------------------------------------- */
+
+void FixPeriImpactor::report_stable_timestep()
+{
+  if (law != LINEAR) return;
+  auto *pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);
+  double dt_contact = HUGE_VAL;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit)) continue;
+    double k = stiffness;
+    if (!stiffness_given) {
+      const auto &m = pair->material_of_type(atom->type[i]);
+      k = 15.0 * 18.0 * m.bulk / (MathConst::MY_PI * pow(m.horizon, 4)) * atom->vfrac[i] / m.horizon;
+    }
+    dt_contact = MIN(dt_contact, sqrt(2.0 * atom->rmass[i] / k));
+  }
+  double all;
+  MPI_Allreduce(&dt_contact, &all, 1, MPI_DOUBLE, MPI_MIN, world);
+  if (all == HUGE_VAL) return;
+  double combined = all;
+  if (pair) {
+    const double dt_bonds = MIN(pair->stable_timestep_silling(), pair->stable_timestep_wave());
+    if (dt_bonds > 0.0 && dt_bonds < HUGE_VAL)
+      combined = 1.0 / sqrt(1.0 / (dt_bonds * dt_bonds) + 1.0 / (all * all));
+  }
+  stable_dt = combined;
+  if (comm->me == 0) {
+    utils::logmesg(lmp, "fix peri/impactor {}: the contact alone allows dt {:.4g} s, with the "
+                   "bonds {:.4g} s; dt = {:.4g} is {:.3g} of it\n", id, all, combined, update->dt,
+                   update->dt / combined);
+    if (update->dt > combined)
+      error->warning(FLERR, "Fix peri/impactor {}: time step {:.4g} is above the stable bound "
+                     "{:.4g} of bonds and contact", id, update->dt, combined);
+  }
 }
 
 /* ----------------------------------------------------------------------

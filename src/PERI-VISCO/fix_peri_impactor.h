@@ -33,6 +33,7 @@ class FixPeriImpactor : public Fix {
   void write_restart(FILE *) override;
   void restart(char *) override;
   void reset_dt() override;
+  double stable_timestep() const { return stable_dt; }
 
  protected:
   enum { SPHERE, CYLINDER };
@@ -45,8 +46,10 @@ class FixPeriImpactor : public Fix {
   double contact_force[3];  // on the impactor, N (contact only)
   double contact_energy;    // sum over particles of penalty energy densities
   double dtf, dtv;
+  double stable_dt;    // with the bonds, from the last setup (linear law)
 
   void compute_contact();
+  void report_stable_timestep();
 };
 
 }    // namespace LAMMPS_NS
