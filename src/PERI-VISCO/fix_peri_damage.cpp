@@ -205,9 +205,10 @@ void FixPeriDamage::measure()
     const double vinter = family->initial_volume(i);
     if (vinter > 0.0) {
       double intact = 0.0;
+      // the family's local indices are current after the step's force computation
       for (int jj = 0; jj < family->bond_count(i); jj++) {
         if (family->bond_partner(i, jj) == 0) continue;
-        const int j = atom->map(family->bond_partner(i, jj));
+        const int j = family->local_partner(i, jj);
         if (j >= 0) intact += vfrac[j];
       }
       out[0] = 1.0 - intact / vinter;
