@@ -40,7 +40,6 @@ FixPeriAdhesion::FixPeriAdhesion(LAMMPS *lmp, int narg, char **arg) :
   if (other_group < 0) error->all(FLERR, "Fix peri/adhesion: group {} does not exist", arg[3]);
   if (other_group == igroup) error->all(FLERR, "Fix peri/adhesion: the two groups must differ");
   other_groupbit = group->bitmask[other_group];
-  other_group_name = utils::strdup(arg[3]);
   normal[0] = normal[1] = normal[2] = 0.0;
 
   auto value = [&](int iarg, const char *key) {
@@ -92,6 +91,8 @@ FixPeriAdhesion::FixPeriAdhesion(LAMMPS *lmp, int narg, char **arg) :
   }
   if (stiffness_given && (stiffness_normal < 0.0 || stiffness_tangential < 0.0))
     error->all(FLERR, "Fix peri/adhesion: give both stiffness_normal and stiffness_tangential");
+  // allocated only once every argument is good: an error above leaves nothing behind
+  other_group_name = utils::strdup(arg[3]);
 
   scalar_flag = 1;
   extscalar = 1;
