@@ -30,7 +30,7 @@ using namespace PeriVisco;
 FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
     FixPeriNeigh(lmp, narg, arg), pair(nullptr), history_per_bond(0), history_per_atom(0),
     atom_history(nullptr), breaks(nullptr), history_step(-1), partner_local(nullptr),
-    partner_local_valid(false)
+    partner_local_valid(false), partner_local_generation(0)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix PERI_NEIGH/VISCO command: it takes no arguments");
   pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);
@@ -242,6 +242,7 @@ int FixPeriNeighVisco::refresh_partner_local()
 {
   if (partner_local_valid) return 0;
   partner_local_valid = true;
+  partner_local_generation++;
   int lost = 0;
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++) {

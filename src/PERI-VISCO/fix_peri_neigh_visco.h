@@ -91,6 +91,7 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   // (atoms are exchanged, sorted and ghosted only then)
   int **partner_local;
   bool partner_local_valid;
+  bigint partner_local_generation;    // counts the refreshes, for caches of the pair style
 
   int refresh_partner_local();    // returns the number of partners lost (bonds broken)
   void check_history_layout();

@@ -59,6 +59,7 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   lattice_spacing = 0.0;
   dt_stable_silling = dt_stable_wave = 0.0;
   dt_reported = -1.0;
+  bond_cache_generation = -1;
 
   fix_family = nullptr;
   fix_family_id = nullptr;
@@ -566,6 +567,7 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   if (!fix_family->family_built()) return;
 
   bonds_lost += 0.5 * fix_family->refresh_partner_local();
+  if (fix_family->partner_local_generation != bond_cache_generation) refresh_bond_cache();
   if (update->setupflag && update->dt != dt_reported) report_stable_timestep();
   update_relaxation_steps();
   compute_dilatation();
@@ -743,6 +745,35 @@ void PairPeriLPSVisco::compute_contact(int eflag)
 }
 
 /* ----------------------------------------------------------------------
+   influence function and partial-volume factor of every bond: they depend only on the
+   reference length and the type pair, so they are computed once per reneighbouring, not twice
+   per step
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::refresh_bond_cache()
+{
+  bond_cache_generation = fix_family->partner_local_generation;
+  const int nlocal = atom->nlocal;
+  const int maxpartner = fix_family->maxpartner;
+  const int *type = atom->type;
+  const double half_lc = lattice_half_spacing();
+  const size_t n = (size_t) nlocal * maxpartner;
+  if (bond_omega.size() < n) {
+    bond_omega.resize(n);
+    bond_beta.resize(n);
+  }
+  for (int i = 0; i < nlocal; i++)
+    for (int jj = 0; jj < fix_family->npartner[i]; jj++) {
+      const int j = fix_family->partner_local[i][jj];
+      if (fix_family->partner[i][jj] == 0 || j < 0) continue;
+      const double bond0 = fix_family->r0[i][jj];
+      bond_omega[(size_t) i * maxpartner + jj] = influence(bond0);
+      bond_beta[(size_t) i * maxpartner + jj] =
+          partial_volume_factor(bond0, horizon_pair[type[i]][type[j]], half_lc);
+    }
+}
+
+/* ----------------------------------------------------------------------
    theta_i = (3 / m_i) sum_j omega r0 e V_j beta  (LPS dilatation), and the bulk term
    p_i = K_inf theta + sum_k K_k (theta - theta_b,k) with the volumetric history advanced
 ------------------------------------------------------------------------- */
@@ -758,7 +789,6 @@ void PairPeriLPSVisco::compute_dilatation()
   int **local = fix_family->partner_local;
   double **r0 = fix_family->r0;
   const double *wvolume = fix_family->wvolume;
-  const double half_lc = lattice_half_spacing();
 
   double *dilatation = theta;
   double *inv_weighted = theta + nmax;
@@ -774,6 +804,8 @@ void PairPeriLPSVisco::compute_dilatation()
   for (int i = 0; i < nlocal; i++) {
     const int itype = type[i];
     double *r_now = deformed_length.data() + (size_t) i * maxpartner;
+    const double *omega_i = bond_omega.data() + (size_t) i * maxpartner;
+    const double *beta_i = bond_beta.data() + (size_t) i * maxpartner;
     double sum = 0.0;
     for (int jj = 0; jj < npartner[i]; jj++) {
       if (partner[i][jj] == 0) continue;
@@ -784,8 +816,7 @@ void PairPeriLPSVisco::compute_dilatation()
       const double r = sqrt(delx * delx + dely * dely + delz * delz);
       r_now[jj] = r;    // reused by the force pass
       const double bond0 = r0[i][jj];
-      const double beta = partial_volume_factor(bond0, horizon_pair[itype][type[j]], half_lc);
-      sum += influence(bond0) * bond0 * bond_extension(r, bond0) * vfrac[j] * beta;
+      sum += omega_i[jj] * bond0 * bond_extension(r, bond0) * vfrac[j] * beta_i[jj];
     }
     dilatation[i] = (wvolume[i] > 0.0) ? 3.0 * sum / wvolume[i] : 0.0;
     // 0 marks a particle without bonds
@@ -834,7 +865,6 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
   tagint **partner = fix_family->partner;
   int **local = fix_family->partner_local;
   double **r0 = fix_family->r0;
-  const double half_lc = lattice_half_spacing();
   const double *dilatation = theta;
   const double *inv_weighted = theta + nmax;
   const double *bulk_term = theta + 2 * nmax;
@@ -854,6 +884,8 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
     const double theta_i = dilatation[i];
     const double inv_m_i = inv_weighted[i];
     const double *r_now = deformed_length.data() + (size_t) i * maxpartner;
+    const double *omega_i = bond_omega.data() + (size_t) i * maxpartner;
+    const double *beta_i = bond_beta.data() + (size_t) i * maxpartner;
     const bool bond_visco_i = bond_visco && fix_family->has_bond_history(i);
     double energy_dev = 0.0;
 
@@ -871,8 +903,8 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
       const double r = r_now[jj];
       const double bond0 = r0[i][jj];
       const double e = bond_extension(r, bond0);
-      const double omega = influence(bond0);
-      const double beta = partial_volume_factor(bond0, horizon_pair[itype][jtype], half_lc);
+      const double omega = omega_i[jj];
+      const double beta = beta_i[jj];
       const double inv_m_j = inv_weighted[j];
 
       const double ed_i = e - dilatation[i] * bond0 * third;
@@ -1064,7 +1096,8 @@ void PairPeriLPSVisco::read_restart(FILE *fp)
 
 double PairPeriLPSVisco::memory_usage()
 {
-  return 3.0 * nmax * sizeof(double) + deformed_length.capacity() * sizeof(double);
+  return 3.0 * nmax * sizeof(double) +
+      (deformed_length.capacity() + bond_omega.capacity() + bond_beta.capacity()) * sizeof(double);
 }
 
 /* ---------------------------------------------------------------------- */

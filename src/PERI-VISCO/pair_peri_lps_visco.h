@@ -90,6 +90,10 @@ class PairPeriLPSVisco : public Pair {
   // (forward communicated)
   double *theta;
   std::vector<double> deformed_length;    // r of each bond of the step, [i * maxpartner + jj]
+  // omega and beta of each bond, rebuilt when the local partner indices are (reneighbouring)
+  std::vector<double> bond_omega, bond_beta;
+  bigint bond_cache_generation;
+  void refresh_bond_cache();
   int nmax;
 
   // per-process running totals, summed by compute pair (pvector)
