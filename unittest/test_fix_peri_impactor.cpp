@@ -37,6 +37,11 @@ std::vector<double> particle_momentum(Instance &lmp)
     for (int k = 0; k < 3; k++) p[k] += rho[i] * vol[i] * v[3 * i + k];
   return p;
 }
+// total z momentum of particles and impactor minus its initial value (the impactor's)
+double z_momentum_change(Instance &lmp, double mass, double v0)
+{
+  return particle_momentum(lmp)[2] + mass * lmp.equal("f_ball[10]") + mass * v0;
+}
 }    // namespace
 
 // nothing in the way: free flight, with and without gravity (Verlet is exact for it)
@@ -65,10 +70,8 @@ TEST(FixPeriImpactor, ConservesMomentumWithTheTarget)
   for (int k = 0; k < 20; k++) {
     lmp.command("run 100");
     peak = std::fmax(peak, lmp.equal("f_ball[4]"));
-    auto p = particle_momentum(lmp);
-    const double vz = lmp.equal("f_ball[10]");
-    EXPECT_NEAR(p[2] + mass * vz, -mass * v0, 1e-10 * mass * v0) << "after " << 100 * (k + 1);
-    EXPECT_NEAR(p[0], 0.0, 1e-12 * mass * v0);
+    EXPECT_NEAR(z_momentum_change(lmp, mass, v0), 0.0, 1e-10 * mass * v0) << "after " << 100 * (k + 1);
+    EXPECT_NEAR(particle_momentum(lmp)[0], 0.0, 1e-12 * mass * v0);
   }
   EXPECT_GT(peak, 10.0);                          // there was a contact
   EXPECT_GT(lmp.equal("f_ball[10]"), -0.9 * v0);  // and it slowed the sphere
@@ -152,8 +155,7 @@ TEST(FixPeriImpactor, CylinderExchangesMomentum)
     lmp.command("run 100");
     peak = std::fmax(peak, lmp.equal("f_ball[4]"));
     EXPECT_EQ(lmp.equal("f_ball[2]"), 0.0);
-    auto p = particle_momentum(lmp);
-    EXPECT_NEAR(p[2] + mass * lmp.equal("f_ball[10]"), -mass * v0, 1e-10 * mass * v0);
+    EXPECT_NEAR(z_momentum_change(lmp, mass, v0), 0.0, 1e-10 * mass * v0);
   }
   EXPECT_GT(peak, 10.0);
 }

@@ -300,10 +300,7 @@ void FixPeriAdhesion::report_stable_timestep()
   double all;
   MPI_Allreduce(&dt_springs, &all, 1, MPI_DOUBLE, MPI_MIN, world);
   if (all == HUGE_VAL) return;
-  auto *pair = static_cast<PairPeriLPSVisco *>(force->pair);
-  const double dt_bonds = MIN(pair->stable_timestep_silling(), pair->stable_timestep_wave());
-  const double combined = (dt_bonds > 0.0 && dt_bonds < HUGE_VAL)
-      ? 1.0 / sqrt(1.0 / (dt_bonds * dt_bonds) + 1.0 / (all * all)) : all;
+  const double combined = static_cast<PairPeriLPSVisco *>(force->pair)->stable_timestep_with(all);
   stable_dt = combined;
   if (comm->me == 0) {
     utils::logmesg(lmp, "fix peri/adhesion {}: springs alone allow dt {:.4g} s, with the bonds "

@@ -8,8 +8,8 @@
 #include "comm.h"
 #include "error.h"
 #include "force.h"
-#include "math_const.h"
 #include "pair_peri_lps_visco.h"
+#include "peri_lps_kernel.h"
 #include "update.h"
 
 #include <cmath>
@@ -123,7 +123,24 @@ void FixPeriImpactor::init()
   if (!stiffness_given && dynamic_cast<PairPeriLPSVisco *>(force->pair) == nullptr)
     error->all(FLERR, "Fix peri/impactor: without a contact stiffness it needs pair style "
                "peri/lps-tc or peri/lps-visco (the stiffness follows their contact law)");
+  // linear law without a stiffness: per type, 15 x 18 K / (pi delta^4) / delta of the material,
+  // times the particle volume in linear_stiffness()
+  wall_stiffness.assign(atom->ntypes + 1, stiffness);
+  if (law == LINEAR && !stiffness_given) {
+    auto *pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);
+    for (int t = 1; t <= atom->ntypes; t++) {
+      const auto &m = pair->material_of_type(t);
+      wall_stiffness[t] = PeriVisco::short_range_stiffness(m.bulk, m.horizon) / m.horizon;
+    }
+  }
   reset_dt();
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixPeriImpactor::linear_stiffness(int i) const
+{
+  return stiffness_given ? stiffness : wall_stiffness[atom->type[i]] * atom->vfrac[i];
 }
 
 void FixPeriImpactor::reset_dt()
@@ -149,26 +166,15 @@ void FixPeriImpactor::setup(int /*vflag*/)
 void FixPeriImpactor::report_stable_timestep()
 {
   if (law != LINEAR) return;
-  auto *pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);
   double dt_contact = HUGE_VAL;
-  for (int i = 0; i < atom->nlocal; i++) {
-    if (!(atom->mask[i] & groupbit)) continue;
-    double k = stiffness;
-    if (!stiffness_given) {
-      const auto &m = pair->material_of_type(atom->type[i]);
-      k = 15.0 * 18.0 * m.bulk / (MathConst::MY_PI * pow(m.horizon, 4)) * atom->vfrac[i] / m.horizon;
-    }
-    dt_contact = MIN(dt_contact, sqrt(2.0 * atom->rmass[i] / k));
-  }
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit)
+      dt_contact = MIN(dt_contact, sqrt(2.0 * atom->rmass[i] / linear_stiffness(i)));
   double all;
   MPI_Allreduce(&dt_contact, &all, 1, MPI_DOUBLE, MPI_MIN, world);
   if (all == HUGE_VAL) return;
-  double combined = all;
-  if (pair) {
-    const double dt_bonds = MIN(pair->stable_timestep_silling(), pair->stable_timestep_wave());
-    if (dt_bonds > 0.0 && dt_bonds < HUGE_VAL)
-      combined = 1.0 / sqrt(1.0 / (dt_bonds * dt_bonds) + 1.0 / (all * all));
-  }
+  auto *pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);
+  const double combined = pair ? pair->stable_timestep_with(all) : all;
   stable_dt = combined;
   if (comm->me == 0) {
     utils::logmesg(lmp, "fix peri/impactor {}: the contact alone allows dt {:.4g} s, with the "
@@ -218,9 +224,7 @@ void FixPeriImpactor::compute_contact()
   double **f = atom->f;
   double *vfrac = atom->vfrac;
   int *mask = atom->mask;
-  int *type = atom->type;
   const int nlocal = atom->nlocal;
-  auto *pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);
 
   double mine[4] = {0.0, 0.0, 0.0, 0.0};
   for (int i = 0; i < nlocal; i++) {
@@ -237,11 +241,7 @@ void FixPeriImpactor::compute_contact()
       c = stiffness * overlap * overlap;
       e = stiffness * overlap * overlap * overlap / 3.0;
     } else {
-      double k = stiffness;
-      if (!stiffness_given) {
-        const auto &m = pair->material_of_type(type[i]);
-        k = 15.0 * 18.0 * m.bulk / (MathConst::MY_PI * pow(m.horizon, 4)) * vfrac[i] / m.horizon;
-      }
+      const double k = linear_stiffness(i);
       c = k * overlap;
       e = 0.5 * k * overlap * overlap;
     }

@@ -13,6 +13,8 @@ FixStyle(peri/impactor,FixPeriImpactor);
 
 #include "fix.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 // A rigid impactor with mass (sphere, or cylinder with its axis along x, y or z) that hits the
@@ -50,6 +52,8 @@ class FixPeriImpactor : public Fix {
 
   void compute_contact();
   void report_stable_timestep();
+  double linear_stiffness(int i) const;
+  std::vector<double> wall_stiffness;    // per type, per unit particle volume (linear law)
 };
 
 }    // namespace LAMMPS_NS

@@ -415,8 +415,8 @@ double PairPeriLPSVisco::init_one(int i, int j)
 
   horizon_pair[i][j] = horizon_pair[j][i] = delta_bond;
   failure[i][j] = failure[j][i] = rule;
-  contact[i][j] = contact[j][i] = ShortRangeContact{
-      15.0 * 18.0 * k_contact / (MathConst::MY_PI * pow(delta_contact, 4)), delta_contact};
+  contact[i][j] = contact[j][i] =
+      ShortRangeContact{short_range_stiffness(k_contact, delta_contact), delta_contact};
   cut[i][j] = cut[j][i] = delta_max;
   return delta_max;
 }
@@ -652,6 +652,18 @@ void PairPeriLPSVisco::report_stable_timestep()
                      "(Silling & Askari 2005 / dilatational wave): the run may blow up",
                      force->pair_style, update->dt, update->dt / bound, bound);
   }
+}
+
+/* ----------------------------------------------------------------------
+   the stable time step of the bonds combined with another bound (adhesion springs, impactor
+   contact) on the same particle, worst case: 1 / dt^2 = 1 / dt_bonds^2 + 1 / dt_other^2
+------------------------------------------------------------------------- */
+
+double PairPeriLPSVisco::stable_timestep_with(double dt_other) const
+{
+  const double dt_bonds = MIN(dt_stable_silling, dt_stable_wave);
+  if (!(dt_bonds > 0.0 && dt_bonds < HUGE_VAL)) return dt_other;
+  return 1.0 / sqrt(1.0 / (dt_bonds * dt_bonds) + 1.0 / (dt_other * dt_other));
 }
 
 /* ----------------------------------------------------------------------

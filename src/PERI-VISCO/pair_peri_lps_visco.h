@@ -58,6 +58,7 @@ class PairPeriLPSVisco : public Pair {
   // materials (dilatational wave, paper Eq. 27), from the last report; 0 before the first
   double stable_timestep_silling() const { return dt_stable_silling; }
   double stable_timestep_wave() const { return dt_stable_wave; }
+  double stable_timestep_with(double dt_other) const;
   const PeriVisco::Material &material_of_type(int itype) const
   {
     return materials[type_material[itype]];

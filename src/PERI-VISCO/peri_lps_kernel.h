@@ -54,6 +54,14 @@ namespace PeriVisco {
   // with the spring constant of the bond-based theory, 18 K / (pi delta^4), times 15
   // (Silling, EMU theory manual, 2005; the form of LAMMPS peri/lps). Returns the force density
   // coefficient c so that particle i gets c * V_j * (x_i - x_j) / r.
+  // 15 x 18 K / (pi delta^4): the bond-based micromodulus times 15, the stiffness of the
+  // short-range contact force (used by the pair style and, as a rigid wall, by fix peri/impactor)
+  inline double short_range_stiffness(double bulk, double horizon)
+  {
+    const double d2 = horizon * horizon;
+    return 15.0 * 18.0 * bulk / (3.14159265358979323846 * d2 * d2);
+  }
+
   struct ShortRangeContact {
     double stiffness;    // 15 * 18 K / (pi delta^4)
     double horizon;
