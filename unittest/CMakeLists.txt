@@ -54,17 +54,71 @@ add_test(NAME lmp_lists_styles COMMAND $<TARGET_FILE:lmp> -h)
 set_tests_properties(lmp_lists_styles PROPERTIES
   PASS_REGULAR_EXPRESSION "peri/lps-tc.*peri/lps-visco|peri/lps-visco.*peri/lps-tc")
 
-# the examples run (short, coarse versions) and write their outputs
+# the examples run (short, coarse versions) and write their outputs; a check reads them back
+# (Debian's python3 with numpy, from python3-matplotlib)
+find_program(PERI_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+set(PERI_EXAMPLES ${CMAKE_SOURCE_DIR}/examples)
+set(PERI_SMOKE ${CMAKE_CURRENT_BINARY_DIR}/smoke)
+set(PERI_EXAMPLE_ENV "OMP_NUM_THREADS=1;LMP=$<TARGET_FILE:lmp>")
+
+# fresh output folders for the smoke runs
+add_test(NAME example_smoke_folders COMMAND ${CMAKE_COMMAND} -E
+  rm -rf ${PERI_SMOKE})
+add_test(NAME example_smoke_folders_made COMMAND ${CMAKE_COMMAND} -E make_directory
+  ${PERI_SMOKE}/lg-beam ${PERI_SMOKE}/lg-plate ${PERI_SMOKE}/sweeps ${PERI_SMOKE}/creep-plate)
+set_tests_properties(example_smoke_folders PROPERTIES FIXTURES_SETUP smoke_folders_gone)
+set_tests_properties(example_smoke_folders_made PROPERTIES FIXTURES_SETUP smoke_folders
+  FIXTURES_REQUIRED smoke_folders_gone)
+
 add_test(NAME example_lg_beam_smoke
-  COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=1 $<TARGET_FILE:lmp> -in in.lg-beam -log none
-          -var dx 3.0e-3 -var tend 60.0e-6 -var out ${CMAKE_CURRENT_BINARY_DIR}
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/examples/lg-beam)
-set_tests_properties(example_lg_beam_smoke PROPERTIES PASS_REGULAR_EXPRESSION "Total wall time"
-  FAIL_REGULAR_EXPRESSION "ERROR|nan|inf ")
+  COMMAND $<TARGET_FILE:lmp> -in in.lg-beam -log none -var dx 3.0e-3 -var tend 60.0e-6
+          -var out ${PERI_SMOKE}/lg-beam
+  WORKING_DIRECTORY ${PERI_EXAMPLES}/lg-beam)
+add_test(NAME example_lg_plate_smoke
+  COMMAND $<TARGET_FILE:lmp> -in in.lg-plate -log none -var dx 2.0e-3 -var dt 1.6e-7
+          -var tend 30.0e-6 -var out ${PERI_SMOKE}/lg-plate
+  WORKING_DIRECTORY ${PERI_EXAMPLES}/lg-plate)
+add_test(NAME example_lg_beam_sweeps_smoke
+  COMMAND $<TARGET_FILE:lmp> -in in.lg-beam-sweeps -log none -var dx 3.0e-3 -var tend 12.0e-6
+          -var root ${PERI_SMOKE}/sweeps
+  WORKING_DIRECTORY ${PERI_EXAMPLES}/lg-beam-sweeps)
+foreach(case lg_beam lg_plate lg_beam_sweeps)
+  set_tests_properties(example_${case}_smoke PROPERTIES ENVIRONMENT "${PERI_EXAMPLE_ENV}"
+    FIXTURES_SETUP ${case}_outputs FIXTURES_REQUIRED smoke_folders
+    PASS_REGULAR_EXPRESSION "Total wall time"
+    FAIL_REGULAR_EXPRESSION "ERROR|WARNING|nan|inf ")
+endforeach()
+# the creep plate's driver runs 2 ms of the strip and compares it with the analytic solution
+add_test(NAME example_creep_plate_smoke
+  COMMAND ${PERI_PYTHON3} creep.py --quick --force --runs ${PERI_SMOKE}/creep-plate
+  WORKING_DIRECTORY ${PERI_EXAMPLES}/creep-plate)
+set_tests_properties(example_creep_plate_smoke PROPERTIES ENVIRONMENT "${PERI_EXAMPLE_ENV}"
+  FIXTURES_REQUIRED smoke_folders
+  PASS_REGULAR_EXPRESSION "creep-plate smoke run: sane")
+
 add_test(NAME example_lg_beam_outputs
-  COMMAND ${CMAKE_COMMAND} -E cat ${CMAKE_CURRENT_BINARY_DIR}/history.dat
-          ${CMAKE_CURRENT_BINARY_DIR}/damage-1300.png ${CMAKE_CURRENT_BINARY_DIR}/dump.lg-beam.1500)
-set_tests_properties(example_lg_beam_outputs PROPERTIES DEPENDS example_lg_beam_smoke)
+  COMMAND ${PERI_PYTHON3} ${PERI_EXAMPLES}/smoke_check.py ${PERI_SMOKE}/lg-beam 3.13 10e-3 10e-3 3e-3
+          damage-1300.png dump.lg-beam.1500)
+set_tests_properties(example_lg_beam_outputs PROPERTIES FIXTURES_REQUIRED lg_beam_outputs)
+add_test(NAME example_lg_plate_outputs
+  COMMAND ${PERI_PYTHON3} ${PERI_EXAMPLES}/smoke_check.py ${PERI_SMOKE}/lg-plate 6.78 2e-3 3e-3 2e-3
+          bottom-150.png top-150.png dump.lg-plate.150)
+set_tests_properties(example_lg_plate_outputs PROPERTIES FIXTURES_REQUIRED lg_plate_outputs)
+set(_sweep_checks "")
+foreach(run pvb-2mm pvb-3mm pvb-4mm pvb-5mm pvb-6mm top-6mm top-8mm top-10mm top-12mm top-14mm)
+  string(REGEX MATCH "[0-9]+" _mm ${run})
+  if(run MATCHES "^top")
+    math(EXPR _top "${_mm}")
+  else()
+    set(_top 10)
+  endif()
+  add_test(NAME example_lg_beam_sweeps_outputs_${run}
+    COMMAND ${PERI_PYTHON3} ${PERI_EXAMPLES}/smoke_check.py ${PERI_SMOKE}/sweeps/${run}
+            3.13 ${_top}e-3 10e-3 3e-3)
+  set_tests_properties(example_lg_beam_sweeps_outputs_${run} PROPERTIES
+    FIXTURES_REQUIRED lg_beam_sweeps_outputs)
+endforeach()
+
 add_test(NAME example_glass_impact_smoke
   COMMAND $<TARGET_FILE:lmp> -in in.glass-impact -log none -var steps 200
           -var out ${CMAKE_CURRENT_BINARY_DIR}

@@ -81,6 +81,8 @@ std::vector<BadCase> cases()
        "say whether they are bonded"},
       {"InterfaceNeedsTwoTypes", "", tc + "pair_coeff 1 1 none\n", "needs two different atom types"},
       {"TypeOutOfRange", "", tc + "pair_coeff 1 3 none\n", "3"},
+      {"DensityDisagreesWithMaterial", "", tc + "pair_coeff * * " + GLASS + " density 1000\n",
+       "of type 1 has density 2500 but its material"},
       {"MissingMaterialFile", "", tc + "pair_coeff * * no_such_file.materials glass\n",
        "Cannot open material file no_such_file.materials"},
   };

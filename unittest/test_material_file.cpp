@@ -70,6 +70,7 @@ TEST(MaterialFile, PairCoeffMapsTypesToMaterials)
   lmp.commands(block_deck(6, 4, 4, 1.0e-3, 3) +
                "region top block INF INF INF INF 2.5 INF\n"
                "set region top type 2\n"
+               "set type 2 density 1000\n"
                "pair_style peri/lps-visco horizon 0.003015\n"
                "pair_coeff * * " + library_path() + " glass pvb glass\n"
                "run 0\n");

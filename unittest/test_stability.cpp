@@ -101,6 +101,23 @@ TEST(Stability, TimeStepAroundTheBound)
   }
 }
 
+// a material with nu < 1/4 (K = G, nu = 1/8, Mitchell's constants): the LPS bonds' deviatoric
+// stiffness exceeds the bond-based 18 K / (pi delta^4), and the bound takes it (with K alone,
+// the creep plate of examples/creep-plate blew up at 0.8 of the bound, at 1.03 of this one;
+// this small bar, mostly surface, stays stable to 1.5); stable at 0.9, unstable at twice it
+TEST(Stability, LowPoissonRatioBound)
+{
+  const std::string solid = fmt::format(
+      "pair_style peri/lps-tc\npair_coeff * * bulk 14.9e9 shear 14.9e9 horizon {}\n", HORIZON);
+  for (double fraction : {0.9, 2.0}) {
+    const double drift = energy_drift(solid, fraction, 4000, 2.0);
+    report(fmt::format("K = G, dt = {} of the stable bound: energy drift {}", fraction,
+                       std::isfinite(drift) ? fmt::format("{:.3g}", drift) : "unbounded (blew up)"));
+    if (fraction < 1.0) EXPECT_LT(drift, 0.1) << fraction;
+    else EXPECT_FALSE(std::isfinite(drift)) << fraction;
+  }
+}
+
 // lambda = 1 relaxes the whole shear modulus: the held uniaxial-strain stress tends to K e
 TEST(Stability, LambdaOneLeavesTheBulkModulus)
 {

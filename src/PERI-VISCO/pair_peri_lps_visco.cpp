@@ -568,6 +568,7 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
 
   bonds_lost += 0.5 * fix_family->refresh_partner_local();
   if (fix_family->partner_local_generation != bond_cache_generation) refresh_bond_cache();
+  if (update->setupflag) check_densities();
   if (update->setupflag && update->dt != dt_reported) report_stable_timestep();
   update_relaxation_steps();
   compute_dilatation();
@@ -591,9 +592,50 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
 }
 
 /* ----------------------------------------------------------------------
+   LAMMPS's PERI particles carry their mass density in rmass (set ... density); a material that
+   names a density must agree with it, or the dynamics would silently be those of another
+   density (create_atoms leaves rmass = 1)
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::check_densities()
+{
+  const int nlocal = atom->nlocal;
+  int *type = atom->type;
+  double *rmass = atom->rmass;
+  tagint *tag = atom->tag;
+
+  // the lowest id of a particle whose density disagrees, and its type and density
+  tagint bad = MAXTAGINT, bad_all;
+  int ibad = -1;
+  for (int i = 0; i < nlocal; i++) {
+    const double rho = materials[type_material[type[i]]].density;
+    if (rho > 0.0 && fabs(rmass[i] - rho) > 1.0e-6 * rho && tag[i] < bad) {
+      bad = tag[i];
+      ibad = i;
+    }
+  }
+  MPI_Allreduce(&bad, &bad_all, 1, MPI_LMP_TAGINT, MPI_MIN, world);
+  if (bad_all == MAXTAGINT) return;
+  double info[2] = {0.0, 0.0}, info_all[2];
+  if (ibad >= 0 && bad == bad_all) {
+    info[0] = type[ibad];
+    info[1] = rmass[ibad];
+  }
+  MPI_Allreduce(info, info_all, 2, MPI_DOUBLE, MPI_SUM, world);
+  const int itype = static_cast<int>(info_all[0]);
+  const Material &m = materials[type_material[itype]];
+  error->all(FLERR, "Pair style {}: atom {} of type {} has density {:.6g} but its material '{}' "
+             "has density {:.6g} (use 'set type {} density {:.6g}')", force->pair_style, bad_all,
+             itype, info_all[1], m.name, m.density, itype, m.density);
+}
+
+/* ----------------------------------------------------------------------
    stable time step, reported at the setup of a run whenever dt changed:
      Silling & Askari (2005), Eq. 13: dt_i = sqrt(2 rho_i / sum_j V_j c_ij / r0),
-       c_ij = 18 K / (pi delta^4) the bond-based micromodulus of the stiffer end;
+       c_ij = 18 max(K, 5 G / 3) / (pi delta^4) of the stiffer end: the bond-based micromodulus
+       18 K / (pi delta^4), or the LPS deviatoric bond stiffness 30 G / (pi delta^4) (influence
+       1/r, m = pi delta^4) where it is larger (nu < 1/4: with K alone the bound is exceeded,
+       measured: K = G blows up at 0.8 of it);
      paper Eq. 27: dt <= delta / c_d, c_d = sqrt((K + 4 G / 3) / rho)
 ------------------------------------------------------------------------- */
 
@@ -616,7 +658,7 @@ void PairPeriLPSVisco::report_stable_timestep()
       const int j = fix_family->partner_local[i][jj];
       if (j < 0) continue;
       const Material &mj = materials[type_material[type[j]]];
-      const double k = MAX(mi.bulk, mj.bulk);
+      const double k = MAX(MAX(mi.bulk, 5.0 * mi.shear / 3.0), MAX(mj.bulk, 5.0 * mj.shear / 3.0));
       const double delta = horizon_pair[type[i]][type[j]];
       const double c = 18.0 * k / (MathConst::MY_PI * pow(delta, 4));
       sum += vfrac[j] * c / r0[i][jj];

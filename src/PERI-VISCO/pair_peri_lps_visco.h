@@ -111,6 +111,7 @@ class PairPeriLPSVisco : public Pair {
   template <int VISCO, int EFLAG> void compute_bonds();
   void report_materials();
   void report_stable_timestep();
+  void check_densities();
   void check_finite();
   double dt_stable_silling, dt_stable_wave, dt_reported;
 };

@@ -1,0 +1,280 @@
+#!/usr/bin/python3
+"""Writes doc/results.md: every case of the paper, the paper's figure or number, ours, the
+difference, the resolution and the run time, with the pictures.
+
+    /usr/bin/python3 scripts/results.py          # the report from the stored results
+                                                 # (doc/results/<case>/*.json, *.png)
+    /usr/bin/python3 scripts/results.py --run    # run every study first (about 2 h on one core
+                                                 # of this machine), then the report
+
+The studies (each can be run alone, see its docstring):
+  examples/creep-plate/creep.py          creep and recovery against the analytic solution
+  examples/lg-beam/convergence.py        the beam at dx 3, 2, 1.5, 1 mm, m 3 and 4, four dt
+  examples/lg-beam/plot.py               the beam at the paper's resolution (the dx 1.5 mm run)
+  examples/lg-beam-sweeps                PVB and top-glass thickness sweeps
+  examples/lg-plate                      the plate, coarse default (dx 1 mm)
+"""
+import argparse
+import math
+import os
+import subprocess
+import sys
+
+TOP = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(TOP, "examples"))
+import pdcases  # noqa: E402
+
+RESULTS = os.path.join(TOP, "doc", "results")
+PY = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
+
+
+def run(args, cwd):
+    print("+", " ".join(args), flush=True)
+    subprocess.run(args, cwd=cwd, check=True)
+
+
+def run_studies(glass_sweeps):
+    ex = os.path.join(TOP, "examples")
+    run([PY, "creep.py"], os.path.join(ex, "creep-plate"))
+    run([PY, "convergence.py"], os.path.join(ex, "lg-beam"))
+    beam = os.path.join(ex, "lg-beam", "runs")
+    run([PY, "plot.py", os.path.join(beam, "dx1.5mm-m3"), os.path.join(RESULTS, "lg-beam")],
+        os.path.join(ex, "lg-beam"))
+    strong = os.path.join(beam, "dx1.5mm-m3-glass-1e-3")
+    if not os.path.exists(os.path.join(strong, "history.dat")):
+        pdcases.run_lammps(os.path.join(ex, "lg-beam"), "in.lg-beam", {"glass": "glass-1e-3"}, strong)
+    run([PY, "plot.py", strong, os.path.join(RESULTS, "lg-beam-glass-1e-3")],
+        os.path.join(ex, "lg-beam"))
+    sweeps = os.path.join(ex, "lg-beam-sweeps")
+    pdcases.run_lammps(sweeps, "in.lg-beam-sweeps", {"glass": glass_sweeps, "dt": 1.2e-7},
+                       sweeps)
+    run([PY, "plot.py"], sweeps)
+    plate = os.path.join(ex, "lg-plate", "runs", "dx1mm")
+    pdcases.run_lammps(os.path.join(ex, "lg-plate"), "in.lg-plate", {}, plate)
+    run([PY, "plot.py", "--run", plate], os.path.join(ex, "lg-plate"))
+
+
+def load(case, name):
+    path = os.path.join(RESULTS, case, name)
+    return pdcases.load_json(path) if os.path.exists(path) else None
+
+
+def us(value):
+    return "-" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.0f} us"
+
+
+def diff(ours, paper):
+    if ours is None or paper is None or math.isnan(ours):
+        return "-"
+    return f"{(ours - paper) / paper * 100:+.0f} %"
+
+
+def picture(case, name, caption):
+    if os.path.exists(os.path.join(RESULTS, case, name)):
+        return f"![{caption}](results/{case}/{name})\n\n*{caption}*\n"
+    return f"(no picture: {case}/{name} has not been made)\n"
+
+
+def creep_section():
+    rows = load("creep-plate", "creep.json")
+    out = ["## 3.1 Creep and recovery of a viscoelastic cantilever plate (`examples/creep-plate`)\n"]
+    out.append(
+        "The paper's plate (0.2 x 0.1 x 0.003 m, clamped, end traction ramped to sigma0 in 10 ms, "
+        "held to 20 ms, released) with the constants it cites (Mitchell 2011, as in LAMMPS's "
+        "`in.peri.ves`: K = G = 14.9 GPa, lambda = 0.5, tau_b = 1 ms, rho = 2200). The paper's "
+        "20 MPa cannot be what it ran (a 2 m deflection with these constants); **20 Pa gives the "
+        "paper's peak of about 2.1 um** (beam theory: 2.06 um elastic), so the example uses "
+        "sigma0 = 20 Pa. The first bending period is 21 ms, longer than the ramp, so the response "
+        "is dynamic: the reference (`reference.py`) is the Euler-Bernoulli cantilever with the "
+        "correspondence principle solved with its inertia (60 modes, Laplace domain, "
+        "Fourier-series inversion, checked against beam theory's static compliance and the "
+        "closed-form elastic modal solution to 1e-7). The resolution study is a periodic strip "
+        "of the plate (cylindrical bending, plate stiffness E/(1 - nu^2), exact for the "
+        "reference); the free-edge plate differs from it by 1.6 % in stiffness (nu = 1/8). The "
+        "thickness holds 2 (dx 1.5 mm) or 3 (dx 1 mm) particles; dx = 4 and 2 mm hold one or none "
+        "and cannot bend, and dx = 0.75 mm would take about 2 h here.\n")
+    if rows:
+        out.append("| run | particles | dt / stable | wall time (1 core) | peak, ours | peak, analytic | "
+                   "error end of ramp | end of hold | end of recovery | rms over history |")
+        out.append("|---|---|---|---|---|---|---|---|---|---|")
+        for r in rows:
+            def e(key):
+                v = r.get(key)
+                return "-" if v is None else f"{v * 100:.1f} %"
+            out.append(f"| {r['name']} | {r['particles']} | {r['dt_fraction']:.2f} | {r['wall_s']} s | "
+                       f"{r['peak_m'] * 1e6:.3f} um | {r['reference_peak_m'] * 1e6:.3f} um | "
+                       f"{e('error_ramp')} | {e('error_hold')} | {e('error_recovery')} | "
+                       f"{e('rms_error')} |")
+        out.append("\nErrors are |ours - analytic| at the end of each stage over the analytic peak "
+                   "deflection. Paper (Fig. 8): peak about 2.1 um, PD and FEM agree; its FEM curve "
+                   "is quasi-static in shape, which this load history cannot give for this "
+                   "plate.\n")
+    out.append(picture("creep-plate", "tip-deflection.png", "Tip deflection against time: ours, "
+                       "the analytic viscoelastic cantilever and the static bounds"))
+    out.append(picture("creep-plate", "error-vs-time.png", "Error against run time"))
+    return "\n".join(out)
+
+
+def beam_section():
+    out = ["## 3.3 Laminated glass beam under a drop weight (`examples/lg-beam`)\n"]
+    out.append("200 x 10 mm, glass 10 / PVB 4 / glass 10 mm on rubber supports, 0.1 kg at "
+               "3.13 m/s; dx = 1.5 mm, horizon 4.5 mm, dt = 4e-8 s (the paper's).\n")
+    rows = []
+    for case, label in (("lg-beam", "glass s0t = 1e-4 (the paper's)"),
+                        ("lg-beam-glass-1e-3", "glass s0t = 1e-3 (74 MPa)")):
+        beam = load(case, "beam.json")
+        if beam:
+            rows.append((case, label, beam))
+    if rows:
+        paper = rows[0][2]["paper"]
+        fem = rows[0][2]["paper_fem"]
+        out.append("| | paper PD | paper's FEM [31] | " + " | ".join(f"ours, {l}" for _, l, _ in rows) + " |")
+        out.append("|---|---|---|" + "---|" * len(rows))
+        for key, label in (("top_start_us", "top ply: crack starts"),
+                           ("top_through_us", "top ply: crack through"),
+                           ("bottom_start_us", "bottom ply: crack starts"),
+                           ("bottom_through_us", "bottom ply: crack through")):
+            cells = [f"{us(b[key])} ({diff(b[key], paper[key])})" for _, _, b in rows]
+            out.append(f"| {label} | {us(paper[key])} | {us(fem.get(key))} | " + " | ".join(cells) + " |")
+        cells = [f"{b['force_peak_N']:.0f} N at {b['force_peak_us']:.0f} us" for _, _, b in rows]
+        out.append("| contact force peak | - | - | " + " | ".join(cells) + " |")
+        cells = [f"{b['springs_broken']:.0f} springs broken" for _, _, b in rows]
+        out.append("| delamination | none | none | " + " | ".join(cells) + " |")
+        cells = [f"{b.get('particles', 0)} particles, {b.get('wall_s', '-')} s" for _, _, b in rows]
+        out.append("| resolution, run time (1 core) | 23,608 particles | - | " + " | ".join(cells) + " |")
+        out.append("")
+    out.append(
+        "With the paper's glass (s0t = 1e-4, a tensile strength of 7.4 MPa) the contact of the "
+        "rigid impactor damages the top ply from its top face within microseconds, and the "
+        "ply is broken through long before 52 us; the bottom ply's crack then starts near the "
+        "paper's time. The paper's sequence (top ply cracking in bending from its bottom face, "
+        "then the bottom ply) is what a glass ten times stronger gives (s0t = 1e-3, 74 MPa, "
+        "within float glass's measured bending strength of 45-100 MPa; material `glass-1e-3`): "
+        "the strength the paper states is not the one that produced its Fig. 16, or its contact "
+        "spreads the load more than a rigid cylinder (the paper does not give the impactor's "
+        "shape or its contact law).\n")
+    out.append(picture("lg-beam", "damage.png", "Damage at the paper's times (52, 60, 110, 175, "
+                       "205, 280 us), paper's glass; blue intact, yellow 0.25, red 0.5 and more"))
+    out.append(picture("lg-beam-glass-1e-3", "damage.png", "The same with glass s0t = 1e-3"))
+    out.append(picture("lg-beam", "crack-length.png", "Crack length against time, paper's glass"))
+    out.append(picture("lg-beam-glass-1e-3", "crack-length.png", "Crack length against time, "
+                       "glass s0t = 1e-3"))
+    out.append(picture("lg-beam", "force.png", "Contact force on the impactor, paper's glass"))
+    return "\n".join(out)
+
+
+def convergence_section():
+    table = load("lg-beam", "convergence.json")
+    out = ["## Error against run time: the beam\n"]
+    if not table:
+        return "\n".join(out + ["(not run)\n"])
+    out.append("Each run's crack initiation times and force peak against the finest run of the "
+               "same horizon ratio m (dx = 1 mm); paper's glass; wall time on one core of this "
+               "machine. The time-step rows are dx 1.5 mm, m 3 at larger steps, against dt = "
+               "4e-8 s.\n")
+    out.append("| run | particles | bonds | dt / stable | wall time | top starts | bottom starts | "
+               "bottom through | force peak | error bottom start | error force peak |")
+    out.append("|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in table:
+        e1 = r["error_bottom_start_us"]
+        e2 = r["error_force_peak_N"]
+        fmt = lambda v: "-" if v is None or math.isnan(v) else f"{v * 100:.1f} %"  # noqa: E731
+        out.append(f"| {r['name']} | {r['particles']} | {r.get('bonds', 0)} | {r['dt_fraction']:.3f} | "
+                   f"{r['wall_s']} s | {us(r['top_start_us'])} | {us(r['bottom_start_us'])} | "
+                   f"{us(r['bottom_through_us'])} | {r['force_peak_N']:.0f} N | {fmt(e1)} | {fmt(e2)} |")
+    out.append("\nThe crack initiation times of this weak glass are not converged at these "
+               "resolutions: the contact zone, a few particles wide, decides when the top ply "
+               "breaks. The time step, in contrast, hardly matters: the paper's 4e-8 s is a "
+               "small fraction of the stable step, and a step several times larger gives "
+               "nearly the same times for a fraction of the cost.\n")
+    out.append(picture("lg-beam", "convergence.png", "Error against wall time, and the effect of "
+                       "the time step"))
+    return "\n".join(out)
+
+
+def sweeps_section():
+    table = load("lg-beam-sweeps", "sweeps.json")
+    out = ["## 3.3 Thickness sweeps (`examples/lg-beam-sweeps`)\n"]
+    if not table:
+        return "\n".join(out + ["(not run)\n"])
+    out.append("PVB 2-6 mm (glass 10/10 mm) and top glass 6-14 mm (bottom 10 mm, PVB 4 mm); "
+               "dx 1.5 mm, dt 1.2e-7 s; glass s0t = 1e-3 (see the beam above). The paper (Figs. "
+               "19, 21): a thinner PVB and a thinner top glass make the bottom-ply crack start "
+               "earlier; the crack speed is nearly unchanged and slows at about 7 mm; with a 14 mm "
+               "top glass the bottom crack stops at about 3.3 mm.\n")
+    out.append("| sweep | thickness | top ply crack starts | bottom ply crack starts | "
+               "bottom ply through | force peak |")
+    out.append("|---|---|---|---|---|---|")
+    for r in table:
+        out.append(f"| {r['sweep']} | {r['thickness_mm']} mm | {us(r['top_start_us'])} | "
+                   f"{us(r['bottom_start_us'])} | {us(r['bottom_through_us'])} | "
+                   f"{r['force_peak_N']:.0f} N |")
+    out.append("")
+    for name, caption in (("pvb-crack.png", "Bottom-ply crack length against time, PVB thickness "
+                           "(the paper's Fig. 19)"),
+                          ("pvb-damage.png", "Damage at 280 us, PVB thickness (Fig. 18)"),
+                          ("top-crack.png", "Bottom-ply crack length against time, top glass "
+                           "thickness (Fig. 21)"),
+                          ("top-damage.png", "Damage at 280 us, top glass thickness (Fig. 20)")):
+        out.append(picture("lg-beam-sweeps", name, caption))
+    return "\n".join(out)
+
+
+def plate_section():
+    plate = load("lg-plate", "plate.json")
+    out = ["## 3.2 Laminated glass plate under a drop weight (`examples/lg-plate`)\n"]
+    out.append("100 x 40 mm, glass 2 / PVB 0.76 / glass 3 mm on rubber under both short ends, a "
+               "rigid 35.5 g sphere (radius 10.3 mm) at 6.78 m/s. The paper: dx = 0.3 mm, "
+               "1,195,259 particles, dt = 8e-8 s. Default here: dx = 1 mm (plies of 2 / 1 / 3 "
+               "particle layers, so the PVB is 1 mm thick, not 0.76).\n")
+    if plate:
+        paper = plate["paper"]
+        last = plate["cracks"][-1] if plate["cracks"] else None
+        out.append("| | paper | ours |")
+        out.append("|---|---|---|")
+        out.append(f"| contact force peak | {paper['force_peak_N'][0]:.0f}-{paper['force_peak_N'][1]:.0f} N "
+                   f"| {plate['force_peak_N']:.0f} N at {plate['force_peak_us']:.0f} us |")
+        out.append(f"| radial cracks start | {paper['radial_start_us']:.0f} us | bottom ply crack "
+                   f"starts {us(plate['bottom_start_us'])}, top ply {us(plate['top_start_us'])} |")
+        if last:
+            out.append(f"| cracks at {last['time_us']:.0f} us (bottom ply) | {paper['radial_at_232us']} "
+                       f"radial, circular by 112 us | {last['bottom']['radial']} radial, "
+                       f"{last['bottom']['circular']} circular |")
+        out.append(f"| resolution, run time | 1,195,259 particles | {plate.get('particles', 0)} "
+                   f"particles, {plate.get('wall_s', '-')} s on one core |")
+        out.append("")
+        out.append("Crack counts by time (bottom ply / top ply, radial + circular):\n")
+        for c in plate["cracks"]:
+            out.append(f"- {c['time_us']:.0f} us: {c['bottom']['radial']} + {c['bottom']['circular']} / "
+                       f"{c['top']['radial']} + {c['top']['circular']}")
+        out.append("")
+    out.append("The paper's resolution is an option (`-var dx 0.3e-3`); its cost here is "
+               "estimated in doc/performance.md from the measured cost per bond and step.\n")
+    out.append(picture("lg-plate", "damage.png", "Damage of each ply seen from below at the "
+                       "paper's times"))
+    out.append(picture("lg-plate", "force.png", "Contact force against time"))
+    return "\n".join(out)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--run", action="store_true", help="run every study first")
+    parser.add_argument("--glass-sweeps", default="glass-1e-3")
+    args = parser.parse_args()
+    if args.run:
+        run_studies(args.glass_sweeps)
+    text = ["# Results: the paper's cases\n",
+            "Generated by `/usr/bin/python3 scripts/results.py` from the stored results in "
+            "doc/results/ (`--run` runs every study first). Paper: Wu, Wang, Huang, Xu, Compos. "
+            "Struct. 230 (2019) 111722. Run times are on this project's 2-core machine (one core "
+            "per run unless stated).\n",
+            creep_section(), beam_section(), convergence_section(), sweeps_section(),
+            plate_section()]
+    with open(os.path.join(TOP, "doc", "results.md"), "w") as f:
+        f.write("\n".join(text))
+    print("wrote doc/results.md")
+
+
+if __name__ == "__main__":
+    main()
