@@ -424,3 +424,41 @@ TEST(Laminated, OneStyleHoldsGlassAndPVB)
   ASSERT_NE(gfix, nullptr);
   EXPECT_EQ(gfix->history_values_per_bond(), 0);
 }
+
+// The short loop that elastic bonds take on steps without energy or virial computes what the
+// general loop computes, in the same order: a glass / PVB / glass bar pulled apart until the
+// glass breaks gives the same bits with 'kernel generic' (every bond through the general loop)
+TEST(Laminated, FastKernelEqualsGenericKernel)
+{
+  auto run = [](const std::string &kernel) {
+    Instance lmp;
+    lmp.commands(block_deck(16, 4, 8, LC, 3) +
+                 "region pvb block INF INF INF INF 2.5 5.5\n"
+                 "region top block INF INF INF INF 5.5 INF\n"
+                 "set region pvb type 2\n"
+                 "set region top type 3\n"
+                 "set type 2 density 1000\n"
+                 "pair_style peri/lps-visco horizon 0.003015 " + kernel + "\n"
+                 "pair_coeff * * laminated-glass.materials glass pvb glass\n"
+                 "pair_coeff 1 2 bonded\n"
+                 "timestep 1.0e-8\n"
+                 "fix 1 all nve\n"
+                 "compute d all damage/atom\n"
+                 "thermo 50\n"
+                 "region left block INF 2 INF INF INF INF\n"
+                 "region right block 14 INF INF INF INF INF\n"
+                 "group left region left\n"
+                 "group right region right\n"
+                 "velocity left set -10 0 0 units box\n"
+                 "velocity right set 10 0 0 units box\n"
+                 "run 300\n");
+    return std::make_pair(lmp.gather_by_position("x", 3), lmp.gather_by_position("c_d", 1));
+  };
+  const auto fast = run("");
+  const auto generic = run("kernel generic");
+  double damage = 0.0;
+  for (double d : fast.second) damage += d;
+  EXPECT_GT(damage, 1.0) << "the glass should have broken";
+  EXPECT_EQ(max_abs_diff(fast.first, generic.first), 0.0);
+  EXPECT_EQ(max_abs_diff(fast.second, generic.second), 0.0);
+}

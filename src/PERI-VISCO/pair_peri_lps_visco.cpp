@@ -64,6 +64,8 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   fix_family = nullptr;
   fix_family_id = nullptr;
   theta = nullptr;
+  particle_coef = nullptr;
+  generic_kernel = false;
   nmax = 0;
 
   bonds_broken_tension = bonds_broken_compression = bonds_lost = energy_dissipated = 0.0;
@@ -72,7 +74,7 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   for (int i = 0; i < nextra; i++) pvector[i] = 0.0;
 
   // dilatation, inverse weighted volume and bulk term of each ghost
-  comm_forward = 3;
+  comm_forward = 4;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -99,6 +101,7 @@ PairPeriLPSVisco::~PairPeriLPSVisco()
     delete[] type_material;
   }
   memory->destroy(theta);
+  memory->destroy(particle_coef);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -147,8 +150,10 @@ void PairPeriLPSVisco::allocate()
 
 void PairPeriLPSVisco::settings(int narg, char **arg)
 {
-  // pair_style peri/lps-visco [horizon delta]: the horizon of materials that do not give one
+  // pair_style peri/lps-visco [horizon delta] [kernel fast|generic]: the horizon of materials
+  // that do not give one; the loop elastic bonds take (generic: the general one, for checking)
   default_horizon = 0.0;
+  generic_kernel = false;
   int iarg = 0;
   while (iarg < narg) {
     if (strcmp(arg[iarg], "horizon") == 0) {
@@ -158,6 +163,16 @@ void PairPeriLPSVisco::settings(int narg, char **arg)
       if (default_horizon <= 0.0)
         error->all(FLERR, "Illegal pair_style {} command: horizon must be > 0, got {}",
                    force->pair_style, default_horizon);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "kernel") == 0) {
+      if (iarg + 1 >= narg)
+        error->all(FLERR, "Illegal pair_style {} command: 'kernel' needs fast or generic",
+                   force->pair_style);
+      if (strcmp(arg[iarg + 1], "fast") == 0) generic_kernel = false;
+      else if (strcmp(arg[iarg + 1], "generic") == 0) generic_kernel = true;
+      else
+        error->all(FLERR, "Illegal pair_style {} command: kernel must be fast or generic, got '{}'",
+                   force->pair_style, arg[iarg + 1]);
       iarg += 2;
     } else {
       error->all(FLERR, "Illegal pair_style {} command: unexpected argument '{}'",
@@ -559,8 +574,10 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
 
   if (atom->nmax > nmax) {
     memory->destroy(theta);
+    memory->destroy(particle_coef);
     nmax = atom->nmax;
-    memory->create(theta, 3 * nmax, "pair:theta");
+    memory->create(theta, nmax, "pair:theta");
+    memory->create(particle_coef, nmax, 4, "pair:particle_coef");
   }
 
   compute_contact(eflag);
@@ -799,56 +816,72 @@ void PairPeriLPSVisco::compute_contact(int eflag)
 }
 
 /* ----------------------------------------------------------------------
-   influence function and partial-volume factor of every bond: they depend only on the
-   reference length and the type pair, so they are computed once per reneighbouring, not twice
-   per step
+   the compact bond list: the intact bonds of each local particle with what depends only on
+   the reference configuration (the influence function, the partial-volume factor and the
+   partner's volume in one weight) computed once per reneighbouring, not per step, and the
+   partner's local index looked up once (not atom->map() per bond and step)
 ------------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::refresh_bond_cache()
 {
   bond_cache_generation = fix_family->partner_local_generation;
   const int nlocal = atom->nlocal;
-  const int maxpartner = fix_family->maxpartner;
   const int *type = atom->type;
+  const double *vfrac = atom->vfrac;
   const double half_lc = lattice_half_spacing();
-  const size_t n = (size_t) nlocal * maxpartner;
-  if (bond_omega.size() < n) {
-    bond_omega.resize(n);
-    bond_beta.resize(n);
-  }
+  const int *npartner = fix_family->npartner;
+  tagint **partner = fix_family->partner;
+  int **local = fix_family->partner_local;
+  double **r0 = fix_family->r0;
+
+  bond_start.resize(nlocal + 1);
+  size_t count = 0;
   for (int i = 0; i < nlocal; i++)
-    for (int jj = 0; jj < fix_family->npartner[i]; jj++) {
-      const int j = fix_family->partner_local[i][jj];
-      if (fix_family->partner[i][jj] == 0 || j < 0) continue;
-      const double bond0 = fix_family->r0[i][jj];
-      bond_omega[(size_t) i * maxpartner + jj] = influence(bond0);
-      bond_beta[(size_t) i * maxpartner + jj] =
-          partial_volume_factor(bond0, horizon_pair[type[i]][type[j]], half_lc);
+    for (int jj = 0; jj < npartner[i]; jj++)
+      if (partner[i][jj] != 0 && local[i][jj] >= 0) count++;
+  bond_partner.resize(count);
+  bond_slot.resize(count);
+  bond_partner_type.resize(count);
+  bond_length0.resize(count);
+  bond_weight.resize(count);
+  bond_length.resize(count);
+
+  size_t b = 0;
+  for (int i = 0; i < nlocal; i++) {
+    bond_start[i] = (int) b;
+    for (int jj = 0; jj < npartner[i]; jj++) {
+      const int j = local[i][jj];
+      if (partner[i][jj] == 0 || j < 0) continue;
+      const double bond0 = r0[i][jj];
+      bond_partner[b] = j;
+      bond_slot[b] = jj;
+      bond_partner_type[b] = type[j];
+      bond_length0[b] = bond0;
+      bond_weight[b] = influence(bond0) *
+          partial_volume_factor(bond0, horizon_pair[type[i]][type[j]], half_lc) * vfrac[j];
+      b++;
     }
+  }
+  bond_start[nlocal] = (int) b;
 }
 
 /* ----------------------------------------------------------------------
    theta_i = (3 / m_i) sum_j omega r0 e V_j beta  (LPS dilatation), and the bulk term
-   p_i = K_inf theta + sum_k K_k (theta - theta_b,k) with the volumetric history advanced
+   p_i = K_inf theta + sum_k K_k (theta - theta_b,k) with the volumetric history advanced;
+   each bond's deformed length is kept for the force pass
 ------------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::compute_dilatation()
 {
   double **x = atom->x;
-  double *vfrac = atom->vfrac;
   int *type = atom->type;
   const int nlocal = atom->nlocal;
-  const int *npartner = fix_family->npartner;
-  tagint **partner = fix_family->partner;
-  int **local = fix_family->partner_local;
-  double **r0 = fix_family->r0;
   const double *wvolume = fix_family->wvolume;
-
-  double *dilatation = theta;
-  double *inv_weighted = theta + nmax;
-  double *bulk_term = theta + 2 * nmax;
-  const int maxpartner = fix_family->maxpartner;
-  if ((int) deformed_length.size() < nlocal * maxpartner) deformed_length.resize(nlocal * maxpartner);
+  const int *start = bond_start.data();
+  const int *partner_index = bond_partner.data();
+  const double *length0 = bond_length0.data();
+  const double *weight = bond_weight.data();
+  double *length = bond_length.data();
 
   // the history advances once per timestep; a second force call on the same step (the setup
   // of a new run, a restart) leaves it where it is
@@ -857,32 +890,29 @@ void PairPeriLPSVisco::compute_dilatation()
 
   for (int i = 0; i < nlocal; i++) {
     const int itype = type[i];
-    double *r_now = deformed_length.data() + (size_t) i * maxpartner;
-    const double *omega_i = bond_omega.data() + (size_t) i * maxpartner;
-    const double *beta_i = bond_beta.data() + (size_t) i * maxpartner;
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
     double sum = 0.0;
-    for (int jj = 0; jj < npartner[i]; jj++) {
-      if (partner[i][jj] == 0) continue;
-      const int j = local[i][jj];
-      const double delx = x[i][0] - x[j][0];
-      const double dely = x[i][1] - x[j][1];
-      const double delz = x[i][2] - x[j][2];
+    for (int b = start[i]; b < start[i + 1]; b++) {
+      const int j = partner_index[b];
+      const double delx = xi - x[j][0];
+      const double dely = yi - x[j][1];
+      const double delz = zi - x[j][2];
       const double r = sqrt(delx * delx + dely * dely + delz * delz);
-      r_now[jj] = r;    // reused by the force pass
-      const double bond0 = r0[i][jj];
-      sum += omega_i[jj] * bond0 * bond_extension(r, bond0) * vfrac[j] * beta_i[jj];
+      length[b] = r;
+      sum += weight[b] * length0[b] * bond_extension(r, length0[b]);
     }
-    dilatation[i] = (wvolume[i] > 0.0) ? 3.0 * sum / wvolume[i] : 0.0;
     // 0 marks a particle without bonds
-    inv_weighted[i] = (wvolume[i] > 0.0) ? 1.0 / wvolume[i] : 0.0;
+    const double inv_m = (wvolume[i] > 0.0) ? 1.0 / wvolume[i] : 0.0;
+    const double theta3 = sum * inv_m;
+    theta[i] = 3.0 * theta3;
 
     // volumetric Prony terms: history per particle [theta_old, theta_b,1 ... theta_b,n]
     const Material &m = materials[type_material[itype]];
-    double p = m.bulk * dilatation[i];
+    double p = m.bulk * theta[i];
     if (!m.volumetric_prony.empty()) {
       double *h = fix_family->atom_history[i];
       const auto &steps = volumetric_step[type_material[itype]];
-      const double th = dilatation[i];
+      const double th = theta[i];
       for (size_t k = 0; k < m.volumetric_prony.size(); k++) {
         double &thb = h[1 + k];
         if (advance) {
@@ -897,7 +927,11 @@ void PairPeriLPSVisco::compute_dilatation()
       // dashpots do not move, the elastic part takes it
       h[0] = th;
     }
-    bulk_term[i] = p;
+    double *c = particle_coef[i];
+    c[0] = theta3;
+    c[1] = inv_m;
+    c[2] = 3.0 * p * inv_m;
+    c[3] = 15.0 * m.shear * inv_m;
   }
 }
 
@@ -905,7 +939,11 @@ void PairPeriLPSVisco::compute_dilatation()
    bond forces, viscoelastic history and failure. Scalar force state of one half:
      t_ij = omega / m_i [3 p_i r0 + 15 (G_i ed_i - sum_k G_ik eb_ik)],  ed_i = e - theta_i r0 / 3
    (LPS, Silling et al. 2007 Eq. 96; Prony/SLS split of the deviatoric part, Mitchell 2011;
-   paper Eqs. 13-19). Force density on i: (t_ij + t_ji) M V_j beta.
+   paper Eqs. 13-19). Force density on i: (t_ij + t_ji) V_j beta along the bond.
+   Written with the particle coefficients a = 3 p / m, b = 15 G / m and the bond weight
+   w = omega beta V_j: f = -(a_i r0 + b_i ed_i - (15 / m_i) sum_k G_ik eb_ik + (j's half)) w / r.
+   Particles whose bonds carry no history, on steps without energy or virial, take a short loop
+   (bond_loop_elastic) that computes the same numbers in the same order.
 ------------------------------------------------------------------------- */
 
 template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
@@ -915,15 +953,14 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
   double *vfrac = atom->vfrac;
   int *type = atom->type;
   const int nlocal = atom->nlocal;
-  int *npartner = fix_family->npartner;
-  tagint **partner = fix_family->partner;
-  int **local = fix_family->partner_local;
-  double **r0 = fix_family->r0;
-  const double *dilatation = theta;
-  const double *inv_weighted = theta + nmax;
-  const double *bulk_term = theta + 2 * nmax;
-  const int maxpartner = fix_family->maxpartner;
-  const double third = 1.0 / 3.0;
+  double **coef = particle_coef;
+  const int *start = bond_start.data();
+  const int *partner_index = bond_partner.data();
+  int *slot = bond_slot.data();
+  const int *partner_type = bond_partner_type.data();
+  const double *length0 = bond_length0.data();
+  double *weight = bond_weight.data();
+  const double *length = bond_length.data();
 
   const bool bond_visco = VISCO && fix_family->history_per_bond > 0;
   const int stride_half = fix_family->history_per_bond / 2;
@@ -931,42 +968,74 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
   const bool advance = VISCO && history_step >= 0 && update->ntimestep != history_step;
 
   for (int i = 0; i < nlocal; i++) {
-    if (inv_weighted[i] == 0.0) continue;
+    const double *ci = coef[i];
+    if (ci[1] == 0.0) continue;
     const int itype = type[i];
     const int imat = type_material[itype];
     const Material &mi = materials[imat];
-    const double theta_i = dilatation[i];
-    const double inv_m_i = inv_weighted[i];
-    const double *r_now = deformed_length.data() + (size_t) i * maxpartner;
-    const double *omega_i = bond_omega.data() + (size_t) i * maxpartner;
-    const double *beta_i = bond_beta.data() + (size_t) i * maxpartner;
     const bool bond_visco_i = bond_visco && fix_family->has_bond_history(i);
-    double energy_dev = 0.0;
+    const PeriVisco::TensionCompressionFailure *failure_i = failure[itype];
+    double fx = f[i][0], fy = f[i][1], fz = f[i][2];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
 
-    for (int jj = 0; jj < npartner[i]; jj++) {
-      if (partner[i][jj] == 0) continue;
-      const int j = local[i][jj];
-      if (inv_weighted[j] == 0.0) continue;
-      const int jtype = type[j];
+    if (!EFLAG && !vflag_either && !bond_visco_i && !generic_kernel) {
+      // the elastic loop: two ends' coefficients, one weight, no history
+      for (int b = start[i]; b < start[i + 1]; b++) {
+        const int j = partner_index[b];
+        const double *cj = coef[j];
+        if (cj[1] == 0.0) continue;
+        const double delx = xi - x[j][0];
+        const double dely = yi - x[j][1];
+        const double delz = zi - x[j][2];
+        const double r = length[b];
+        const double bond0 = length0[b];
+        const double e = bond_extension(r, bond0);
+        const double t_i = ci[2] * bond0 + ci[3] * (e - ci[0] * bond0);
+        const double t_j = cj[2] * bond0 + cj[3] * (e - cj[0] * bond0);
+        const double fbond = (r > 0.0) ? -(t_i + t_j) * weight[b] / r : 0.0;
+        fx += delx * fbond;
+        fy += dely * fbond;
+        fz += delz * fbond;
+        if (slot[b] < 0) continue;
+        const int broken = failure_i[partner_type[b]].check(e, bond0);
+        if (broken) {
+          fix_family->break_bond(i, slot[b], broken, vfrac[j]);
+          slot[b] = -1 - slot[b];
+          weight[b] = 0.0;
+          if (broken == 1) bonds_broken_tension += 0.5;
+          else bonds_broken_compression += 0.5;
+        }
+      }
+      f[i][0] = fx;
+      f[i][1] = fy;
+      f[i][2] = fz;
+      continue;
+    }
+
+    double energy_dev = 0.0;
+    for (int b = start[i]; b < start[i + 1]; b++) {
+      const int j = partner_index[b];
+      const double *cj = coef[j];
+      if (cj[1] == 0.0) continue;
+      const int jj = slot[b] >= 0 ? slot[b] : -1 - slot[b];
+      const int jtype = partner_type[b];
       const int jmat = type_material[jtype];
       const Material &mj = materials[jmat];
 
-      const double delx = x[i][0] - x[j][0];
-      const double dely = x[i][1] - x[j][1];
-      const double delz = x[i][2] - x[j][2];
-      const double r = r_now[jj];
-      const double bond0 = r0[i][jj];
+      const double delx = xi - x[j][0];
+      const double dely = yi - x[j][1];
+      const double delz = zi - x[j][2];
+      const double r = length[b];
+      const double bond0 = length0[b];
       const double e = bond_extension(r, bond0);
-      const double omega = omega_i[jj];
-      const double beta = beta_i[jj];
-      const double inv_m_j = inv_weighted[j];
+      const double w = weight[b];
 
-      const double ed_i = e - dilatation[i] * bond0 * third;
-      const double ed_j = e - dilatation[j] * bond0 * third;
-      double dev_i = mi.shear * ed_i;
-      double dev_j = mj.shear * ed_j;
+      const double ed_i = e - ci[0] * bond0;
+      const double ed_j = e - cj[0] * bond0;
+      double t_i = ci[2] * bond0 + ci[3] * ed_i;
+      double t_j = cj[2] * bond0 + cj[3] * ed_j;
 
-      if (bond_visco_i) {
+      if (bond_visco_i && slot[b] >= 0) {
         double *h = fix_family->bond_history[i].data() + jj * 2 * stride_half;
         // h[0..stride_half): i's half [ed_old, eb_1..], then j's half
         for (int side = 0; side < 2; side++) {
@@ -974,8 +1043,8 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
           const Material &ms = side ? mj : mi;
           const int smat = side ? jmat : imat;
           const double ed = side ? ed_j : ed_i;
-          double &dev = side ? dev_j : dev_i;
           const auto &steps = deviatoric_step[smat];
+          double relaxed = 0.0;
           for (size_t k = 0; k < ms.deviatoric_prony.size(); k++) {
             double &eb = hs[1 + k];
             const double gk = ms.deviatoric_prony[k].fraction * ms.shear;
@@ -983,48 +1052,53 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
               const double eb_new = steps[k].advance(hs[0], ed, eb);
               // dissipation of i's own half only, trapezoidal in time
               if (side == 0)
-                energy_dissipated += 15.0 * gk * omega * inv_m_i * vfrac[j] * beta * 0.5 *
+                energy_dissipated += 15.0 * gk * ci[1] * w * 0.5 *
                     ((hs[0] - eb) + (ed - eb_new)) * (eb_new - eb);
               eb = eb_new;
             }
-            dev -= gk * eb;
+            relaxed += gk * eb;
           }
+          if (!ms.deviatoric_prony.empty()) (side ? t_j : t_i) -= 15.0 * (side ? cj[1] : ci[1]) * relaxed;
           hs[0] = ed;
         }
       }
 
-      const double t_i = omega * inv_m_i * (3.0 * bulk_term[i] * bond0 + 15.0 * dev_i);
-      const double t_j = omega * inv_m_j * (3.0 * bulk_term[j] * bond0 + 15.0 * dev_j);
-      const double fbond = (r > 0.0) ? -(t_i + t_j) * vfrac[j] * beta / r : 0.0;
+      const double fbond = (r > 0.0) ? -(t_i + t_j) * w / r : 0.0;
+      fx += delx * fbond;
+      fy += dely * fbond;
+      fz += delz * fbond;
 
-      f[i][0] += delx * fbond;
-      f[i][1] += dely * fbond;
-      f[i][2] += delz * fbond;
-
-      if (EFLAG) {
+      if (EFLAG && slot[b] >= 0) {
         // deviatoric strain energy density of i's half (Silling et al. 2007, Eq. 95)
-        double w = mi.long_term_shear() * ed_i * ed_i;
+        double energy = mi.long_term_shear() * ed_i * ed_i;
         if (bond_visco_i) {
           const double *hs = fix_family->bond_history[i].data() + jj * 2 * stride_half;
           for (size_t k = 0; k < mi.deviatoric_prony.size(); k++) {
             const double x_k = ed_i - hs[1 + k];
-            w += mi.deviatoric_prony[k].fraction * mi.shear * x_k * x_k;
+            energy += mi.deviatoric_prony[k].fraction * mi.shear * x_k * x_k;
           }
         }
-        energy_dev += 7.5 * omega * inv_m_i * w * vfrac[j] * beta;
+        energy_dev += 7.5 * ci[1] * energy * w;
       }
       if (vflag_either) ev_tally(i, i, nlocal, 0, 0.0, 0.0, 0.5 * fbond * vfrac[i], delx, dely, delz);
 
-      const int broken = failure[itype][jtype].check(e / bond0);
+      if (slot[b] < 0) continue;
+      const int broken = failure_i[jtype].check(e, bond0);
       if (broken) {
         fix_family->break_bond(i, jj, broken, vfrac[j]);
+        slot[b] = -1 - jj;
+        weight[b] = 0.0;
         if (broken == 1) bonds_broken_tension += 0.5;
         else bonds_broken_compression += 0.5;
       }
     }
+    f[i][0] = fx;
+    f[i][1] = fy;
+    f[i][2] = fz;
 
     if (EFLAG) {
       // volumetric strain energy density
+      const double theta_i = theta[i];
       double w_vol = 0.5 * mi.long_term_bulk() * theta_i * theta_i;
       if (!mi.volumetric_prony.empty()) {
         const double *h = fix_family->atom_history[i];
@@ -1048,9 +1122,10 @@ int PairPeriLPSVisco::pack_forward_comm(int n, int *list, double *buf, int /*pbc
   int m = 0;
   for (int i = 0; i < n; i++) {
     const int j = list[i];
-    buf[m++] = theta[j];
-    buf[m++] = theta[nmax + j];
-    buf[m++] = theta[2 * nmax + j];
+    buf[m++] = particle_coef[j][0];
+    buf[m++] = particle_coef[j][1];
+    buf[m++] = particle_coef[j][2];
+    buf[m++] = particle_coef[j][3];
   }
   return m;
 }
@@ -1062,9 +1137,10 @@ void PairPeriLPSVisco::unpack_forward_comm(int n, int first, double *buf)
   int m = 0;
   const int last = first + n;
   for (int i = first; i < last; i++) {
-    theta[i] = buf[m++];
-    theta[nmax + i] = buf[m++];
-    theta[2 * nmax + i] = buf[m++];
+    particle_coef[i][0] = buf[m++];
+    particle_coef[i][1] = buf[m++];
+    particle_coef[i][2] = buf[m++];
+    particle_coef[i][3] = buf[m++];
   }
 }
 
@@ -1150,8 +1226,10 @@ void PairPeriLPSVisco::read_restart(FILE *fp)
 
 double PairPeriLPSVisco::memory_usage()
 {
-  return 3.0 * nmax * sizeof(double) +
-      (deformed_length.capacity() + bond_omega.capacity() + bond_beta.capacity()) * sizeof(double);
+  return 5.0 * nmax * sizeof(double) +
+      (bond_start.capacity() + bond_partner.capacity() + bond_slot.capacity() +
+       bond_partner_type.capacity()) * sizeof(int) +
+      (bond_length0.capacity() + bond_weight.capacity() + bond_length.capacity()) * sizeof(double);
 }
 
 /* ---------------------------------------------------------------------- */

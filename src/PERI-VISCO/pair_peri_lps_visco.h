@@ -87,13 +87,21 @@ class PairPeriLPSVisco : public Pair {
 
   class FixPeriNeighVisco *fix_family;
   char *fix_family_id;
-  // per particle, 3 blocks of nmax: dilatation, 1 / weighted volume (0: no bonds), bulk term p
-  // (forward communicated)
+  // dilatation of each local particle (extract "theta")
   double *theta;
-  std::vector<double> deformed_length;    // r of each bond of the step, [i * maxpartner + jj]
-  // omega and beta of each bond, rebuilt when the local partner indices are (reneighbouring)
-  std::vector<double> bond_omega, bond_beta;
+  // per particle, local and ghost (forward communicated): theta / 3, 1 / m (0: no bonds),
+  // 3 p / m (the bulk term) and 15 G / m (instantaneous deviatoric stiffness): what a bond
+  // needs of its two ends, in one cache line for two particles
+  double **particle_coef;
+  // the intact bonds of the local particles in one compact list (CSR: the bonds of i are
+  // bond_start[i] .. bond_start[i + 1]), rebuilt when the local partner indices are
+  // (reneighbouring): partner's local index, its slot jj in the family (-1 - jj once broken),
+  // partner type, reference length, weight omega beta V_j (0 once broken) and the deformed
+  // length of the step (from the dilatation pass, reused by the force pass)
+  std::vector<int> bond_start, bond_partner, bond_slot, bond_partner_type;
+  std::vector<double> bond_length0, bond_weight, bond_length;
   bigint bond_cache_generation;
+  bool generic_kernel;    // pair_style ... kernel generic: every bond through the general loop
   void refresh_bond_cache();
   int nmax;
 

@@ -48,6 +48,15 @@ namespace PeriVisco {
       if (stretch < -critical_stretch_compression) return 2;
       return 0;
     }
+    // the same for extension e of a bond of reference length r0 > 0, with the division
+    // e / r0 (LAMMPS's stretch, kept for equal results) only for bonds near a threshold: the
+    // factor 0.999 leaves room for the rounding of s r0
+    int check(double e, double r0) const
+    {
+      if (e > 0.999 * critical_stretch_tension * r0 || e < -0.999 * critical_stretch_compression * r0)
+        return check(e / r0);
+      return 0;
+    }
   };
 
   // Short-range contact between any two particles closer than d = min(0.9 r0_ref, 1.35 lc),
