@@ -62,6 +62,8 @@ std::vector<BadCase> cases()
        "unknown keyword 'hardness'"},
       {"TooFewArgs", "", tc + "pair_coeff * *\n", "Incorrect args for pair coefficients"},
       {"ExtraStyleArg", "", "pair_style peri/lps-tc 2.0\n", "unexpected argument '2.0'"},
+      {"BadKernel", "", "pair_style peri/lps-tc kernel quick\n", "kernel must be fast or generic, got 'quick'"},
+      {"KernelWithoutValue", "", "pair_style peri/lps-tc kernel\n", "'kernel' needs fast or generic"},
       {"ViscoInElasticStyle", "", tc + "pair_coeff * * " + GLASS + " lambda 0.5 tau 2e-4\n",
        "is elastic; use peri/lps-visco"},
       {"LambdaWithoutTau", "", visco + "pair_coeff * * " + GLASS + " lambda 0.5\n",

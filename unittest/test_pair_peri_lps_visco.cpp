@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <set>
 #include <string>
 
 using namespace PeriTesting;
@@ -461,4 +462,34 @@ TEST(Laminated, FastKernelEqualsGenericKernel)
   EXPECT_GT(damage, 1.0) << "the glass should have broken";
   EXPECT_EQ(max_abs_diff(fast.first, generic.first), 0.0);
   EXPECT_EQ(max_abs_diff(fast.second, generic.second), 0.0);
+}
+
+// Bonds are pairs: if j is in i's family, i is in j's. A horizon of exactly 3 lattice spacings
+// puts many partners at exactly the horizon, where the rounding of x_i - x_j (and of periodic
+// images) could include a bond from one side only; the family must still be symmetric
+TEST(Family, BondsAreSymmetricAtTheHorizon)
+{
+  for (const std::string boundary : {"s s s", "s p s", "p s s", "p p s"}) {
+    Instance lmp;
+    lmp.commands("units si\nboundary " + boundary + "\natom_style peri\natom_modify map array\n"
+                 "lattice sc 1.5e-3 origin 0.5 0.5 0.5\n"
+                 "region box block 0 20 0 7 0 2\ncreate_box 1 box\ncreate_atoms 1 box\n"
+                 "set group all density 2200\nset group all volume 3.375e-9\n"
+                 "pair_style peri/lps-visco horizon 4.5e-3\n"
+                 "pair_coeff * * bulk 14.9e9 shear 14.9e9 density 2200\n"
+                 "run 0\n");
+    if (world_size() > 1) continue;
+    auto *fix = dynamic_cast<LAMMPS_NS::FixPeriNeighVisco *>(
+        lmp.lmp->modify->fix[lmp.lmp->modify->find_fix("PERI_NEIGH_VISCO")]);
+    ASSERT_NE(fix, nullptr);
+    auto *atom = lmp.lmp->atom;
+    std::set<std::pair<LAMMPS_NS::tagint, LAMMPS_NS::tagint>> bonds;
+    for (int i = 0; i < atom->nlocal; i++)
+      for (int jj = 0; jj < fix->bond_count(i); jj++)
+        bonds.insert({atom->tag[i], fix->bond_partner(i, jj)});
+    int one_sided = 0;
+    for (const auto &b : bonds)
+      if (!bonds.count({b.second, b.first})) one_sided++;
+    EXPECT_EQ(one_sided, 0) << boundary << ": " << bonds.size() << " bonds";
+  }
 }

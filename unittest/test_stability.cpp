@@ -85,31 +85,35 @@ TEST(Stability, StiffnessRatio)
   }
 }
 
-// below, at and above the stable bound: bounded below it (asserted), reported above it; twice
-// the bound blows up and the run stops with the non-finite error (asserted)
+// below, at and above the stable bound: bounded up to it (asserted), reported above it; three
+// times the bound blows up and the run stops with the non-finite error (asserted). This bar is
+// mostly surface: its particles' small weighted volumes make the bound (which follows them)
+// conservative by a factor 2-3 here, where the bulk micromodulus alone was not conservative for
+// a 3-layer plate
 TEST(Stability, TimeStepAroundTheBound)
 {
   const std::string glass = fmt::format(
       "pair_style peri/lps-tc\npair_coeff * * youngs 74e9 poisson 0.2 horizon {}\n", HORIZON);
-  for (double fraction : {0.5, 0.9, 1.0, 1.1, 2.0}) {
+  for (double fraction : {0.5, 0.9, 1.0, 1.1, 2.0, 3.0}) {
     const double drift = energy_drift(glass, fraction, 4000, 2.0);
     report(fmt::format("dt = {} of the stable bound: energy drift {}", fraction,
                        std::isfinite(drift) ? fmt::format("{:.3g}", drift) : "unbounded (blew up)"));
     // velocity Verlet's energy error is bounded and ~ (omega dt)^2 while stable
     if (fraction <= 0.9) EXPECT_LT(drift, 0.1) << fraction;
-    if (fraction == 2.0) EXPECT_FALSE(std::isfinite(drift)) << "2x the bound should blow up";
+    if (fraction <= 1.1) EXPECT_LT(drift, 0.1) << fraction;
+    if (fraction == 3.0) EXPECT_FALSE(std::isfinite(drift)) << "3x the bound should blow up";
   }
 }
 
 // a material with nu < 1/4 (K = G, nu = 1/8, Mitchell's constants): the LPS bonds' deviatoric
-// stiffness exceeds the bond-based 18 K / (pi delta^4), and the bound takes it (with K alone,
-// the creep plate of examples/creep-plate blew up at 0.8 of the bound, at 1.03 of this one;
-// this small bar, mostly surface, stays stable to 1.5); stable at 0.9, unstable at twice it
+// stiffness 15 G (1/m_i + 1/m_j) exceeds the bond-based 9 K (1/m_i + 1/m_j), and the bound
+// takes it (with the bulk 18 K / (pi delta^4) alone, the creep plate of examples/creep-plate
+// blew up at 0.8 of the bound); stable at 0.9, unstable at 3 times it
 TEST(Stability, LowPoissonRatioBound)
 {
   const std::string solid = fmt::format(
       "pair_style peri/lps-tc\npair_coeff * * bulk 14.9e9 shear 14.9e9 horizon {}\n", HORIZON);
-  for (double fraction : {0.9, 2.0}) {
+  for (double fraction : {0.9, 3.0}) {
     const double drift = energy_drift(solid, fraction, 4000, 2.0);
     report(fmt::format("K = G, dt = {} of the stable bound: energy drift {}", fraction,
                        std::isfinite(drift) ? fmt::format("{:.3g}", drift) : "unbounded (blew up)"));

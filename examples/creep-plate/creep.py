@@ -71,7 +71,7 @@ def compare(facts):
     facts["peak_m"] = float(np.max(ours))
     facts["rms_error"] = float(np.sqrt(np.mean((ours - ref) ** 2)) / peak)
     for label, t in zip(("ramp", "hold", "recovery"), STAGES):
-        if len(times) > 1 and t <= times[-1] + 0.5 * (times[1] - times[0]):
+        if len(times) > 1 and t <= times[-1] + 1.01 * (times[1] - times[0]):
             i = int(np.argmin(np.abs(times - t)))
             facts[f"error_{label}"] = float(abs(ours[i] - ref[i]) / peak)
             facts[f"ours_{label}_m"] = float(ours[i])

@@ -22,6 +22,9 @@
 #include <vector>
 
 using namespace LAMMPS_NS;
+
+// relative tolerance on the squared horizon when bonds are made (see build_family)
+static constexpr double HORIZON_TOLERANCE = 1.0e-12;
 using namespace FixConst;
 using namespace PeriVisco;
 
@@ -136,7 +139,10 @@ void FixPeriNeighVisco::build_family()
       if (rsq == 0.0)
         error->one(FLERR, "Atoms {} and {} are at the same position: create each particle once",
                    tag[i], tag[j]);
-      if (rsq <= delta * delta) found.emplace_back(tag[j], j);
+      // a partner at the horizon (a horizon of a whole number of lattice spacings puts many
+      // there) is in the family from both sides: x_i - x_j and a periodic image's x_j - x_i
+      // round differently, and a bond kept by one end only would not conserve momentum
+      if (rsq <= delta * delta * (1.0 + HORIZON_TOLERANCE)) found.emplace_back(tag[j], j);
     }
     std::sort(found.begin(), found.end());
     for (size_t k = 1; k < found.size(); k++)

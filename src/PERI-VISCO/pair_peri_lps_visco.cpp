@@ -586,10 +586,11 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   bonds_lost += 0.5 * fix_family->refresh_partner_local();
   if (fix_family->partner_local_generation != bond_cache_generation) refresh_bond_cache();
   if (update->setupflag) check_densities();
-  if (update->setupflag && update->dt != dt_reported) report_stable_timestep();
   update_relaxation_steps();
   compute_dilatation();
   comm->forward_comm_pair(this);
+  // after the dilatation pass: the bound needs 1 / m of both ends
+  if (update->setupflag && update->dt != dt_reported) report_stable_timestep();
 
   const bool visco = fix_family->history_per_bond > 0 || fix_family->history_per_atom > 0;
   if (visco) {
@@ -649,10 +650,12 @@ void PairPeriLPSVisco::check_densities()
 /* ----------------------------------------------------------------------
    stable time step, reported at the setup of a run whenever dt changed:
      Silling & Askari (2005), Eq. 13: dt_i = sqrt(2 rho_i / sum_j V_j c_ij / r0),
-       c_ij = 18 max(K, 5 G / 3) / (pi delta^4) of the stiffer end: the bond-based micromodulus
-       18 K / (pi delta^4), or the LPS deviatoric bond stiffness 30 G / (pi delta^4) (influence
-       1/r, m = pi delta^4) where it is larger (nu < 1/4: with K alone the bound is exceeded,
-       measured: K = G blows up at 0.8 of it);
+       c_ij = (1 / m_i + 1 / m_j) max(9 K, 15 G) of the stiffer end: the LPS bond's deviatoric
+       stiffness 15 G (1 / m_i + 1 / m_j) (influence 1/r), or its bond-based counterpart
+       9 K (1 / m_i + 1 / m_j) where that is larger; in the bulk (m = pi delta^4) these are 30 G
+       and 18 K over pi delta^4, the bond-based micromodulus. Near surfaces m is smaller and the
+       bonds stiffer: a bound from the bulk micromodulus alone was exceeded in thin plates
+       (3 layers thick) and by a K = G solid;
      paper Eq. 27: dt <= delta / c_d, c_d = sqrt((K + 4 G / 3) / rho)
 ------------------------------------------------------------------------- */
 
@@ -675,9 +678,8 @@ void PairPeriLPSVisco::report_stable_timestep()
       const int j = fix_family->partner_local[i][jj];
       if (j < 0) continue;
       const Material &mj = materials[type_material[type[j]]];
-      const double k = MAX(MAX(mi.bulk, 5.0 * mi.shear / 3.0), MAX(mj.bulk, 5.0 * mj.shear / 3.0));
-      const double delta = horizon_pair[type[i]][type[j]];
-      const double c = 18.0 * k / (MathConst::MY_PI * pow(delta, 4));
+      const double k = MAX(MAX(9.0 * mi.bulk, 15.0 * mi.shear), MAX(9.0 * mj.bulk, 15.0 * mj.shear));
+      const double c = (particle_coef[i][1] + particle_coef[j][1]) * k;
       sum += vfrac[j] * c / r0[i][jj];
     }
     if (sum > 0.0) silling[type[i]] = MIN(silling[type[i]], sqrt(2.0 * rmass[i] / sum));
