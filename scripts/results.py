@@ -46,9 +46,12 @@ def run_studies(glass_sweeps):
     run([PY, "plot.py", strong, os.path.join(RESULTS, "lg-beam-glass-1e-3")],
         os.path.join(ex, "lg-beam"))
     sweeps = os.path.join(ex, "lg-beam-sweeps")
-    pdcases.run_lammps(sweeps, "in.lg-beam-sweeps", {"glass": glass_sweeps, "dt": 1.2e-7},
-                       sweeps)
-    run([PY, "plot.py"], sweeps)
+    for dx, dt, root, results in ((1.0e-3, 8.0e-8, "dx1mm", "lg-beam-sweeps"),
+                                  (1.5e-3, 1.2e-7, "dx1.5mm", "lg-beam-sweeps-dx1.5mm")):
+        pdcases.run_lammps(sweeps, "in.lg-beam-sweeps", {"glass": glass_sweeps, "dt": dt, "dx": dx,
+                                                         "root": root}, os.path.join(sweeps, root))
+        run([PY, "plot.py", "--dx", str(dx), "--root", os.path.join(sweeps, root), "--out",
+             os.path.join(RESULTS, results)], sweeps)
     plate = os.path.join(ex, "lg-plate", "runs", "dx1mm")
     pdcases.run_lammps(os.path.join(ex, "lg-plate"), "in.lg-plate", {}, plate)
     run([PY, "plot.py", "--run", plate], os.path.join(ex, "lg-plate"))
@@ -192,31 +195,47 @@ def convergence_section():
     return "\n".join(out)
 
 
-def sweeps_section():
-    table = load("lg-beam-sweeps", "sweeps.json")
-    out = ["## 3.3 Thickness sweeps (`examples/lg-beam-sweeps`)\n"]
-    if not table:
-        return "\n".join(out + ["(not run)\n"])
-    out.append("PVB 2-6 mm (glass 10/10 mm) and top glass 6-14 mm (bottom 10 mm, PVB 4 mm); "
-               "dx 1.5 mm, dt 1.2e-7 s; glass s0t = 1e-3 (see the beam above). The paper (Figs. "
-               "19, 21): a thinner PVB and a thinner top glass make the bottom-ply crack start "
-               "earlier; the crack speed is nearly unchanged and slows at about 7 mm; with a 14 mm "
-               "top glass the bottom crack stops at about 3.3 mm.\n")
-    out.append("| sweep | thickness | top ply crack starts | bottom ply crack starts | "
-               "bottom ply through | force peak |")
-    out.append("|---|---|---|---|---|---|")
+def sweeps_table(table):
+    out = ["| sweep | thickness | top ply crack starts | bottom ply crack starts | "
+           "bottom ply through | force peak |", "|---|---|---|---|---|---|"]
     for r in table:
         out.append(f"| {r['sweep']} | {r['thickness_mm']} mm | {us(r['top_start_us'])} | "
                    f"{us(r['bottom_start_us'])} | {us(r['bottom_through_us'])} | "
                    f"{r['force_peak_N']:.0f} N |")
-    out.append("")
-    for name, caption in (("pvb-crack.png", "Bottom-ply crack length against time, PVB thickness "
-                           "(the paper's Fig. 19)"),
-                          ("pvb-damage.png", "Damage at 280 us, PVB thickness (Fig. 18)"),
-                          ("top-crack.png", "Bottom-ply crack length against time, top glass "
-                           "thickness (Fig. 21)"),
-                          ("top-damage.png", "Damage at 280 us, top glass thickness (Fig. 20)")):
-        out.append(picture("lg-beam-sweeps", name, caption))
+    return out
+
+
+def sweeps_section():
+    out = ["## 3.3 Thickness sweeps (`examples/lg-beam-sweeps`)\n"]
+    out.append("PVB 2-6 mm (glass 10/10 mm) and top glass 6-14 mm (bottom 10 mm, PVB 4 mm); glass "
+               "s0t = 1e-3 (see the beam above), 0.1 kg at 3.13 m/s, to 360 us. The paper (Figs. "
+               "19, 21): a thinner PVB and a thinner top glass make the bottom-ply crack start "
+               "earlier; the crack speed is nearly unchanged and slows at about 7 mm; with a 14 mm "
+               "top glass the bottom crack stops at about 3.3 mm.\n")
+    fine = load("lg-beam-sweeps", "sweeps.json")
+    if fine:
+        out.append("dx = 1 mm (every thickness a whole number of particle layers), dt = 8e-8 s:\n")
+        out += sweeps_table(fine)
+        out.append("")
+        for name, caption in (("pvb-crack.png", "Bottom-ply crack length against time, PVB "
+                               "thickness (the paper's Fig. 19), dx 1 mm"),
+                              ("pvb-damage.png", "Damage at 280 us, PVB thickness (Fig. 18)"),
+                              ("top-crack.png", "Bottom-ply crack length against time, top glass "
+                               "thickness (Fig. 21), dx 1 mm"),
+                              ("top-damage.png", "Damage at 280 us, top glass thickness (Fig. 20)")):
+            out.append(picture("lg-beam-sweeps", name, caption))
+    coarse = load("lg-beam-sweeps-dx1.5mm", "sweeps.json")
+    if coarse:
+        out.append("At the paper's dx = 1.5 mm (dt = 1.2e-7 s) a ply holds the layers whose centres "
+                   "fall in it, so thicknesses are resolved to 1.5 mm: PVB 3 and 4 mm both get 2 "
+                   "layers, and the 'PVB 3 mm' and 'top glass 8 mm' beams are the same particles "
+                   "(their rows are identical):\n")
+        out += sweeps_table(coarse)
+        out.append("")
+        out.append(picture("lg-beam-sweeps-dx1.5mm", "pvb-crack.png", "PVB sweep at dx 1.5 mm"))
+        out.append(picture("lg-beam-sweeps-dx1.5mm", "top-crack.png", "Top glass sweep at dx 1.5 mm"))
+    if not fine and not coarse:
+        out.append("(not run)\n")
     return "\n".join(out)
 
 

@@ -147,7 +147,7 @@ def main():
     parser.add_argument("--width", type=float, default=0.0,
                         help="plate width (m); 0: 7 dx, a periodic strip just wider than 2 horizons")
     parser.add_argument("--sigma0", type=float, default=20.0)
-    parser.add_argument("--dtfrac", type=float, default=0.5)
+    parser.add_argument("--dtfrac", type=float, default=0.8)
     parser.add_argument("--tend", type=float, default=0.03)
     parser.add_argument("--np", type=int, default=1)
     parser.add_argument("--runs", default=os.path.join(HERE, "runs"), help="folder of the runs")

@@ -14,6 +14,8 @@ import os
 import re
 import sys
 
+import numpy as np
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 import pdcases  # noqa: E402
@@ -54,8 +56,13 @@ def main():
             row = pdcases.beam_measures(history, top, 10.0e-3, args.dx)
             row.update({"sweep": prefix, "thickness_mm": thickness})
             table.append(row)
-            grows = history["bottom_len"] > 0
-            ax.plot(history["bottom_len"][grows] * 1e3, history["time_us"][grows], marker=".",
+            # from initiation until the crack first reaches its final length
+            length = history["bottom_len"]
+            grows = length > 0
+            if grows.any():
+                last = int(np.argmax(length >= length.max()))
+                grows[last + 1:] = False
+            ax.plot(length[grows] * 1e3, history["time_us"][grows], marker=".",
                     ms=3, label=f"{thickness} mm")
         ax.set_xlabel("crack length in the bottom glass (mm)")
         ax.set_ylabel("time (us)")
