@@ -7,9 +7,9 @@ doc/results/lg-plate) and prints the counts.
     /usr/bin/python3 plot.py [--run folder] [--out folder]
 
 Crack counting (bottom layer of each ply, the face that cracks first in bending):
-- radial cracks: the damage is sampled on circles of radius 8 and 14 mm about the impact
-  point (nearest particle); a crack is a run of samples with damage >= 0.35, and the count is
-  that of the circle with more runs;
+- radial cracks: the damage is sampled on circles of radius 6 to 19 mm about the impact point
+  (nearest particle); a crack is a run of samples with damage >= 0.2; a circle more than half
+  damaged counts 0; the count is the median over the circles;
 - circular cracks: along 16 rays from the impact point, the number of damaged runs between
   5 mm and the plate's half width; the median over the rays.
 """
@@ -28,7 +28,7 @@ import pdcases  # noqa: E402
 PAPER = {"radial_start_us": 24.0, "circular_by_us": 112.0, "radial_at_232us": 22,
          "force_peak_N": (2000.0, 2500.0)}
 CENTRE = (0.050, 0.020)
-THRESHOLD = 0.35
+THRESHOLD = 0.2
 
 
 def read_dump(path):
@@ -49,7 +49,10 @@ def count_cracks(data, ply_type, dx):
     ply = data[data[:, 1] == ply_type]
     if len(ply) == 0:
         return {"radial": 0, "circular": 0}
-    layer = ply[ply[:, 4] < ply[:, 4].min() + 0.5 * dx]
+    # the bottom layer of the ply, by where most of its particles are (fragments that fell off
+    # would spoil a minimum)
+    bottom = np.percentile(ply[:, 4], 5)
+    layer = ply[np.abs(ply[:, 4] - bottom) < 0.5 * dx]
     xy = layer[:, 2:4]
     damage = layer[:, 5]
 
@@ -57,16 +60,19 @@ def count_cracks(data, ply_type, dx):
         d2 = ((points[:, None, :] - xy[None, :, :]) ** 2).sum(-1)
         return damage[np.argmin(d2, axis=1)]
 
-    radial = 0
-    for radius in (0.008, 0.014):
+    # circles inside the plate (the short half width is 20 mm) that are mostly intact
+    counts = []
+    for radius in np.arange(0.006, 0.0195, 0.001):
         angles = np.linspace(0, 2 * np.pi, 720, endpoint=False)
         points = np.c_[CENTRE[0] + radius * np.cos(angles), CENTRE[1] + radius * np.sin(angles)]
         cracked = sample(points) >= THRESHOLD
-        if cracked.all():
+        if cracked.mean() > 0.5 or not cracked.any():
+            counts.append(0)
             continue
         # circular sequence: rotate so that it starts at an intact sample
         cracked = np.roll(cracked, -int(np.argmin(cracked)))
-        radial = max(radial, runs_of(cracked))
+        counts.append(runs_of(cracked))
+    radial = int(np.median(counts))
     circular = []
     for angle in np.linspace(0, 2 * np.pi, 16, endpoint=False):
         r = np.arange(0.005, 0.0195, dx / 3)

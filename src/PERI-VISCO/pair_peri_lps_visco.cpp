@@ -938,6 +938,20 @@ void PairPeriLPSVisco::compute_dilatation()
 }
 
 /* ----------------------------------------------------------------------
+   bond b (of particle i) breaks: the family records it (damage, break records), the compact
+   list keeps it with no weight and a negative slot, so that it neither acts nor breaks again
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::break_bond(int i, int b, int kind, double partner_volume)
+{
+  fix_family->break_bond(i, bond_slot[b], kind, partner_volume);
+  bond_slot[b] = -1 - bond_slot[b];
+  bond_weight[b] = 0.0;
+  if (kind == 1) bonds_broken_tension += 0.5;
+  else bonds_broken_compression += 0.5;
+}
+
+/* ----------------------------------------------------------------------
    bond forces, viscoelastic history and failure. Scalar force state of one half:
      t_ij = omega / m_i [3 p_i r0 + 15 (G_i ed_i - sum_k G_ik eb_ik)],  ed_i = e - theta_i r0 / 3
    (LPS, Silling et al. 2007 Eq. 96; Prony/SLS split of the deviatoric part, Mitchell 2011;
@@ -1000,13 +1014,7 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
         fz += delz * fbond;
         if (slot[b] < 0) continue;
         const int broken = failure_i[partner_type[b]].check(e, bond0);
-        if (broken) {
-          fix_family->break_bond(i, slot[b], broken, vfrac[j]);
-          slot[b] = -1 - slot[b];
-          weight[b] = 0.0;
-          if (broken == 1) bonds_broken_tension += 0.5;
-          else bonds_broken_compression += 0.5;
-        }
+        if (broken) break_bond(i, b, broken, vfrac[j]);
       }
       f[i][0] = fx;
       f[i][1] = fy;
@@ -1086,13 +1094,7 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
 
       if (slot[b] < 0) continue;
       const int broken = failure_i[jtype].check(e, bond0);
-      if (broken) {
-        fix_family->break_bond(i, jj, broken, vfrac[j]);
-        slot[b] = -1 - jj;
-        weight[b] = 0.0;
-        if (broken == 1) bonds_broken_tension += 0.5;
-        else bonds_broken_compression += 0.5;
-      }
+      if (broken) break_bond(i, b, broken, vfrac[j]);
     }
     f[i][0] = fx;
     f[i][1] = fy;

@@ -103,6 +103,7 @@ class PairPeriLPSVisco : public Pair {
   bigint bond_cache_generation;
   bool generic_kernel;    // pair_style ... kernel generic: every bond through the general loop
   void refresh_bond_cache();
+  void break_bond(int i, int b, int kind, double partner_volume);
   int nmax;
 
   // per-process running totals, summed by compute pair (pvector)
