@@ -148,14 +148,17 @@ def beam_section():
         out.append("")
     out.append(
         "With the paper's glass (s0t = 1e-4, a tensile strength of 7.4 MPa) the contact of the "
-        "rigid impactor damages the top ply from its top face within microseconds, and the "
-        "ply is broken through long before 52 us; the bottom ply's crack then starts near the "
-        "paper's time. The paper's sequence (top ply cracking in bending from its bottom face, "
-        "then the bottom ply) is what a glass ten times stronger gives (s0t = 1e-3, 74 MPa, "
-        "within float glass's measured bending strength of 45-100 MPa; material `glass-1e-3`): "
-        "the strength the paper states is not the one that produced its Fig. 16, or its contact "
-        "spreads the load more than a rigid cylinder (the paper does not give the impactor's "
-        "shape or its contact law).\n")
+        "rigid impactor damages the top ply from its top face within microseconds, and the ply "
+        "is broken through long before 52 us; the bottom ply's crack then starts near the "
+        "paper's time but goes through earlier. A glass ten times stronger (s0t = 1e-3, 74 MPa, "
+        "within float glass's measured bending strength of 45-100 MPa; material `glass-1e-3`) "
+        "breaks in the paper's sequence: the top ply cracks below the contact, in bending, not "
+        "at its top face (75 us against the paper's 52, through at 92 against 110), then the "
+        "bottom ply from its bottom face (188 us against 175, through at 204 against 280). "
+        "So the strength the paper states is not the one that produced its Fig. 16, or its "
+        "contact spread the load more than a rigid cylinder does (the paper gives neither the "
+        "impactor's shape nor its contact law). Neither run shows delamination (no adhesion "
+        "spring breaks; none has a debonding criterion set, as in the paper).\n")
     out.append(picture("lg-beam", "damage.png", "Damage at the paper's times (52, 60, 110, 175, "
                        "205, 280 us), paper's glass; blue intact, yellow 0.25, red 0.5 and more"))
     out.append(picture("lg-beam-glass-1e-3", "damage.png", "The same with glass s0t = 1e-3"))
@@ -172,24 +175,32 @@ def convergence_section():
     if not table:
         return "\n".join(out + ["(not run)\n"])
     out.append("Each run's crack initiation times and force peak against the finest run of the "
-               "same horizon ratio m (dx = 1 mm); paper's glass; wall time on one core of this "
-               "machine. The time-step rows are dx 1.5 mm, m 3 at larger steps, against dt = "
-               "4e-8 s.\n")
-    out.append("| run | particles | bonds | dt / stable | wall time | top starts | bottom starts | "
-               "bottom through | force peak | error bottom start | error force peak |")
-    out.append("|---|---|---|---|---|---|---|---|---|---|---|")
+               "same horizon ratio m (dx = 1 mm); paper's glass. The time-step rows are dx 1.5 mm, "
+               "m 3 at larger steps, against dt = 4e-8 s. The cost is given as work (bonds x "
+               "steps), which does not depend on what else the machine is doing, and as the wall "
+               "time measured: these runs shared the 2 cores with up to three others and most ran "
+               "with the kernel before its compact bond list, so their wall times are up to 3-4 "
+               "times what one run takes alone with the present kernel (doc/performance.md gives "
+               "its cost per bond-step).\n")
+    out.append("| run | particles | bonds | dt / stable | work (bond-steps) | wall time | top starts | "
+               "bottom starts | bottom through | force peak | error bottom start | error force peak |")
+    out.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in table:
         e1 = r["error_bottom_start_us"]
         e2 = r["error_force_peak_N"]
         fmt = lambda v: "-" if v is None or math.isnan(v) else f"{v * 100:.1f} %"  # noqa: E731
         out.append(f"| {r['name']} | {r['particles']} | {r.get('bonds', 0)} | {r['dt_fraction']:.3f} | "
-                   f"{r['wall_s']} s | {us(r['top_start_us'])} | {us(r['bottom_start_us'])} | "
+                   f"{r.get('bonds', 0) * r.get('steps', 0):.2e} | {r['wall_s']} s | {us(r['top_start_us'])} | {us(r['bottom_start_us'])} | "
                    f"{us(r['bottom_through_us'])} | {r['force_peak_N']:.0f} N | {fmt(e1)} | {fmt(e2)} |")
-    out.append("\nThe crack initiation times of this weak glass are not converged at these "
-               "resolutions: the contact zone, a few particles wide, decides when the top ply "
-               "breaks. The time step, in contrast, hardly matters: the paper's 4e-8 s is a "
-               "small fraction of the stable step, and a step several times larger gives "
-               "nearly the same times for a fraction of the cost.\n")
+    out.append("\nWith the paper's weak glass the answers are not converged at these resolutions: "
+               "the contact zone, a few particles wide, decides when and how the top ply breaks "
+               "(2-18 us), and the bottom ply's crack start moves between 45 and 199 us with dx; "
+               "from dx = 1.5 to 1 mm it moves by 8 % (m = 3) and 47 % (m = 4), the force peak by "
+               "15-21 %. A user who needs crack times to 10 % needs dx = 1 mm or finer here. The "
+               "time step matters much less: 2, 4 and 8 times the paper's 4e-8 s (0.34, 0.67 and "
+               "1.35 of the reported bound, which is conservative near surfaces) move the "
+               "bottom-ply crack start by 0-4 % and the force peak by 3-15 %, for a half, a "
+               "quarter and an eighth of the work.\n")
     out.append(picture("lg-beam", "convergence.png", "Error against wall time, and the effect of "
                        "the time step"))
     return "\n".join(out)

@@ -95,9 +95,9 @@ def plot(table):
     ax = axes[0]
     for m, marker in ((3, "o"), (4, "s")):
         rows = sorted([r for r in table if r["m"] == m and r["dt"] == PAPER_DT
-                       and r["name"] != r["reference"]], key=lambda r: r["wall_s"])
+                       and r["name"] != r["reference"]], key=lambda r: r["bonds"] * r["steps"])
         for key, colour in (("bottom_start_us", "C0"), ("force_peak_N", "C1")):
-            x = [max(r["wall_s"], 1) for r in rows]
+            x = [r["bonds"] * r["steps"] for r in rows]
             y = [r["error_" + key] * 100 for r in rows]
             ax.plot(x, y, marker=marker, color=colour, ls="-" if m == 3 else "--",
                     label=f"m = {m}: {'bottom-ply crack start' if key.startswith('bottom') else 'force peak'}")
@@ -105,7 +105,7 @@ def plot(table):
                 ax.annotate(f"{r['dx'] * 1e3:g} mm", (xi, yi), fontsize=7, textcoords="offset points",
                             xytext=(3, 3))
     ax.set_xscale("log")
-    ax.set_xlabel("wall time on one core (s)")
+    ax.set_xlabel("work: bonds x steps (wall time = this x the cost per bond-step)")
     ax.set_ylabel("error against dx = 1 mm, same m (%)")
     ax.set_title("Resolution: dt = 4e-8 s (the paper's)")
     ax.legend(fontsize=7)
@@ -121,8 +121,8 @@ def plot(table):
             y = [relative_error(r[key], reference[key]) * 100 for r in rows]
             ax.plot(x, y, marker="o", color=colour, label=key.replace("_us", "").replace("_N", "").replace("_", " "))
         for r in rows:
-            ax.annotate(f"{r['wall_s']} s", (r["dt_fraction"], 0), fontsize=7, textcoords="offset points",
-                        xytext=(0, 8), rotation=90)
+            ax.annotate(f"{r['bonds'] * r['steps']:.2g} bond-steps", (r["dt_fraction"], 0), fontsize=7,
+                        textcoords="offset points", xytext=(0, 8), rotation=90)
     ax.set_xlabel("dt / stable dt")
     ax.set_ylabel("change against dt = 4e-8 s (%)")
     ax.set_title("Time step: dx = 1.5 mm, m = 3")
