@@ -109,9 +109,20 @@ def creep_section():
                        f"{e('error_ramp')} | {e('error_hold')} | {e('error_recovery')} | "
                        f"{e('rms_error')} |")
         out.append("\nErrors are |ours - analytic| at the end of each stage over the analytic peak "
-                   "deflection. Paper (Fig. 8): peak about 2.1 um, PD and FEM agree; its FEM curve "
-                   "is quasi-static in shape, which this load history cannot give for this "
-                   "plate.\n")
+                   "deflection. The peridynamic strip follows the analytic history through the "
+                   "ramp (3 % at its end) and is then softer: it peaks 30 % higher and later, and "
+                   "swings back later after the release. The same strip with the elastic constants "
+                   "(lambda = 0) peaks 13 % above the elastic analytic solution with a longer "
+                   "period, so most of the difference is the peridynamic plate's bending "
+                   "stiffness, not its viscoelasticity: with 2 or 3 particles through the "
+                   "thickness and a horizon as large as the thickness, every particle is a surface "
+                   "particle with an incomplete family, and the plate is softer than the classical "
+                   "one. That error does not shrink from dx 1.5 to 1 mm (2 to 3 layers, "
+                   "horizon / thickness 1.5 to 1); converging it needs 6 or more layers (dx 0.5 mm "
+                   "or less, about ten hours here), or a surface correction, which this package does "
+                   "not have yet. Paper (Fig. 8): peak about 2.1 um, PD and FEM agree; its FEM "
+                   "curve is quasi-static in shape, which this load history cannot give for this "
+                   "plate (its first period is 21 ms).\n")
     out.append(picture("creep-plate", "tip-deflection.png", "Tip deflection against time: ours, "
                        "the analytic viscoelastic cantilever and the static bounds"))
     out.append(picture("creep-plate", "error-vs-time.png", "Error against run time"))
