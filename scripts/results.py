@@ -97,7 +97,7 @@ def creep_section():
         "thickness holds 2 (dx 1.5 mm) or 3 (dx 1 mm) particles; dx = 4 and 2 mm hold one or none "
         "and cannot bend, and dx = 0.75 mm would take about 2 h here.\n")
     if rows:
-        out.append("| run | particles | dt / stable | wall time (1 core) | peak, ours | peak, analytic | "
+        out.append("| run | particles | dt / stable | wall time (1 core, machine shared) | peak, ours | peak, analytic | "
                    "error end of ramp | end of hold | end of recovery | rms over history |")
         out.append("|---|---|---|---|---|---|---|---|---|---|")
         for r in rows:
@@ -112,9 +112,9 @@ def creep_section():
                    "deflection. The peridynamic strip follows the analytic history through the "
                    "ramp (3 % at its end) and is then softer: it peaks 30 % higher and later, and "
                    "swings back later after the release. The same strip with the elastic constants "
-                   "(lambda = 0) peaks 13 % above the elastic analytic solution with a longer "
-                   "period, so most of the difference is the peridynamic plate's bending "
-                   "stiffness, not its viscoelasticity: with 2 or 3 particles through the "
+                   "(lambda = 0, the load released at 2 ms) peaks 13 % above the elastic analytic "
+                   "solution with a longer period, so much of the difference is the peridynamic "
+                   "plate's bending stiffness rather than its viscoelasticity: with 2 or 3 particles through the "
                    "thickness and a horizon as large as the thickness, every particle is a surface "
                    "particle with an incomplete family, and the plate is softer than the classical "
                    "one. That error does not shrink from dx 1.5 to 1 mm (2 to 3 layers, "
