@@ -46,7 +46,7 @@ def run_studies(glass_sweeps):
     run([PY, "plot.py", strong, os.path.join(RESULTS, "lg-beam-glass-1e-3")],
         os.path.join(ex, "lg-beam"))
     sweeps = os.path.join(ex, "lg-beam-sweeps")
-    for dx, dt, root, results in ((1.0e-3, 8.0e-8, "dx1mm", "lg-beam-sweeps"),
+    for dx, dt, root, results in ((1.0e-3, 1.2e-7, "dx1mm", "lg-beam-sweeps"),
                                   (1.5e-3, 1.2e-7, "dx1.5mm", "lg-beam-sweeps-dx1.5mm")):
         pdcases.run_lammps(sweeps, "in.lg-beam-sweeps", {"glass": glass_sweeps, "dt": dt, "dx": dx,
                                                          "root": root}, os.path.join(sweeps, root))
@@ -236,7 +236,8 @@ def sweeps_section():
                "top glass the bottom crack stops at about 3.3 mm.\n")
     fine = load("lg-beam-sweeps", "sweeps.json")
     if fine:
-        out.append("dx = 1 mm (every thickness a whole number of particle layers), dt = 8e-8 s:\n")
+        out.append("dx = 1 mm (every thickness a whole number of particle layers), dt = 1.2e-7 s "
+                   "(0.91 of the reported bound):\n")
         out += sweeps_table(fine)
         out.append("")
         for name, caption in (("pvb-crack.png", "Bottom-ply crack length against time, PVB "
