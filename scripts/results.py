@@ -239,7 +239,14 @@ def sweeps_section():
         out.append("dx = 1 mm (every thickness a whole number of particle layers), dt = 1.2e-7 s "
                    "(0.91 of the reported bound):\n")
         out += sweeps_table(fine)
-        out.append("")
+        out.append("\nAgainst the paper: the 14 mm top glass arrests the bottom-ply crack (the "
+                   "paper: it stops at 3.3 mm), but the PVB thickness hardly moves the bottom-ply "
+                   "crack start (186-199 us, no trend), and a thinner top glass delays it "
+                   "(224 us at 6 mm, 187 us at 12 mm), the reverse of the paper's trend. Here the "
+                   "top ply breaks within 15 us at the contact for 10 mm and more (later, at "
+                   "37-45 us, for 6 and 8 mm), so the bottom ply is loaded through a broken top "
+                   "ply; the paper's contact and strength, which it does not state fully, decide "
+                   "this.\n")
         for name, caption in (("pvb-crack.png", "Bottom-ply crack length against time, PVB "
                                "thickness (the paper's Fig. 19), dx 1 mm"),
                               ("pvb-damage.png", "Damage at 280 us, PVB thickness (Fig. 18)"),
