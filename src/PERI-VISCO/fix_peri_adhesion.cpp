@@ -300,16 +300,8 @@ void FixPeriAdhesion::report_stable_timestep()
   double all;
   MPI_Allreduce(&dt_springs, &all, 1, MPI_DOUBLE, MPI_MIN, world);
   if (all == HUGE_VAL) return;
-  const double combined = static_cast<PairPeriLPSVisco *>(force->pair)->stable_timestep_with(all);
-  stable_dt = combined;
-  if (comm->me == 0) {
-    utils::logmesg(lmp, "fix peri/adhesion {}: springs alone allow dt {:.4g} s, with the bonds "
-                   "{:.4g} s; dt = {:.4g} is {:.3g} of it\n", id, all, combined, update->dt,
-                   update->dt / combined);
-    if (update->dt > combined)
-      error->warning(FLERR, "Fix peri/adhesion {}: time step {:.4g} is above the stable bound "
-                     "{:.4g} of bonds and springs", id, update->dt, combined);
-  }
+  stable_dt = PairPeriLPSVisco::report_fix_timestep(lmp, fmt::format("fix peri/adhesion {}", id),
+                                                    "springs", all);
 }
 
 void FixPeriAdhesion::min_setup(int vflag)

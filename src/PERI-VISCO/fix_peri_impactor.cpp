@@ -173,17 +173,8 @@ void FixPeriImpactor::report_stable_timestep()
   double all;
   MPI_Allreduce(&dt_contact, &all, 1, MPI_DOUBLE, MPI_MIN, world);
   if (all == HUGE_VAL) return;
-  auto *pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);
-  const double combined = pair ? pair->stable_timestep_with(all) : all;
-  stable_dt = combined;
-  if (comm->me == 0) {
-    utils::logmesg(lmp, "fix peri/impactor {}: the contact alone allows dt {:.4g} s, with the "
-                   "bonds {:.4g} s; dt = {:.4g} is {:.3g} of it\n", id, all, combined, update->dt,
-                   update->dt / combined);
-    if (update->dt > combined)
-      error->warning(FLERR, "Fix peri/impactor {}: time step {:.4g} is above the stable bound "
-                     "{:.4g} of bonds and contact", id, update->dt, combined);
-  }
+  stable_dt = PairPeriLPSVisco::report_fix_timestep(lmp, fmt::format("fix peri/impactor {}", id),
+                                                    "contact", all);
 }
 
 /* ----------------------------------------------------------------------

@@ -727,6 +727,22 @@ double PairPeriLPSVisco::stable_timestep_with(double dt_other) const
   return 1.0 / sqrt(1.0 / (dt_bonds * dt_bonds) + 1.0 / (dt_other * dt_other));
 }
 
+double PairPeriLPSVisco::report_fix_timestep(LAMMPS *lmp, const std::string &fix,
+                                             const std::string &what, double dt_alone)
+{
+  auto *pair = dynamic_cast<PairPeriLPSVisco *>(lmp->force->pair);
+  const double combined = pair ? pair->stable_timestep_with(dt_alone) : dt_alone;
+  const double dt = lmp->update->dt;
+  if (lmp->comm->me == 0) {
+    utils::logmesg(lmp, "{}: stable dt of the {} alone {:.4g} s, with the bonds {:.4g} s; dt = "
+                   "{:.4g} is {:.3g} of it\n", fix, what, dt_alone, combined, dt, dt / combined);
+    if (dt > combined)
+      lmp->error->warning(FLERR, "{}: time step {:.4g} is above the stable bound {:.4g} of bonds "
+                          "and {}", fix, dt, combined, what);
+  }
+  return combined;
+}
+
 /* ----------------------------------------------------------------------
    a NaN or infinity in a position or force stops the run here, naming the step and the
    particle, before it spreads through the bonds and into dumps

@@ -59,6 +59,10 @@ class PairPeriLPSVisco : public Pair {
   double stable_timestep_silling() const { return dt_stable_silling; }
   double stable_timestep_wave() const { return dt_stable_wave; }
   double stable_timestep_with(double dt_other) const;
+  // a fix's own bound (springs, contact) combined with the bonds', logged on rank 0 as
+  // "<fix>: stable dt of the <what> alone ..., with the bonds ...", warned above; returns it
+  static double report_fix_timestep(LAMMPS *lmp, const std::string &fix, const std::string &what,
+                                    double dt_alone);
   const PeriVisco::Material &material_of_type(int itype) const
   {
     return materials[type_material[itype]];
