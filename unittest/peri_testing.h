@@ -102,6 +102,15 @@ class Instance {
   LAMMPS_NS::LAMMPS *lmp;
 };
 
+// the deck with 'kernel generic' on its first pair_style line: every bond from both ends, each
+// particle summing its bonds in the family's order (the same bits on any decomposition)
+inline std::string generic_kernel(std::string deck)
+{
+  const size_t at = deck.find("pair_style ");
+  if (at != std::string::npos) deck.insert(deck.find('\n', at), " kernel generic");
+  return deck;
+}
+
 inline double max_abs(const std::vector<double> &a)
 {
   double m = 0.0;

@@ -117,10 +117,11 @@ TEST(FixPeriAdhesion, DebondsAtTheThreshold)
   }
 }
 
-// the same result on any number of ranks, and through a restart
+// the same result on any number of ranks, and through a restart, bit for bit (the bonds through
+// kernel generic, whose sums do not depend on the decomposition)
 TEST(FixPeriAdhesion, RankCountIndependentAndRestarts)
 {
-  const std::string deck = laminate("break_separation 2.0e-6") +
+  const std::string deck = generic_kernel(laminate("break_separation 2.0e-6")) +
       "fix 1 all nve\n"
       "velocity pvb set 0 0 3.0 units box\n"
       "run 200\n";

@@ -164,7 +164,9 @@ TEST(PairPeriLPSTC, ConservesEnergyWithoutFracture)
   EXPECT_LT(err1 / err2, 5.0);
 }
 
-// The same crack on any number of MPI ranks, bit for bit, with atoms migrating.
+// The same crack on any number of MPI ranks, with atoms migrating: bit for bit with kernel
+// generic (each particle sums its bonds in the family's order); with the pair kernel (each
+// bond once, sums in local order) the same to round-off and the same bonds broken
 TEST(PairPeriLPSTC, RankCountIndependent)
 {
   const std::string deck = pulled_bar(lps_tc_coeff(2.0e-3), 30.0) +
@@ -172,21 +174,28 @@ TEST(PairPeriLPSTC, RankCountIndependent)
       "neigh_modify every 1 delay 0 check yes\n"
       "velocity all set 100.0 0 0 sum yes units box\n"
       "run 300\n";
-  Instance world(MPI_COMM_WORLD);
-  world.commands(deck);
-  auto x_world = world.gather_by_position("x", 3);
-  auto d_world = world.gather_by_position("c_d", 1);
+  for (const bool generic : {true, false}) {
+    const std::string d = generic ? generic_kernel(deck) : deck;
+    Instance world(MPI_COMM_WORLD);
+    world.commands(d);
+    auto x_world = world.gather_by_position("x", 3);
+    auto d_world = world.gather_by_position("c_d", 1);
 
-  on_serial_instance([&](Instance &serial) {
-    serial.commands(deck);
-    auto x_serial = serial.gather_by_position("x", 3);
-    auto d_serial = serial.gather_by_position("c_d", 1);
-    double total = 0.0;
-    for (double v : d_serial) total += v;
-    EXPECT_GT(total, 1.0);
-    EXPECT_EQ(max_abs_diff(x_world, x_serial), 0.0) << world_size() << " ranks";
-    EXPECT_EQ(max_abs_diff(d_world, d_serial), 0.0) << world_size() << " ranks";
-  });
+    on_serial_instance([&](Instance &serial) {
+      serial.commands(d);
+      auto x_serial = serial.gather_by_position("x", 3);
+      auto d_serial = serial.gather_by_position("c_d", 1);
+      double total = 0.0;
+      for (double v : d_serial) total += v;
+      EXPECT_GT(total, 1.0);
+      if (generic) {
+        EXPECT_EQ(max_abs_diff(x_world, x_serial), 0.0) << world_size() << " ranks";
+      } else {
+        EXPECT_LT(max_abs_diff(x_world, x_serial), 1.0e-12 * LC) << world_size() << " ranks";
+      }
+      EXPECT_EQ(max_abs_diff(d_world, d_serial), 0.0) << world_size() << " ranks";
+    });
+  }
 }
 
 // write_restart / read_restart and continue: the same as the uninterrupted run

@@ -332,7 +332,8 @@ TEST(PairPeriLPSVisco, WLFShiftScalesRelaxationTimes)
   EXPECT_LT(max_abs_diff(shifted.gather("x", 3), scaled.gather("x", 3)), 1e-14 * LC);
 }
 
-// viscoelastic history on any number of ranks and through a restart, bit for bit
+// viscoelastic history on any number of ranks and through a restart: bit for bit with kernel
+// generic, to round-off with the pair kernel (its sums follow the local order of the atoms)
 TEST(PairPeriLPSVisco, HistoryIsRankCountIndependentAndRestarts)
 {
   const std::string deck = pulled_bar(visco_coeff("prony 0.5 2e-7 prony 0.2 2e-6 prony_bulk 0.3 "
@@ -341,29 +342,36 @@ TEST(PairPeriLPSVisco, HistoryIsRankCountIndependentAndRestarts)
       "neigh_modify every 1 delay 0 check yes\n"
       "velocity all set 100.0 0 0 sum yes units box\n"
       "run 150\n";
-  char file[64];
-  snprintf(file, sizeof(file), "peri_visco_restart_%d.bin", world_size());
-  std::vector<double> x_world, x_restart;
-  {
-    Instance world;
-    world.commands(deck);
-    world.command(std::string("write_restart ") + file);
-    world.command("run 150");
-    EXPECT_GT(world.equal("c_p[1]"), 10.0);
-    x_world = world.gather_by_position("x", 3);
-  }
-  {
-    Instance again;
-    again.commands(std::string("read_restart ") + file + "\nfix 1 all nve\nrun 150\n");
-    x_restart = again.gather_by_position("x", 3);
-  }
-  EXPECT_EQ(max_abs_diff(x_restart, x_world), 0.0);
+  for (const bool generic : {true, false}) {
+    const std::string d = generic ? generic_kernel(deck) : deck;
+    const double tolerance = generic ? 0.0 : 1.0e-12 * LC;
+    char file[64];
+    snprintf(file, sizeof(file), "peri_visco_restart_%d.bin", world_size());
+    std::vector<double> x_world, x_restart, d_world;
+    {
+      Instance world;
+      world.commands(d);
+      world.command(std::string("write_restart ") + file);
+      world.command("run 150");
+      EXPECT_GT(world.equal("c_p[1]"), 10.0);
+      x_world = world.gather_by_position("x", 3);
+    }
+    {
+      Instance again;
+      again.commands(std::string("read_restart ") + file + "\nfix 1 all nve\nrun 150\n");
+      x_restart = again.gather_by_position("x", 3);
+    }
+    if (generic) EXPECT_EQ(max_abs_diff(x_restart, x_world), 0.0);
+    else EXPECT_LT(max_abs_diff(x_restart, x_world), tolerance);
 
-  on_serial_instance([&](Instance &serial) {
-    serial.commands(deck + "run 150\n");
-    EXPECT_EQ(max_abs_diff(serial.gather_by_position("x", 3), x_world), 0.0);
-    remove(file);
-  });
+    on_serial_instance([&](Instance &serial) {
+      serial.commands(d + "run 150\n");
+      const double diff = max_abs_diff(serial.gather_by_position("x", 3), x_world);
+      if (generic) EXPECT_EQ(diff, 0.0);
+      else EXPECT_LT(diff, tolerance);
+      remove(file);
+    });
+  }
 }
 
 /* ---- laminated scenes ----------------------------------------------------------------------- */
@@ -426,10 +434,10 @@ TEST(Laminated, OneStyleHoldsGlassAndPVB)
   EXPECT_EQ(gfix->history_values_per_bond(), 0);
 }
 
-// The short loop that elastic bonds take on steps without energy or virial computes what the
-// general loop computes, in the same order: a glass / PVB / glass bar pulled apart until the
-// glass breaks gives the same bits with 'kernel generic' (every bond through the general loop)
-TEST(Laminated, FastKernelEqualsGenericKernel)
+// The pair kernel (each bond once, both ends' forces and history) computes what the general
+// loop computes (every bond from both ends), to round-off: a glass / PVB / glass bar pulled apart
+// until the glass breaks, with bonds across the glass / PVB interface, breaks the same bonds
+TEST(Laminated, PairKernelEqualsGenericKernel)
 {
   auto run = [](const std::string &kernel) {
     Instance lmp;
@@ -460,7 +468,7 @@ TEST(Laminated, FastKernelEqualsGenericKernel)
   double damage = 0.0;
   for (double d : fast.second) damage += d;
   EXPECT_GT(damage, 1.0) << "the glass should have broken";
-  EXPECT_EQ(max_abs_diff(fast.first, generic.first), 0.0);
+  EXPECT_LT(max_abs_diff(fast.first, generic.first), 1.0e-12 * LC);
   EXPECT_EQ(max_abs_diff(fast.second, generic.second), 0.0);
 }
 

@@ -78,7 +78,13 @@ int FixPeriNeighVisco::setmask()
   // PRE_FORCE for setup_pre_force: the family is built before the first force call, so that
   // step 0 already has bond forces (LAMMPS's PERI_NEIGH builds it after);
   // POST_NEIGHBOR: local indices of partners change only when lists are rebuilt
-  return PRE_FORCE | POST_NEIGHBOR | MIN_POST_NEIGHBOR;
+  // PRE_EXCHANGE: the pair style keeps the history of its bond list and stores it back here
+  return PRE_FORCE | POST_NEIGHBOR | MIN_POST_NEIGHBOR | PRE_EXCHANGE | MIN_PRE_EXCHANGE;
+}
+
+void FixPeriNeighVisco::store_pair_history()
+{
+  if (pair) pair->store_bond_history();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -328,6 +334,7 @@ void FixPeriNeighVisco::grow_arrays(int nmax)
 
 void FixPeriNeighVisco::copy_arrays(int i, int j, int /*delflag*/)
 {
+  store_pair_history();
   npartner[j] = npartner[i];
   for (int m = 0; m < npartner[i]; m++) {
     partner[j][m] = partner[i][m];
@@ -347,6 +354,7 @@ void FixPeriNeighVisco::copy_arrays(int i, int j, int /*delflag*/)
 
 int FixPeriNeighVisco::pack_exchange(int i, double *buf)
 {
+  store_pair_history();
   const bool hist = !bond_history[i].empty();
   int m = 2, count = 0;
   for (int n = 0; n < npartner[i]; n++) {
@@ -396,6 +404,7 @@ int FixPeriNeighVisco::unpack_exchange(int nlocal, double *buf)
 
 void FixPeriNeighVisco::write_restart(FILE *fp)
 {
+  store_pair_history();
   double mine[4] = {pair->bonds_broken_tension, pair->bonds_broken_compression, pair->bonds_lost,
                     pair->energy_dissipated};
   double total[4];
@@ -439,6 +448,7 @@ void FixPeriNeighVisco::restart(char *buf)
 
 int FixPeriNeighVisco::pack_restart(int i, double *buf)
 {
+  store_pair_history();
   const bool hist = !bond_history[i].empty();
   int m = 0;
   buf[m++] = size_restart(i);

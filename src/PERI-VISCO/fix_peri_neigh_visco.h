@@ -37,6 +37,10 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   void init() override;
   int setmask() override;
   void setup_pre_force(int) override;
+  // the pair style's copy of the viscoelastic history back into the family before atoms move
+  void setup_pre_exchange() override { store_pair_history(); }
+  void pre_exchange() override { store_pair_history(); }
+  void min_pre_exchange() override { store_pair_history(); }
   void setup_post_neighbor() override { partner_local_valid = false; }
   void post_neighbor() override { partner_local_valid = false; }
   void min_post_neighbor() override { partner_local_valid = false; }
@@ -94,6 +98,7 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   bigint partner_local_generation;    // counts the refreshes, for caches of the pair style
 
   int refresh_partner_local();    // returns the number of partners lost (bonds broken)
+  void store_pair_history();
   void check_history_layout();
   void build_family();
   void update_maxexchange();

@@ -60,6 +60,7 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   dt_stable_silling = dt_stable_wave = 0.0;
   dt_reported = -1.0;
   bond_cache_generation = -1;
+  pair_history_unstored = false;
 
   fix_family = nullptr;
   fix_family_id = nullptr;
@@ -564,6 +565,19 @@ void PairPeriLPSVisco::update_relaxation_steps()
       volumetric_step[k].push_back(s);
     }
   }
+  deviatoric_modulus.assign(materials.size(), {});
+  for (size_t k = 0; k < materials.size(); k++)
+    for (const auto &t : materials[k].deviatoric_prony)
+      deviatoric_modulus[k].push_back(t.fraction * materials[k].shear);
+  deviatoric_half.assign(atom->ntypes + 1, DeviatoricHalf());
+  for (int t = 1; t <= atom->ntypes; t++) {
+    const int k = type_material[t];
+    DeviatoricHalf &half = deviatoric_half[t];
+    half.n = (int) materials[k].deviatoric_prony.size();
+    half.step = deviatoric_step[k].data();
+    half.modulus = deviatoric_modulus[k].data();
+    half.long_term_shear = materials[k].long_term_shear();
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -580,11 +594,18 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
     memory->create(particle_coef, nmax, 4, "pair:particle_coef");
   }
 
-  compute_contact(eflag);
-  if (!fix_family->family_built()) return;
+  // before the family exists (the setup of the first run), contact over the whole list
+  if (!fix_family->family_built()) {
+    compute_contact(eflag);
+    return;
+  }
 
   bonds_lost += 0.5 * fix_family->refresh_partner_local();
-  if (fix_family->partner_local_generation != bond_cache_generation) refresh_bond_cache();
+  if (fix_family->partner_local_generation != bond_cache_generation) {
+    refresh_bond_cache();
+    refresh_contact_pairs();
+  }
+  compute_contact_unbonded(eflag);
   if (update->setupflag) check_densities();
   update_relaxation_steps();
   compute_dilatation();
@@ -593,12 +614,21 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   if (update->setupflag && update->dt != dt_reported) report_stable_timestep();
 
   const bool visco = fix_family->history_per_bond > 0 || fix_family->history_per_atom > 0;
-  if (visco) {
-    if (eflag) compute_bonds<1, 1>();
-    else compute_bonds<1, 0>();
+  const bool ev = eflag || vflag_either;
+  // the pair list's history is per bond; the volumetric (per particle) one is in the dilatation
+  if (!pair_bonds.history_index.empty()) {
+    if (ev) compute_pair_bonds<1, 1>();
+    else compute_pair_bonds<1, 0>();
   } else {
-    if (eflag) compute_bonds<0, 1>();
-    else compute_bonds<0, 0>();
+    if (ev) compute_pair_bonds<0, 1>();
+    else compute_pair_bonds<0, 0>();
+  }
+  if (visco) {
+    if (eflag) compute_directed_bonds<1, 1>();
+    else compute_directed_bonds<1, 0>();
+  } else {
+    if (eflag) compute_directed_bonds<0, 1>();
+    else compute_directed_bonds<0, 0>();
   }
   if (visco) fix_family->history_step = update->ntimestep;
   check_finite();
@@ -833,15 +863,148 @@ void PairPeriLPSVisco::compute_contact(int eflag)
   }
 }
 
+/* ---------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::BondList::resize(int nlocal, size_t count, bool pairs)
+{
+  start.resize(nlocal + 1);
+  partner.resize(count);
+  slot.resize(count);
+  partner_type.resize(count);
+  length0.resize(count);
+  weight.resize(count);
+  weight_partner.resize(pairs ? count : 0);
+  length.resize(count);
+}
+
 /* ----------------------------------------------------------------------
-   the compact bond list: the intact bonds of each local particle with what depends only on
+   the contact force coefficient c of two particles at distance r whose reference distance is
+   r0_ref (i gets c V_j (x_i - x_j), j the opposite with V_i), 0 when they are not in contact;
+   energy: the contact energy of i's side per V_j, stiffness (r - d)^2 / (2 delta)
+------------------------------------------------------------------------- */
+
+double PairPeriLPSVisco::contact_coefficient(int itype, int jtype, double r, double r0_ref,
+                                             double &energy) const
+{
+  const double d_contact = MIN(0.9 * r0_ref, 1.35 * lattice_spacing);
+  energy = 0.0;
+  if (r >= d_contact || r <= 0.0) return 0.0;
+  const ShortRangeContact &c = contact[itype][jtype];
+  const double dr = r - d_contact;
+  energy = 0.5 * c.stiffness * dr * dr / c.horizon;
+  return c.coefficient(r, d_contact);
+}
+
+/* ----------------------------------------------------------------------
+   the pairs of the neighbor list that may touch without an intact bond between them: a
+   particle's intact partners are marked, the rest of its neighbors kept
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::refresh_contact_pairs()
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const int *npartner = fix_family->npartner;
+  tagint **partner = fix_family->partner;
+  int **local = fix_family->partner_local;
+
+  contact_mark.assign(nall, -1);
+  contact_start.assign(nlocal + 1, 0);
+  contact_partner.clear();
+  std::vector<int> count(nlocal, 0);
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  // first the number per particle (ilist need not be in local order), then the pairs
+  for (int pass = 0; pass < 2; pass++) {
+    for (int ii = 0; ii < inum; ii++) {
+      const int i = ilist[ii];
+      for (int jj = 0; jj < npartner[i]; jj++)
+        if (partner[i][jj] != 0 && local[i][jj] >= 0) contact_mark[local[i][jj]] = pass * nall + i;
+      const int *jlist = firstneigh[i];
+      int *out = pass ? contact_partner.data() + contact_start[i] : nullptr;
+      int n = 0;
+      for (int k = 0; k < numneigh[i]; k++) {
+        const int j = jlist[k] & NEIGHMASK;
+        if (contact_mark[j] == pass * nall + i) continue;
+        if (pass) out[n] = j;
+        n++;
+      }
+      count[i] = n;
+    }
+    if (pass == 0) {
+      for (int i = 0; i < nlocal; i++) contact_start[i + 1] = contact_start[i] + count[i];
+      contact_partner.resize(contact_start[nlocal]);
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   short-range contact over the pairs without an intact bond (see refresh_contact_pairs)
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::compute_contact_unbonded(int eflag)
+{
+  double **f = atom->f;
+  double **x = atom->x;
+  double **x0 = atom->x0;
+  double *vfrac = atom->vfrac;
+  int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+  const int periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
+  const double contact_max = 1.35 * lattice_spacing;
+  const int *start = contact_start.data();
+  const int *partner_index = contact_partner.data();
+
+  for (int i = 0; i < nlocal; i++) {
+    const int itype = type[i];
+    for (int k = start[i]; k < start[i + 1]; k++) {
+      const int j = partner_index[k];
+      const double delx = x[i][0] - x[j][0];
+      const double dely = x[i][1] - x[j][1];
+      const double delz = x[i][2] - x[j][2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      if (rsq >= contact_max * contact_max) continue;
+      double delx0 = x0[i][0] - x0[j][0];
+      double dely0 = x0[i][1] - x0[j][1];
+      double delz0 = x0[i][2] - x0[j][2];
+      if (periodic) domain->minimum_image(delx0, dely0, delz0);
+      double energy;
+      const double coeff = contact_coefficient(
+          itype, type[j], sqrt(rsq), sqrt(delx0 * delx0 + dely0 * dely0 + delz0 * delz0), energy);
+      if (coeff == 0.0) continue;
+      const double fi = coeff * vfrac[j];
+      f[i][0] += delx * fi;
+      f[i][1] += dely * fi;
+      f[i][2] += delz * fi;
+      if (newton_pair || j < nlocal) {
+        const double fj = coeff * vfrac[i];
+        f[j][0] -= delx * fj;
+        f[j][1] -= dely * fj;
+        f[j][2] -= delz * fj;
+      }
+      if (evflag)
+        ev_tally(i, j, nlocal, newton_pair, eflag ? energy * vfrac[j] : 0.0, 0.0, fi * vfrac[i],
+                 delx, dely, delz);
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   the compact bond lists: the intact bonds of each local particle with what depends only on
    the reference configuration (the influence function, the partial-volume factor and the
    partner's volume in one weight) computed once per reneighbouring, not per step, and the
-   partner's local index looked up once (not atom->map() per bond and step)
+   partner's local index looked up once (not atom->map() per bond and step).
+   An elastic bond between two local particles is listed once, so that its deformed length,
+   extension and force are computed once for both ends (Newton's third law); a bond with a
+   viscoelastic half is listed from both ends, each advancing the history it keeps.
 ------------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::refresh_bond_cache()
 {
+  store_bond_history();
   bond_cache_generation = fix_family->partner_local_generation;
   const int nlocal = atom->nlocal;
   const int *type = atom->type;
@@ -852,35 +1015,148 @@ void PairPeriLPSVisco::refresh_bond_cache()
   int **local = fix_family->partner_local;
   double **r0 = fix_family->r0;
 
-  bond_start.resize(nlocal + 1);
-  size_t count = 0;
-  for (int i = 0; i < nlocal; i++)
-    for (int jj = 0; jj < npartner[i]; jj++)
-      if (partner[i][jj] != 0 && local[i][jj] >= 0) count++;
-  bond_partner.resize(count);
-  bond_slot.resize(count);
-  bond_partner_type.resize(count);
-  bond_length0.resize(count);
-  bond_weight.resize(count);
-  bond_length.resize(count);
+  // 1: listed once per pair; 0: from both ends (kernel generic); -1: not listed here
+  auto kind = [&](int i, int jj) {
+    const int j = local[i][jj];
+    if (partner[i][jj] == 0 || j < 0) return -1;
+    if (generic_kernel) return 0;
+    return (j >= nlocal || i < j) ? 1 : -1;
+  };
 
-  size_t b = 0;
-  for (int i = 0; i < nlocal; i++) {
-    bond_start[i] = (int) b;
+  size_t count[2] = {0, 0};
+  for (int i = 0; i < nlocal; i++)
     for (int jj = 0; jj < npartner[i]; jj++) {
+      const int k = kind(i, jj);
+      if (k >= 0) count[k]++;
+    }
+  directed_bonds.resize(nlocal, count[0], false);
+  pair_bonds.resize(nlocal, count[1], true);
+
+  size_t next[2] = {0, 0};
+  BondList *lists[2] = {&directed_bonds, &pair_bonds};
+  for (int i = 0; i < nlocal; i++) {
+    for (int k = 0; k < 2; k++) lists[k]->start[i] = (int) next[k];
+    for (int jj = 0; jj < npartner[i]; jj++) {
+      const int k = kind(i, jj);
+      if (k < 0) continue;
+      BondList &l = *lists[k];
+      const size_t b = next[k]++;
       const int j = local[i][jj];
-      if (partner[i][jj] == 0 || j < 0) continue;
       const double bond0 = r0[i][jj];
-      bond_partner[b] = j;
-      bond_slot[b] = jj;
-      bond_partner_type[b] = type[j];
-      bond_length0[b] = bond0;
-      bond_weight[b] = influence(bond0) *
-          partial_volume_factor(bond0, horizon_pair[type[i]][type[j]], half_lc) * vfrac[j];
-      b++;
+      const double omega_beta = influence(bond0) *
+          partial_volume_factor(bond0, horizon_pair[type[i]][type[j]], half_lc);
+      l.partner[b] = j;
+      l.slot[b] = jj;
+      l.partner_type[b] = type[j];
+      l.length0[b] = bond0;
+      l.weight[b] = omega_beta * vfrac[j];
+      if (k == 1) l.weight_partner[b] = omega_beta * vfrac[i];
     }
   }
-  bond_start[nlocal] = (int) b;
+  for (int k = 0; k < 2; k++) lists[k]->start[nlocal] = (int) next[k];
+  find_partner_slots();
+  load_bond_history();
+}
+
+/* ----------------------------------------------------------------------
+   the history of the pair list's bonds with a viscoelastic half, from the family's copies
+   (of the lower index; both copies agree when the list is built)
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::load_bond_history()
+{
+  BondList &l = pair_bonds;
+  l.history_index.clear();
+  pair_history.clear();
+  pair_history_unstored = false;
+  const int per_bond = fix_family->history_per_bond;
+  if (per_bond == 0) return;
+  const int nlocal = atom->nlocal;
+  const int *type = atom->type;
+  l.history_index.assign(l.partner.size(), -1);
+  int count = 0;
+  for (int i = 0; i < nlocal; i++) {
+    if (!fix_family->has_bond_history(i)) continue;
+    for (int b = l.start[i]; b < l.start[i + 1]; b++)
+      if (!deviatoric_half_empty(type[i], l.partner_type[b])) l.history_index[b] = count++;
+  }
+  pair_history.resize((size_t) count * per_bond);
+  for (int i = 0; i < nlocal; i++)
+    for (int b = l.start[i]; b < l.start[i + 1]; b++) {
+      if (l.history_index[b] < 0) continue;
+      const double *h = fix_family->bond_history[i].data() + (size_t) l.slot[b] * per_bond;
+      std::copy(h, h + per_bond, pair_history.data() + (size_t) l.history_index[b] * per_bond);
+    }
+}
+
+/* ----------------------------------------------------------------------
+   the pair list's history back into the family: i's copy as it is, j's (when local) with the
+   halves swapped
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::store_bond_history()
+{
+  if (!pair_history_unstored) return;
+  pair_history_unstored = false;
+  const BondList &l = pair_bonds;
+  const int per_bond = fix_family->history_per_bond;
+  const int half_size = per_bond / 2;
+  const int nlocal = (int) l.start.size() - 1;
+  for (int i = 0; i < nlocal; i++)
+    for (int b = l.start[i]; b < l.start[i + 1]; b++) {
+      if (l.history_index[b] < 0) continue;
+      const double *h = pair_history.data() + (size_t) l.history_index[b] * per_bond;
+      const int slot_i = l.slot[b] >= 0 ? l.slot[b] : -1 - l.slot[b];
+      std::copy(h, h + per_bond, fix_family->bond_history[i].data() + (size_t) slot_i * per_bond);
+      if (l.partner_slot[b] < 0) continue;
+      double *hj = fix_family->bond_history[l.partner[b]].data() + (size_t) l.partner_slot[b] * per_bond;
+      std::copy(h + half_size, h + per_bond, hj);
+      std::copy(h, h + half_size, hj + half_size);
+    }
+}
+
+/* ----------------------------------------------------------------------
+   the slot of i in the family of j for each pair (i, j) of local particles whose bond has a
+   viscoelastic half, so that the pass over the pair keeps both ends' copies of its history:
+   the pairs are grouped by partner j (counting sort), then j's family marks its partners
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::find_partner_slots()
+{
+  BondList &l = pair_bonds;
+  l.partner_slot.clear();
+  if (fix_family->history_per_bond == 0) return;
+  const int nlocal = atom->nlocal;
+  const int *npartner = fix_family->npartner;
+  int **local = fix_family->partner_local;
+  const size_t count = l.partner.size();
+  l.partner_slot.assign(count, -1);
+
+  std::vector<int> first(nlocal + 1, 0);
+  for (size_t b = 0; b < count; b++)
+    if (l.partner[b] < nlocal) first[l.partner[b] + 1]++;
+  for (int j = 0; j < nlocal; j++) first[j + 1] += first[j];
+  std::vector<int> owner(first[nlocal]), bond(first[nlocal]), fill(first.begin(), first.end() - 1);
+  for (int i = 0; i < nlocal; i++)
+    for (int b = l.start[i]; b < l.start[i + 1]; b++) {
+      const int j = l.partner[b];
+      if (j >= nlocal || !fix_family->has_bond_history(i)) continue;
+      owner[fill[j]] = i;
+      bond[fill[j]++] = b;
+    }
+  std::vector<int> slot_of(nlocal, -1), marked_by(nlocal, -1);
+  for (int j = 0; j < nlocal; j++) {
+    if (fill[j] == first[j]) continue;
+    for (int kk = 0; kk < npartner[j]; kk++) {
+      const int i = local[j][kk];
+      if (i >= 0 && i < nlocal) {
+        slot_of[i] = kk;
+        marked_by[i] = j;
+      }
+    }
+    for (int n = first[j]; n < fill[j]; n++)
+      if (marked_by[owner[n]] == j) l.partner_slot[bond[n]] = slot_of[owner[n]];
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -895,11 +1171,59 @@ void PairPeriLPSVisco::compute_dilatation()
   int *type = atom->type;
   const int nlocal = atom->nlocal;
   const double *wvolume = fix_family->wvolume;
-  const int *start = bond_start.data();
-  const int *partner_index = bond_partner.data();
-  const double *length0 = bond_length0.data();
-  const double *weight = bond_weight.data();
-  double *length = bond_length.data();
+
+  for (int i = 0; i < nlocal; i++) theta[i] = 0.0;
+
+  // pairs: one length per bond, its term to both ends
+  {
+    const double *xp = x[0];
+    const int *start = pair_bonds.start.data();
+    const int *partner_index = pair_bonds.partner.data();
+    const double *length0 = pair_bonds.length0.data();
+    const double *weight = pair_bonds.weight.data();
+    const double *weight_partner = pair_bonds.weight_partner.data();
+    double *length = pair_bonds.length.data();
+    for (int i = 0; i < nlocal; i++) {
+      const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
+      double sum = 0.0;
+      for (int b = start[i]; b < start[i + 1]; b++) {
+        const int j = partner_index[b];
+        const double delx = xi - xp[3 * j];
+        const double dely = yi - xp[3 * j + 1];
+        const double delz = zi - xp[3 * j + 2];
+        const double r = sqrt(delx * delx + dely * dely + delz * delz);
+        length[b] = r;
+        const double term = length0[b] * bond_extension(r, length0[b]);
+        sum += weight[b] * term;
+        if (j < nlocal) theta[j] += weight_partner[b] * term;
+      }
+      theta[i] += sum;
+    }
+  }
+
+  // bonds listed from both ends
+  {
+    const int *start = directed_bonds.start.data();
+    const int *partner_index = directed_bonds.partner.data();
+    const double *length0 = directed_bonds.length0.data();
+    const double *weight = directed_bonds.weight.data();
+    double *length = directed_bonds.length.data();
+    for (int i = 0; i < nlocal; i++) {
+      if (start[i] == start[i + 1]) continue;
+      const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+      double sum = 0.0;
+      for (int b = start[i]; b < start[i + 1]; b++) {
+        const int j = partner_index[b];
+        const double delx = xi - x[j][0];
+        const double dely = yi - x[j][1];
+        const double delz = zi - x[j][2];
+        const double r = sqrt(delx * delx + dely * dely + delz * delz);
+        length[b] = r;
+        sum += weight[b] * length0[b] * bond_extension(r, length0[b]);
+      }
+      theta[i] += sum;
+    }
+  }
 
   // the history advances once per timestep; a second force call on the same step (the setup
   // of a new run, a restart) leaves it where it is
@@ -908,20 +1232,9 @@ void PairPeriLPSVisco::compute_dilatation()
 
   for (int i = 0; i < nlocal; i++) {
     const int itype = type[i];
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
-    double sum = 0.0;
-    for (int b = start[i]; b < start[i + 1]; b++) {
-      const int j = partner_index[b];
-      const double delx = xi - x[j][0];
-      const double dely = yi - x[j][1];
-      const double delz = zi - x[j][2];
-      const double r = sqrt(delx * delx + dely * dely + delz * delz);
-      length[b] = r;
-      sum += weight[b] * length0[b] * bond_extension(r, length0[b]);
-    }
     // 0 marks a particle without bonds
     const double inv_m = (wvolume[i] > 0.0) ? 1.0 / wvolume[i] : 0.0;
-    const double theta3 = sum * inv_m;
+    const double theta3 = theta[i] * inv_m;
     theta[i] = 3.0 * theta3;
 
     // volumetric Prony terms: history per particle [theta_old, theta_b,1 ... theta_b,n]
@@ -955,16 +1268,170 @@ void PairPeriLPSVisco::compute_dilatation()
 
 /* ----------------------------------------------------------------------
    bond b (of particle i) breaks: the family records it (damage, break records), the compact
-   list keeps it with no weight and a negative slot, so that it neither acts nor breaks again
+   list keeps it with no weight and a negative slot, so that it neither acts nor breaks again.
+   A bond of the pair list breaks at both ends when both are local.
 ------------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::break_bond(int i, int b, int kind, double partner_volume)
 {
-  fix_family->break_bond(i, bond_slot[b], kind, partner_volume);
-  bond_slot[b] = -1 - bond_slot[b];
-  bond_weight[b] = 0.0;
+  fix_family->break_bond(i, directed_bonds.slot[b], kind, partner_volume);
+  directed_bonds.slot[b] = -1 - directed_bonds.slot[b];
+  directed_bonds.weight[b] = 0.0;
   if (kind == 1) bonds_broken_tension += 0.5;
   else bonds_broken_compression += 0.5;
+}
+
+void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
+{
+  BondList &l = pair_bonds;
+  const int j = l.partner[b];
+  const double *vfrac = atom->vfrac;
+  fix_family->break_bond(i, l.slot[b], kind, vfrac[j]);
+  double halves = 0.5;
+  if (j < atom->nlocal) {
+    // the partner's slot of i: searched only when a bond breaks
+    const int *local_j = fix_family->partner_local[j];
+    const tagint *partner_j = fix_family->partner[j];
+    for (int kk = 0; kk < fix_family->npartner[j]; kk++)
+      if (local_j[kk] == i && partner_j[kk] != 0) {
+        fix_family->break_bond(j, kk, kind, vfrac[i]);
+        halves += 0.5;
+        break;
+      }
+  }
+  l.slot[b] = -1 - l.slot[b];
+  l.weight[b] = l.weight_partner[b] = 0.0;
+  if (kind == 1) bonds_broken_tension += halves;
+  else bonds_broken_compression += halves;
+}
+
+/* ----------------------------------------------------------------------
+   the bonds of the pair list: the same force state as the general loop below, computed once
+   for both ends,
+     f_i += -(t_ij + t_ji) w_i / r (x_i - x_j),  f_j -= -(t_ij + t_ji) w_j / r (x_i - x_j),
+   w_i = omega beta V_j, w_j = omega beta V_i; both halves of a viscoelastic history advanced
+   once and kept in both ends' copies; energy and virial of each end's half as there
+------------------------------------------------------------------------- */
+
+template <int VISCO, int EVFLAG> void PairPeriLPSVisco::compute_pair_bonds()
+{
+  double *fp = atom->f[0];
+  const double *xp = atom->x[0];
+  const double *vfrac = atom->vfrac;
+  const int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const double *coef = particle_coef[0];
+  const int *start = pair_bonds.start.data();
+  const int *partner_index = pair_bonds.partner.data();
+  const int *slot = pair_bonds.slot.data();
+  const int *partner_slot = pair_bonds.partner_slot.data();
+  const int *history_index = pair_bonds.history_index.data();
+  double *history = pair_history.data();
+  if (VISCO) pair_history_unstored = true;
+  const int *partner_type = pair_bonds.partner_type.data();
+  const double *length0 = pair_bonds.length0.data();
+  const double *weight = pair_bonds.weight.data();
+  const double *weight_partner = pair_bonds.weight_partner.data();
+  const double *length = pair_bonds.length.data();
+  const double contact_max = 1.35 * lattice_spacing;
+  const DeviatoricHalf *half = deviatoric_half.data();
+
+  const int stride_half = fix_family->history_per_bond / 2;
+  const bigint history_step = fix_family->history_step;
+  const bool advance = VISCO && history_step >= 0 && update->ntimestep != history_step;
+  double dissipated = 0.0;
+
+  for (int i = 0; i < nlocal; i++) {
+    if (start[i] == start[i + 1]) continue;
+    const double *ci = coef + 4 * i;
+    const int itype = type[i];
+    const TensionCompressionFailure *failure_i = failure[itype];
+    double fx = 0.0, fy = 0.0, fz = 0.0, energy_i = 0.0;
+    const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
+    for (int b = start[i]; b < start[i + 1]; b++) {
+      const int j = partner_index[b];
+      const double *cj = coef + 4 * j;
+      const double delx = xi - xp[3 * j];
+      const double dely = yi - xp[3 * j + 1];
+      const double delz = zi - xp[3 * j + 2];
+      const double r = length[b];
+      const double bond0 = length0[b];
+      const double e = bond_extension(r, bond0);
+      const double ed_i = e - ci[0] * bond0;
+      const double ed_j = e - cj[0] * bond0;
+      double t_i = ci[2] * bond0 + ci[3] * ed_i;
+      double t_j = cj[2] * bond0 + cj[3] * ed_j;
+      const bool local_j = j < nlocal;
+      const int jtype = partner_type[b];
+
+      double *h = nullptr;
+      if (VISCO && history_index[b] >= 0 && slot[b] >= 0) {
+        // [i's half, j's half]; the dissipation of j's half here too when j is local
+        h = history + (size_t) history_index[b] * 2 * stride_half;
+        t_i -= 15.0 * ci[1] *
+            half[itype].advance(h, ed_i, advance, 15.0 * ci[1] * weight[b], &dissipated);
+        t_j -= 15.0 * cj[1] *
+            half[jtype].advance(h + stride_half, ed_j, advance, 15.0 * cj[1] * weight_partner[b],
+                                partner_slot[b] >= 0 ? &dissipated : nullptr);
+      }
+
+      const double s = (r > 0.0) ? -(t_i + t_j) / r : 0.0;
+      const double f_i = s * weight[b];
+      fx += delx * f_i;
+      fy += dely * f_i;
+      fz += delz * f_i;
+      const double f_j = s * weight_partner[b];
+      if (local_j) {
+        fp[3 * j] -= delx * f_j;
+        fp[3 * j + 1] -= dely * f_j;
+        fp[3 * j + 2] -= delz * f_j;
+      }
+      if (r < contact_max && r < 0.9 * bond0) {
+        // short-range contact of a bonded pair pressed together (as between any two particles)
+        double energy;
+        const double c = contact_coefficient(itype, jtype, r, bond0, energy);
+        fx += delx * c * vfrac[j];
+        fy += dely * c * vfrac[j];
+        fz += delz * c * vfrac[j];
+        if (local_j) {
+          fp[3 * j] -= delx * c * vfrac[i];
+          fp[3 * j + 1] -= dely * c * vfrac[i];
+          fp[3 * j + 2] -= delz * c * vfrac[i];
+        }
+        if (EVFLAG && evflag)
+          ev_tally(i, j, nlocal, 0, eflag_either ? energy * vfrac[j] : 0.0, 0.0,
+                   c * vfrac[j] * vfrac[i], delx, dely, delz);
+      }
+      if (slot[b] < 0) continue;
+      if (EVFLAG) {
+        // deviatoric strain energy density of each half (Silling et al. 2007, Eq. 95)
+        if (eflag_either) {
+          energy_i += 7.5 * ci[1] * half[itype].energy(h, ed_i) * weight[b];
+          if (local_j) {
+            const double energy_j =
+                7.5 * cj[1] * half[jtype].energy(h ? h + stride_half : nullptr, ed_j) *
+                weight_partner[b];
+            if (eflag_global) eng_vdwl += energy_j;
+            if (eflag_atom) eatom[j] += energy_j;
+          }
+        }
+        if (vflag_either) {
+          ev_tally(i, i, nlocal, 0, 0.0, 0.0, 0.5 * f_i * vfrac[i], delx, dely, delz);
+          if (local_j) ev_tally(j, j, nlocal, 0, 0.0, 0.0, 0.5 * f_j * vfrac[j], delx, dely, delz);
+        }
+      }
+      const int broken = failure_i[jtype].check(e, bond0);
+      if (broken) break_pair_bond(i, b, broken);
+    }
+    fp[3 * i] += fx;
+    fp[3 * i + 1] += fy;
+    fp[3 * i + 2] += fz;
+    if (EVFLAG && eflag_either) {
+      if (eflag_global) eng_vdwl += energy_i;
+      if (eflag_atom) eatom[i] += energy_i;
+    }
+  }
+  energy_dissipated += dissipated;
 }
 
 /* ----------------------------------------------------------------------
@@ -974,11 +1441,11 @@ void PairPeriLPSVisco::break_bond(int i, int b, int kind, double partner_volume)
    paper Eqs. 13-19). Force density on i: (t_ij + t_ji) V_j beta along the bond.
    Written with the particle coefficients a = 3 p / m, b = 15 G / m and the bond weight
    w = omega beta V_j: f = -(a_i r0 + b_i ed_i - (15 / m_i) sum_k G_ik eb_ik + (j's half)) w / r.
-   Particles whose bonds carry no history, on steps without energy or virial, take a short loop
-   (bond_loop_elastic) that computes the same numbers in the same order.
+   Bonds listed from both ends (a viscoelastic half, or kernel generic) take this loop; the
+   elastic pairs take compute_pair_bonds().
 ------------------------------------------------------------------------- */
 
-template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
+template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
 {
   double **f = atom->f;
   double **x = atom->x;
@@ -986,14 +1453,16 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
   int *type = atom->type;
   const int nlocal = atom->nlocal;
   double **coef = particle_coef;
-  const int *start = bond_start.data();
-  const int *partner_index = bond_partner.data();
-  int *slot = bond_slot.data();
-  const int *partner_type = bond_partner_type.data();
-  const double *length0 = bond_length0.data();
-  double *weight = bond_weight.data();
-  const double *length = bond_length.data();
+  const int *start = directed_bonds.start.data();
+  const int *partner_index = directed_bonds.partner.data();
+  int *slot = directed_bonds.slot.data();
+  const int *partner_type = directed_bonds.partner_type.data();
+  const double *length0 = directed_bonds.length0.data();
+  double *weight = directed_bonds.weight.data();
+  const double *length = directed_bonds.length.data();
 
+  const double contact_max = 1.35 * lattice_spacing;
+  const DeviatoricHalf *half = deviatoric_half.data();
   const bool bond_visco = VISCO && fix_family->history_per_bond > 0;
   const int stride_half = fix_family->history_per_bond / 2;
   const bigint history_step = fix_family->history_step;
@@ -1002,6 +1471,8 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
   for (int i = 0; i < nlocal; i++) {
     const double *ci = coef[i];
     if (ci[1] == 0.0) continue;
+    // the volumetric energy below is per particle, also of particles with pair bonds only
+    if (!EFLAG && start[i] == start[i + 1]) continue;
     const int itype = type[i];
     const int imat = type_material[itype];
     const Material &mi = materials[imat];
@@ -1010,34 +1481,6 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
     double fx = f[i][0], fy = f[i][1], fz = f[i][2];
     const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
 
-    if (!EFLAG && !vflag_either && !bond_visco_i && !generic_kernel) {
-      // the elastic loop: two ends' coefficients, one weight, no history
-      for (int b = start[i]; b < start[i + 1]; b++) {
-        const int j = partner_index[b];
-        const double *cj = coef[j];
-        if (cj[1] == 0.0) continue;
-        const double delx = xi - x[j][0];
-        const double dely = yi - x[j][1];
-        const double delz = zi - x[j][2];
-        const double r = length[b];
-        const double bond0 = length0[b];
-        const double e = bond_extension(r, bond0);
-        const double t_i = ci[2] * bond0 + ci[3] * (e - ci[0] * bond0);
-        const double t_j = cj[2] * bond0 + cj[3] * (e - cj[0] * bond0);
-        const double fbond = (r > 0.0) ? -(t_i + t_j) * weight[b] / r : 0.0;
-        fx += delx * fbond;
-        fy += dely * fbond;
-        fz += delz * fbond;
-        if (slot[b] < 0) continue;
-        const int broken = failure_i[partner_type[b]].check(e, bond0);
-        if (broken) break_bond(i, b, broken, vfrac[j]);
-      }
-      f[i][0] = fx;
-      f[i][1] = fy;
-      f[i][2] = fz;
-      continue;
-    }
-
     double energy_dev = 0.0;
     for (int b = start[i]; b < start[i + 1]; b++) {
       const int j = partner_index[b];
@@ -1045,8 +1488,6 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
       if (cj[1] == 0.0) continue;
       const int jj = slot[b] >= 0 ? slot[b] : -1 - slot[b];
       const int jtype = partner_type[b];
-      const int jmat = type_material[jtype];
-      const Material &mj = materials[jmat];
 
       const double delx = xi - x[j][0];
       const double dely = yi - x[j][1];
@@ -1061,51 +1502,33 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_bonds()
       double t_i = ci[2] * bond0 + ci[3] * ed_i;
       double t_j = cj[2] * bond0 + cj[3] * ed_j;
 
+      double *h = nullptr;
       if (bond_visco_i && slot[b] >= 0) {
-        double *h = fix_family->bond_history[i].data() + jj * 2 * stride_half;
-        // h[0..stride_half): i's half [ed_old, eb_1..], then j's half
-        for (int side = 0; side < 2; side++) {
-          double *hs = h + side * stride_half;
-          const Material &ms = side ? mj : mi;
-          const int smat = side ? jmat : imat;
-          const double ed = side ? ed_j : ed_i;
-          const auto &steps = deviatoric_step[smat];
-          double relaxed = 0.0;
-          for (size_t k = 0; k < ms.deviatoric_prony.size(); k++) {
-            double &eb = hs[1 + k];
-            const double gk = ms.deviatoric_prony[k].fraction * ms.shear;
-            if (advance) {
-              const double eb_new = steps[k].advance(hs[0], ed, eb);
-              // dissipation of i's own half only, trapezoidal in time
-              if (side == 0)
-                energy_dissipated += 15.0 * gk * ci[1] * w * 0.5 *
-                    ((hs[0] - eb) + (ed - eb_new)) * (eb_new - eb);
-              eb = eb_new;
-            }
-            relaxed += gk * eb;
-          }
-          if (!ms.deviatoric_prony.empty()) (side ? t_j : t_i) -= 15.0 * (side ? cj[1] : ci[1]) * relaxed;
-          hs[0] = ed;
-        }
+        // h[0..stride_half): i's half [ed_old, eb_1..], then j's half; the dissipation of
+        // i's own half only
+        h = fix_family->bond_history[i].data() + jj * 2 * stride_half;
+        t_i -= 15.0 * ci[1] * half[itype].advance(h, ed_i, advance, 15.0 * ci[1] * w, &energy_dissipated);
+        t_j -= 15.0 * cj[1] * half[jtype].advance(h + stride_half, ed_j, advance, 0.0, nullptr);
       }
 
       const double fbond = (r > 0.0) ? -(t_i + t_j) * w / r : 0.0;
       fx += delx * fbond;
       fy += dely * fbond;
       fz += delz * fbond;
-
-      if (EFLAG && slot[b] >= 0) {
-        // deviatoric strain energy density of i's half (Silling et al. 2007, Eq. 95)
-        double energy = mi.long_term_shear() * ed_i * ed_i;
-        if (bond_visco_i) {
-          const double *hs = fix_family->bond_history[i].data() + jj * 2 * stride_half;
-          for (size_t k = 0; k < mi.deviatoric_prony.size(); k++) {
-            const double x_k = ed_i - hs[1 + k];
-            energy += mi.deviatoric_prony[k].fraction * mi.shear * x_k * x_k;
-          }
-        }
-        energy_dev += 7.5 * ci[1] * energy * w;
+      if (r < contact_max && r < 0.9 * bond0) {
+        // short-range contact of a bonded pair pressed together, i's side (j takes its own)
+        double energy;
+        const double c = contact_coefficient(itype, jtype, r, bond0, energy);
+        fx += delx * c * vfrac[j];
+        fy += dely * c * vfrac[j];
+        fz += delz * c * vfrac[j];
+        if (evflag)
+          ev_tally(i, i, nlocal, 0, EFLAG ? 0.5 * energy * vfrac[j] : 0.0, 0.0,
+                   0.5 * c * vfrac[j] * vfrac[i], delx, dely, delz);
       }
+
+      // deviatoric strain energy density of i's half (Silling et al. 2007, Eq. 95)
+      if (EFLAG && slot[b] >= 0) energy_dev += 7.5 * ci[1] * half[itype].energy(h, ed_i) * w;
       if (vflag_either) ev_tally(i, i, nlocal, 0, 0.0, 0.0, 0.5 * fbond * vfrac[i], delx, dely, delz);
 
       if (slot[b] < 0) continue;
@@ -1198,6 +1621,8 @@ void PairPeriLPSVisco::write_restart(FILE *fp)
                                                                interface_s0t[i][j], interface_s0c[i][j]);
     out << "\n";
   }
+  // after the types: read back by files of this version, absent from older ones
+  out << "kernel " << (generic_kernel ? "generic" : "fast") << "\n";
   const std::string text = out.str();
   const int length = (int) text.size();
   fwrite(&length, sizeof(int), 1, fp);
@@ -1240,16 +1665,21 @@ void PairPeriLPSVisco::read_restart(FILE *fp)
     for (int j = i + 1; j <= atom->ntypes; j++)
       in >> interface_mode[i][j] >> interface_s0t[i][j] >> interface_s0c[i][j];
   }
+  std::string word, kernel;
+  if (in >> word >> kernel && word == "kernel") generic_kernel = (kernel == "generic");
 }
 
 /* ---------------------------------------------------------------------- */
 
 double PairPeriLPSVisco::memory_usage()
 {
-  return 5.0 * nmax * sizeof(double) +
-      (bond_start.capacity() + bond_partner.capacity() + bond_slot.capacity() +
-       bond_partner_type.capacity()) * sizeof(int) +
-      (bond_length0.capacity() + bond_weight.capacity() + bond_length.capacity()) * sizeof(double);
+  double bytes = 5.0 * nmax * sizeof(double);
+  for (const BondList *l : {&pair_bonds, &directed_bonds})
+    bytes += (l->start.capacity() + l->partner.capacity() + l->slot.capacity() +
+              l->partner_type.capacity()) * sizeof(int) +
+        (l->length0.capacity() + l->weight.capacity() + l->weight_partner.capacity() +
+         l->length.capacity()) * sizeof(double);
+  return bytes;
 }
 
 /* ---------------------------------------------------------------------- */

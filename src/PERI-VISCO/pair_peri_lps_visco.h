@@ -63,6 +63,8 @@ class PairPeriLPSVisco : public Pair {
   // "<fix>: stable dt of the <what> alone ..., with the bonds ...", warned above; returns it
   static double report_fix_timestep(LAMMPS *lmp, const std::string &fix, const std::string &what,
                                     double dt_alone);
+  // the family's copies of the viscoelastic history brought up to date (see pair_history)
+  void store_bond_history();
   const PeriVisco::Material &material_of_type(int itype) const
   {
     return materials[type_material[itype]];
@@ -87,6 +89,8 @@ class PairPeriLPSVisco : public Pair {
 
   // per-type relaxation steps for the current dt
   std::vector<std::vector<PeriVisco::RelaxationStep>> deviatoric_step, volumetric_step;
+  std::vector<std::vector<double>> deviatoric_modulus;    // G_k of each material's terms
+  std::vector<PeriVisco::DeviatoricHalf> deviatoric_half;  // per atom type, into the above
   double relaxation_dt;
 
   class FixPeriNeighVisco *fix_family;
@@ -97,17 +101,45 @@ class PairPeriLPSVisco : public Pair {
   // 3 p / m (the bulk term) and 15 G / m (instantaneous deviatoric stiffness): what a bond
   // needs of its two ends, in one cache line for two particles
   double **particle_coef;
-  // the intact bonds of the local particles in one compact list (CSR: the bonds of i are
-  // bond_start[i] .. bond_start[i + 1]), rebuilt when the local partner indices are
-  // (reneighbouring): partner's local index, its slot jj in the family (-1 - jj once broken),
-  // partner type, reference length, weight omega beta V_j (0 once broken) and the deformed
-  // length of the step (from the dilatation pass, reused by the force pass)
-  std::vector<int> bond_start, bond_partner, bond_slot, bond_partner_type;
-  std::vector<double> bond_length0, bond_weight, bond_length;
+  // A compact list of the intact bonds of the local particles (CSR: the bonds of i are
+  // start[i] .. start[i + 1]), rebuilt when the local partner indices change (reneighbouring):
+  // partner's local index, its slot jj in i's family (-1 - jj once broken), partner type,
+  // reference length, weight omega beta V_j (0 once broken), for a list of pairs also the
+  // partner's weight omega beta V_i, and the deformed length of the step (from the dilatation
+  // pass, reused by the force pass)
+  struct BondList {
+    std::vector<int> start, partner, slot, partner_type;
+    std::vector<double> length0, weight, weight_partner, length;
+    // pairs with a viscoelastic half: the partner's slot of i in its own family (-1: a ghost,
+    // or none) and the bond's place in the history of the list (-1: no history)
+    std::vector<int> partner_slot, history_index;
+    void resize(int nlocal, size_t count, bool pairs);
+  };
+  // elastic bonds (no Prony half), each pair once: from the lower local index when both ends
+  // are local (the force goes to both), from the local end when the partner is a ghost (its
+  // owner computes the other end); viscoelastic bonds once from each end, with their history
+  BondList pair_bonds, directed_bonds;
+  // the viscoelastic history of the pair list's bonds, [i's half, j's half] per bond in list
+  // order, so that the steps stream through it; the family's copies (carried with the atoms,
+  // written to restart files) are loaded from it and brought up to date by
+  // store_bond_history() before atoms move between processes or are written
+  std::vector<double> pair_history;
+  bool pair_history_unstored;
+  void load_bond_history();
+  bool deviatoric_half_empty(int itype, int jtype) const
+  {
+    return materials[type_material[itype]].deviatoric_prony.empty() &&
+        materials[type_material[jtype]].deviatoric_prony.empty();
+  }
+  // the short-range contact pairs of the neighbor list that are not intact bonds, rebuilt with
+  // the bond lists (CSR over the local particles); intact bonds take their contact in the bond
+  // loops, where the deformed length is known, so that intact material is not searched
+  std::vector<int> contact_start, contact_partner, contact_mark;
   bigint bond_cache_generation;
-  bool generic_kernel;    // pair_style ... kernel generic: every bond through the general loop
+  bool generic_kernel;    // pair_style ... kernel generic: every bond from both ends, one loop
   void refresh_bond_cache();
   void break_bond(int i, int b, int kind, double partner_volume);
+  void break_pair_bond(int i, int b, int kind);
   int nmax;
 
   // per-process running totals, summed by compute pair (pvector)
@@ -120,8 +152,13 @@ class PairPeriLPSVisco : public Pair {
   FILE *open_material_file(const std::string &name);
   void update_relaxation_steps();
   void compute_contact(int eflag);
+  void compute_contact_unbonded(int eflag);
+  void refresh_contact_pairs();
+  double contact_coefficient(int itype, int jtype, double r, double r0_ref, double &energy) const;
   void compute_dilatation();
-  template <int VISCO, int EFLAG> void compute_bonds();
+  template <int VISCO, int EFLAG> void compute_directed_bonds();
+  template <int VISCO, int EVFLAG> void compute_pair_bonds();
+  void find_partner_slots();
   void report_materials();
   void report_stable_timestep();
   void check_densities();

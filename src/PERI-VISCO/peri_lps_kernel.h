@@ -118,6 +118,44 @@ namespace PeriVisco {
     }
   };
 
+  // The deviatoric Prony series of one end of a bond: n terms with moduli G_k and their
+  // relaxation steps, the long-term shear modulus G_inf = G (1 - sum_k lambda_k)
+  struct DeviatoricHalf {
+    int n = 0;
+    const RelaxationStep *step = nullptr;
+    const double *modulus = nullptr;
+    double long_term_shear = 0.0;
+
+    // One half of a bond's history hs = [ed_old, eb_1 .. eb_n]: advanced to the deviatoric
+    // extension ed when 'advance' (Mitchell 2011, Eq. 21), ed kept as the next ed_old; returns
+    // sum_k G_k eb_k. The dashpots' work, trapezoidal in time and times 'scale' (15 w / m of
+    // the half), is added to *dissipated when given.
+    double advance(double *hs, double ed, bool advance, double scale, double *dissipated) const
+    {
+      double relaxed = 0.0;
+      for (int k = 0; k < n; k++) {
+        double &eb = hs[1 + k];
+        if (advance) {
+          const double eb_new = step[k].advance(hs[0], ed, eb);
+          if (dissipated)
+            *dissipated += modulus[k] * scale * 0.5 * ((hs[0] - eb) + (ed - eb_new)) * (eb_new - eb);
+          eb = eb_new;
+        }
+        relaxed += modulus[k] * eb;
+      }
+      hs[0] = ed;
+      return relaxed;
+    }
+    // deviatoric strain energy of the half per 7.5 w / m (Silling et al. 2007, Eq. 95):
+    // G_inf ed^2 + sum_k G_k (ed - eb_k)^2; hs = nullptr: no history (elastic)
+    double energy(const double *hs, double ed) const
+    {
+      double energy = long_term_shear * ed * ed;
+      for (int k = 0; hs && k < n; k++) energy += modulus[k] * (ed - hs[1 + k]) * (ed - hs[1 + k]);
+      return energy;
+    }
+  };
+
 }    // namespace PeriVisco
 }    // namespace LAMMPS_NS
 
