@@ -79,6 +79,11 @@ if(PERI_VISCO_BUILD_PLUGIN)
   target_compile_definitions(peri-visco-plugin PRIVATE LAMMPS_SMALLBIG LAMMPS_EXCEPTIONS
     PERI_VISCO_LAMMPS_VERSION=${PERI_VISCO_LAMMPS_VERSION})
   target_link_libraries(peri-visco-plugin PRIVATE MPI::MPI_CXX)
+  # the /omp styles' threads
+  find_package(OpenMP COMPONENTS CXX)
+  if(OpenMP_CXX_FOUND)
+    target_link_libraries(peri-visco-plugin PRIVATE OpenMP::OpenMP_CXX)
+  endif()
   set_target_properties(peri-visco-plugin PROPERTIES PREFIX "" OUTPUT_NAME peri-visco
     CXX_VISIBILITY_PRESET hidden)
   # symbols come from the LAMMPS that loads the plugin

@@ -439,15 +439,16 @@ TEST(Laminated, OneStyleHoldsGlassAndPVB)
 // until the glass breaks, with bonds across the glass / PVB interface, breaks the same bonds
 TEST(Laminated, PairKernelEqualsGenericKernel)
 {
-  auto run = [](const std::string &kernel) {
+  auto run = [](const std::string &kernel, const std::string &style = "peri/lps-visco",
+                const std::string &package = "") {
     Instance lmp;
-    lmp.commands(block_deck(16, 4, 8, LC, 3) +
+    lmp.commands(package + block_deck(16, 4, 8, LC, 3) +
                  "region pvb block INF INF INF INF 2.5 5.5\n"
                  "region top block INF INF INF INF 5.5 INF\n"
                  "set region pvb type 2\n"
                  "set region top type 3\n"
                  "set type 2 density 1000\n"
-                 "pair_style peri/lps-visco horizon 0.003015 " + kernel + "\n"
+                 "pair_style " + style + " horizon 0.003015 " + kernel + "\n"
                  "pair_coeff * * laminated-glass.materials glass pvb glass\n"
                  "pair_coeff 1 2 bonded\n"
                  "timestep 1.0e-8\n"
@@ -470,6 +471,11 @@ TEST(Laminated, PairKernelEqualsGenericKernel)
   EXPECT_GT(damage, 1.0) << "the glass should have broken";
   EXPECT_LT(max_abs_diff(fast.first, generic.first), 1.0e-12 * LC);
   EXPECT_EQ(max_abs_diff(fast.second, generic.second), 0.0);
+
+  // the /omp style on 3 threads (shares of different sizes, bonds and contact across them)
+  const auto threaded = run("", "peri/lps-visco/omp", "package omp 3\n");
+  EXPECT_LT(max_abs_diff(threaded.first, fast.first), 1.0e-12 * LC);
+  EXPECT_EQ(max_abs_diff(threaded.second, fast.second), 0.0);
 }
 
 // Bonds are pairs: if j is in i's family, i is in j's. A horizon of exactly 3 lattice spacings

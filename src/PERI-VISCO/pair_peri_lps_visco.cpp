@@ -27,9 +27,14 @@
 #include "tokenizer.h"
 #include "update.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <sstream>
+
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
 
 using namespace LAMMPS_NS;
 using namespace PeriVisco;
@@ -61,6 +66,8 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   dt_reported = -1.0;
   bond_cache_generation = -1;
   pair_history_unstored = false;
+  threads_wanted = 1;
+  use_threads = false;
 
   fix_family = nullptr;
   fix_family_id = nullptr;
@@ -518,6 +525,7 @@ void PairPeriLPSVisco::init_style()
   fix_family->check_history_layout();
 
   relaxation_dt = -1.0;
+  threads_wanted = use_threads ? MAX(comm->nthreads, 1) : 1;
   report_materials();
 }
 
@@ -605,24 +613,19 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
     refresh_bond_cache();
     refresh_contact_pairs();
   }
-  compute_contact_unbonded(eflag);
   if (update->setupflag) check_densities();
   update_relaxation_steps();
-  compute_dilatation();
+  const bool ev = eflag || vflag_either;
+  // threads (the /omp styles) on steps without energy or virial, whose tallies are serial
+  const int threads = (threads_wanted > 1 && !ev && !generic_kernel) ? threads_wanted : 1;
+  partition_threads(threads);
+  compute_dilatation(threads);
   comm->forward_comm_pair(this);
   // after the dilatation pass: the bound needs 1 / m of both ends
   if (update->setupflag && update->dt != dt_reported) report_stable_timestep();
 
+  compute_pair_forces(threads, eflag);
   const bool visco = fix_family->history_per_bond > 0 || fix_family->history_per_atom > 0;
-  const bool ev = eflag || vflag_either;
-  // the pair list's history is per bond; the volumetric (per particle) one is in the dilatation
-  if (!pair_bonds.history_index.empty()) {
-    if (ev) compute_pair_bonds<1, 1>();
-    else compute_pair_bonds<1, 0>();
-  } else {
-    if (ev) compute_pair_bonds<0, 1>();
-    else compute_pair_bonds<0, 0>();
-  }
   if (visco) {
     if (eflag) compute_directed_bonds<1, 1>();
     else compute_directed_bonds<1, 0>();
@@ -941,12 +944,15 @@ void PairPeriLPSVisco::refresh_contact_pairs()
 }
 
 /* ----------------------------------------------------------------------
-   short-range contact over the pairs without an intact bond (see refresh_contact_pairs)
+   short-range contact over the pairs without an intact bond (see refresh_contact_pairs), of
+   the particles ilo .. ihi - 1; forces on particles jlo .. jhi - 1 go to f, the others to
+   f_other (a thread's own array)
 ------------------------------------------------------------------------- */
 
-void PairPeriLPSVisco::compute_contact_unbonded(int eflag)
+void PairPeriLPSVisco::compute_contact_unbonded(int ilo, int ihi, int jlo, int jhi,
+                                                double *f_other, int eflag)
 {
-  double **f = atom->f;
+  double *fp = atom->f[0];
   double **x = atom->x;
   double **x0 = atom->x0;
   double *vfrac = atom->vfrac;
@@ -958,7 +964,7 @@ void PairPeriLPSVisco::compute_contact_unbonded(int eflag)
   const int *start = contact_start.data();
   const int *partner_index = contact_partner.data();
 
-  for (int i = 0; i < nlocal; i++) {
+  for (int i = ilo; i < ihi; i++) {
     const int itype = type[i];
     for (int k = start[i]; k < start[i + 1]; k++) {
       const int j = partner_index[k];
@@ -976,20 +982,98 @@ void PairPeriLPSVisco::compute_contact_unbonded(int eflag)
           itype, type[j], sqrt(rsq), sqrt(delx0 * delx0 + dely0 * dely0 + delz0 * delz0), energy);
       if (coeff == 0.0) continue;
       const double fi = coeff * vfrac[j];
-      f[i][0] += delx * fi;
-      f[i][1] += dely * fi;
-      f[i][2] += delz * fi;
+      fp[3 * i] += delx * fi;
+      fp[3 * i + 1] += dely * fi;
+      fp[3 * i + 2] += delz * fi;
       if (newton_pair || j < nlocal) {
         const double fj = coeff * vfrac[i];
-        f[j][0] -= delx * fj;
-        f[j][1] -= dely * fj;
-        f[j][2] -= delz * fj;
+        double *f_j = (j >= jlo && j < jhi) ? fp + 3 * j : f_other + 3 * j;
+        f_j[0] -= delx * fj;
+        f_j[1] -= dely * fj;
+        f_j[2] -= delz * fj;
       }
       if (evflag)
         ev_tally(i, j, nlocal, newton_pair, eflag ? energy * vfrac[j] : 0.0, 0.0, fi * vfrac[i],
                  delx, dely, delz);
     }
   }
+}
+
+/* ----------------------------------------------------------------------
+   the share of each thread: consecutive particles with about the same number of pair bonds
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::partition_threads(int threads)
+{
+  const int nlocal = atom->nlocal;
+  const std::vector<int> &start = pair_bonds.start;
+  thread_first.assign(threads + 1, nlocal);
+  thread_first[0] = 0;
+  const double total = start.empty() ? 0.0 : start[nlocal];
+  for (int t = 1; t < threads; t++) {
+    const int target = (int) (total * t / threads);
+    thread_first[t] = (int) (std::lower_bound(start.begin(), start.begin() + nlocal, target) -
+                             start.begin());
+  }
+  if (threads > 1) {
+    const int nall = nlocal + atom->nghost;
+    thread_force.resize(threads);
+    thread_theta.resize(threads);
+    for (int t = 0; t < threads; t++) {
+      if ((int) thread_force[t].size() < 3 * nall) thread_force[t].resize(3 * nmax);
+      if ((int) thread_theta[t].size() < nlocal) thread_theta[t].resize(nmax);
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   contact and the pair list's bond forces, on 'threads' threads: each writes the particles of
+   its own share directly and the others into its own array, added up after
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const bool visco = !pair_bonds.history_index.empty();
+  const bool ev = eflag || vflag_either;
+  if (threads == 1) {
+    compute_contact_unbonded(0, nlocal, 0, nall, nullptr, eflag);
+    double dissipated;
+    if (visco) dissipated = ev ? compute_pair_bonds<1, 1>(0, nlocal, nullptr)
+                               : compute_pair_bonds<1, 0>(0, nlocal, nullptr);
+    else dissipated = ev ? compute_pair_bonds<0, 1>(0, nlocal, nullptr)
+                         : compute_pair_bonds<0, 0>(0, nlocal, nullptr);
+    energy_dissipated += dissipated;
+    return;
+  }
+  double dissipated_all = 0.0;
+#if defined(_OPENMP)
+#pragma omp parallel num_threads(threads) reduction(+ : dissipated_all)
+#endif
+  {
+#if defined(_OPENMP)
+    const int t = omp_get_thread_num();
+#else
+    const int t = 0;
+#endif
+    const int ilo = thread_first[t], ihi = thread_first[t + 1];
+    double *own = thread_force[t].data();
+    std::fill(own, own + 3 * nall, 0.0);
+    compute_contact_unbonded(ilo, ihi, ilo, ihi, own, 0);
+    dissipated_all += visco ? compute_pair_bonds<1, 0>(ilo, ihi, own)
+                            : compute_pair_bonds<0, 0>(ilo, ihi, own);
+#if defined(_OPENMP)
+#pragma omp barrier
+#endif
+    double *fp = atom->f[0];
+    const int klo = (int) ((long) nall * t / threads), khi = (int) ((long) nall * (t + 1) / threads);
+    for (int s = 0; s < threads; s++) {
+      const double *other = thread_force[s].data();
+      for (int k = 3 * klo; k < 3 * khi; k++) fp[k] += other[k];
+    }
+  }
+  energy_dissipated += dissipated_all;
 }
 
 /* ----------------------------------------------------------------------
@@ -1165,7 +1249,37 @@ void PairPeriLPSVisco::find_partner_slots()
    each bond's deformed length is kept for the force pass
 ------------------------------------------------------------------------- */
 
-void PairPeriLPSVisco::compute_dilatation()
+void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
+{
+  const double *xp = atom->x[0];
+  const int nlocal = atom->nlocal;
+  const int *start = pair_bonds.start.data();
+  const int *partner_index = pair_bonds.partner.data();
+  const double *length0 = pair_bonds.length0.data();
+  const double *weight = pair_bonds.weight.data();
+  const double *weight_partner = pair_bonds.weight_partner.data();
+  double *length = pair_bonds.length.data();
+  for (int i = ilo; i < ihi; i++) {
+    const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
+    double sum = 0.0;
+    for (int b = start[i]; b < start[i + 1]; b++) {
+      const int j = partner_index[b];
+      const double delx = xi - xp[3 * j];
+      const double dely = yi - xp[3 * j + 1];
+      const double delz = zi - xp[3 * j + 2];
+      const double r = sqrt(delx * delx + dely * dely + delz * delz);
+      length[b] = r;
+      const double term = length0[b] * bond_extension(r, length0[b]);
+      sum += weight[b] * term;
+      // j > i: a later particle, of this share or beyond it
+      if (j < ihi) theta[j] += weight_partner[b] * term;
+      else if (j < nlocal) theta_beyond[j] += weight_partner[b] * term;
+    }
+    theta[i] += sum;
+  }
+}
+
+void PairPeriLPSVisco::compute_dilatation(int threads)
 {
   double **x = atom->x;
   int *type = atom->type;
@@ -1175,29 +1289,30 @@ void PairPeriLPSVisco::compute_dilatation()
   for (int i = 0; i < nlocal; i++) theta[i] = 0.0;
 
   // pairs: one length per bond, its term to both ends
-  {
-    const double *xp = x[0];
-    const int *start = pair_bonds.start.data();
-    const int *partner_index = pair_bonds.partner.data();
-    const double *length0 = pair_bonds.length0.data();
-    const double *weight = pair_bonds.weight.data();
-    const double *weight_partner = pair_bonds.weight_partner.data();
-    double *length = pair_bonds.length.data();
-    for (int i = 0; i < nlocal; i++) {
-      const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
-      double sum = 0.0;
-      for (int b = start[i]; b < start[i + 1]; b++) {
-        const int j = partner_index[b];
-        const double delx = xi - xp[3 * j];
-        const double dely = yi - xp[3 * j + 1];
-        const double delz = zi - xp[3 * j + 2];
-        const double r = sqrt(delx * delx + dely * dely + delz * delz);
-        length[b] = r;
-        const double term = length0[b] * bond_extension(r, length0[b]);
-        sum += weight[b] * term;
-        if (j < nlocal) theta[j] += weight_partner[b] * term;
+  if (threads == 1) {
+    dilatation_pairs(0, nlocal, nullptr);
+  } else {
+#if defined(_OPENMP)
+#pragma omp parallel num_threads(threads)
+#endif
+    {
+#if defined(_OPENMP)
+      const int t = omp_get_thread_num();
+#else
+      const int t = 0;
+#endif
+      double *own = thread_theta[t].data();
+      std::fill(own, own + nlocal, 0.0);
+      dilatation_pairs(thread_first[t], thread_first[t + 1], own);
+#if defined(_OPENMP)
+#pragma omp barrier
+#endif
+      const int klo = (int) ((long) nlocal * t / threads);
+      const int khi = (int) ((long) nlocal * (t + 1) / threads);
+      for (int s = 0; s < threads; s++) {
+        const double *other = thread_theta[s].data();
+        for (int k = klo; k < khi; k++) theta[k] += other[k];
       }
-      theta[i] += sum;
     }
   }
 
@@ -1313,7 +1428,8 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
    once and kept in both ends' copies; energy and virial of each end's half as there
 ------------------------------------------------------------------------- */
 
-template <int VISCO, int EVFLAG> void PairPeriLPSVisco::compute_pair_bonds()
+template <int VISCO, int EVFLAG>
+double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
 {
   double *fp = atom->f[0];
   const double *xp = atom->x[0];
@@ -1341,7 +1457,7 @@ template <int VISCO, int EVFLAG> void PairPeriLPSVisco::compute_pair_bonds()
   const bool advance = VISCO && history_step >= 0 && update->ntimestep != history_step;
   double dissipated = 0.0;
 
-  for (int i = 0; i < nlocal; i++) {
+  for (int i = ilo; i < ihi; i++) {
     if (start[i] == start[i + 1]) continue;
     const double *ci = coef + 4 * i;
     const int itype = type[i];
@@ -1381,10 +1497,12 @@ template <int VISCO, int EVFLAG> void PairPeriLPSVisco::compute_pair_bonds()
       fy += dely * f_i;
       fz += delz * f_i;
       const double f_j = s * weight_partner[b];
+      // j > i: a later particle of this share, one beyond it (another thread's), or a ghost
+      double *f_partner = (j < ihi) ? fp + 3 * j : (local_j ? f_beyond + 3 * j : nullptr);
       if (local_j) {
-        fp[3 * j] -= delx * f_j;
-        fp[3 * j + 1] -= dely * f_j;
-        fp[3 * j + 2] -= delz * f_j;
+        f_partner[0] -= delx * f_j;
+        f_partner[1] -= dely * f_j;
+        f_partner[2] -= delz * f_j;
       }
       if (r < contact_max && r < 0.9 * bond0) {
         // short-range contact of a bonded pair pressed together (as between any two particles)
@@ -1394,9 +1512,9 @@ template <int VISCO, int EVFLAG> void PairPeriLPSVisco::compute_pair_bonds()
         fy += dely * c * vfrac[j];
         fz += delz * c * vfrac[j];
         if (local_j) {
-          fp[3 * j] -= delx * c * vfrac[i];
-          fp[3 * j + 1] -= dely * c * vfrac[i];
-          fp[3 * j + 2] -= delz * c * vfrac[i];
+          f_partner[0] -= delx * c * vfrac[i];
+          f_partner[1] -= dely * c * vfrac[i];
+          f_partner[2] -= delz * c * vfrac[i];
         }
         if (EVFLAG && evflag)
           ev_tally(i, j, nlocal, 0, eflag_either ? energy * vfrac[j] : 0.0, 0.0,
@@ -1421,7 +1539,13 @@ template <int VISCO, int EVFLAG> void PairPeriLPSVisco::compute_pair_bonds()
         }
       }
       const int broken = failure_i[jtype].check(e, bond0);
-      if (broken) break_pair_bond(i, b, broken);
+      if (broken) {
+        // rare, and it writes both ends' family records
+#if defined(_OPENMP)
+#pragma omp critical(peri_visco_break_bond)
+#endif
+        break_pair_bond(i, b, broken);
+      }
     }
     fp[3 * i] += fx;
     fp[3 * i + 1] += fy;
@@ -1431,7 +1555,7 @@ template <int VISCO, int EVFLAG> void PairPeriLPSVisco::compute_pair_bonds()
       if (eflag_atom) eatom[i] += energy_i;
     }
   }
-  energy_dissipated += dissipated;
+  return dissipated;
 }
 
 /* ----------------------------------------------------------------------

@@ -74,6 +74,7 @@ class PairPeriLPSVisco : public Pair {
   enum InterfaceMode { UNSET = 0, SAME, BONDED, NONE };
 
   bool viscoelastic_allowed;    // false for peri/lps-tc
+  bool use_threads;             // the /omp styles: the bond loops on comm->nthreads threads
   double default_horizon;       // pair_style ... horizon <delta>, 0: none
   double lattice_spacing;       // lc, from the lattice command or a restart file
   std::vector<PeriVisco::Material> materials;
@@ -152,12 +153,20 @@ class PairPeriLPSVisco : public Pair {
   FILE *open_material_file(const std::string &name);
   void update_relaxation_steps();
   void compute_contact(int eflag);
-  void compute_contact_unbonded(int eflag);
+  void compute_contact_unbonded(int ilo, int ihi, int jlo, int jhi, double *f_other, int eflag);
+  // threads of the bond loops: 1, or comm->nthreads in the /omp styles; each thread takes the
+  // particles thread_first[t] .. thread_first[t + 1] - 1 and keeps what it adds to others
+  int threads_wanted;
+  std::vector<int> thread_first;
+  std::vector<std::vector<double>> thread_force, thread_theta;
+  void partition_threads(int threads);
+  void compute_pair_forces(int threads, int eflag);
+  void dilatation_pairs(int ilo, int ihi, double *theta_beyond);
   void refresh_contact_pairs();
   double contact_coefficient(int itype, int jtype, double r, double r0_ref, double &energy) const;
-  void compute_dilatation();
+  void compute_dilatation(int threads);
   template <int VISCO, int EFLAG> void compute_directed_bonds();
-  template <int VISCO, int EVFLAG> void compute_pair_bonds();
+  template <int VISCO, int EVFLAG> double compute_pair_bonds(int ilo, int ihi, double *f_beyond);
   void find_partner_slots();
   void report_materials();
   void report_stable_timestep();

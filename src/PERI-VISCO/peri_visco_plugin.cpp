@@ -11,7 +11,9 @@
 #include "fix_peri_impactor.h"
 #include "fix_peri_neigh_visco.h"
 #include "pair_peri_lps_tc.h"
+#include "pair_peri_lps_tc_omp.h"
 #include "pair_peri_lps_visco.h"
+#include "pair_peri_lps_visco_omp.h"
 
 using namespace LAMMPS_NS;
 
@@ -23,6 +25,16 @@ static Pair *lps_visco_creator(LAMMPS *lmp)
 static Pair *lps_tc_creator(LAMMPS *lmp)
 {
   return new PairPeriLPSTC(lmp);
+}
+
+static Pair *lps_visco_omp_creator(LAMMPS *lmp)
+{
+  return new PairPeriLPSViscoOMP(lmp);
+}
+
+static Pair *lps_tc_omp_creator(LAMMPS *lmp)
+{
+  return new PairPeriLPSTCOMP(lmp);
 }
 
 static Fix *family_creator(LAMMPS *lmp, int argc, char **argv)
@@ -64,6 +76,16 @@ extern "C" __attribute__((visibility("default"))) void lammpsplugin_init(void *l
   plugin.name = "peri/lps-tc";
   plugin.info = "ordinary state-based elastic-brittle peridynamics with tension/compression failure";
   plugin.creator.v1 = (lammpsplugin_factory1 *) &lps_tc_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "peri/lps-visco/omp";
+  plugin.info = "peri/lps-visco with its bond loops on OpenMP threads";
+  plugin.creator.v1 = (lammpsplugin_factory1 *) &lps_visco_omp_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "peri/lps-tc/omp";
+  plugin.info = "peri/lps-tc with its bond loops on OpenMP threads";
+  plugin.creator.v1 = (lammpsplugin_factory1 *) &lps_tc_omp_creator;
   (*register_plugin)(&plugin, lmp);
 
   plugin.style = "fix";
