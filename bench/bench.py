@@ -1,23 +1,82 @@
 #!/usr/bin/python3
-"""Side-by-side benchmark of PERI-VISCO's pair styles against LAMMPS's own, on the same input
-(LAMMPS's examples/peri cylinder, same physics: tension-only critical stretch 5e-4, alpha 0;
-one standard-linear-solid term lambda 0.5, tau 1 ms), in one session of this script.
-Prints a table (ns per bond and step, ratio to LAMMPS, bytes per bond, 2-rank speed-up) and
-writes it to doc/performance.md. Usage: bench/bench.py [steps]"""
+"""Side-by-side benchmark of PERI-VISCO's pair styles against LAMMPS's own, on the same inputs,
+in one session of this script:
+
+  1. LAMMPS's examples/peri cylinder hit by an indenter (in.cylinder; same physics on both sides:
+     tension-only critical stretch 5e-4, LAMMPS alpha = 0; one standard-linear-solid term
+     lambda 0.5, tau 1 ms), one core, each run repeated and the fastest kept;
+  2. a laminated block (glass / PVB / glass, in.block) at two sizes, indented at its centre;
+  3. scaling of our styles on the larger block: 1 rank, 2 MPI ranks, 1 rank x 2 OpenMP threads
+     (the /omp styles);
+  4. the paper's beam (case 3.3, examples/lg-beam at its resolution), 1 core and 2 threads.
+
+Prints the tables (ns per bond and step, ratio to LAMMPS, bytes per bond from the largest
+resident set, speed-ups) and writes them to doc/performance.md.
+Usage: bench/bench.py [--quick]   (--quick: the cylinder only, fewer steps; nothing written)"""
+import json
 import os
 import re
 import subprocess
 import sys
+import tempfile
 import time
 
 top = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+here = os.path.join(top, "bench")
 lmp = os.path.join(top, "build", "lmp")
-steps = int(sys.argv[1]) if len(sys.argv) > 1 else 1000
-env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1",
-           OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
+quick = "--quick" in sys.argv
+base_env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1",
+                OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1",
+                LAMMPS_POTENTIALS=os.path.join(top, "potentials"))
 
+
+def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False):
+    """One LAMMPS run; returns loop time, bonds, steps, last thermo line, largest RSS (bytes,
+    all ranks together)"""
+    cmd = [lmp, "-in", inp, "-log", "none"]
+    for k, v in variables.items():
+        cmd += ["-var", k, str(v)]
+    if suffix_omp:
+        cmd += ["-pk", "omp", str(threads)]
+    if ranks > 1:
+        cmd = ["mpirun", "-np", str(ranks)] + cmd
+    env = dict(base_env, OMP_NUM_THREADS=str(threads))
+    with tempfile.NamedTemporaryFile("r", suffix=".time") as tf:
+        cmd = ["/usr/bin/time", "-f", "%M", "-o", tf.name] + cmd
+        out = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True)
+        if out.returncode != 0:
+            sys.exit(f"failed: {' '.join(cmd)}\n{out.stdout[-2000:]}\n{out.stderr[-2000:]}")
+        rss_kb = [int(x) for x in tf.read().split() if x.isdigit()]
+    text = out.stdout
+    loop = re.search(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps", text)
+    bonds = re.search(r"total # of bonds = (\d+)", text)
+    thermo = re.findall(r"^\s+\d+\s+\S+\s+(\S+)\s*$", text, re.M)
+    # mpirun's time: the largest of the ranks' resident sets is what /usr/bin/time sees of
+    # mpirun; with ranks, multiply the per-rank estimate below
+    return dict(loop=float(loop.group(1)), steps=int(loop.group(2)),
+                bonds=int(bonds.group(1)) if bonds else None,
+                last=float(thermo[-1]) if thermo else float("nan"),
+                rss=(rss_kb[-1] * 1024 if rss_kb else 0))
+
+
+def fastest(repeats, *args, **kwargs):
+    best = None
+    for _ in range(repeats):
+        r = run(*args, **kwargs)
+        if best is None or r["loop"] < best["loop"]:
+            best = r
+    return best
+
+
+def ns_per_bond_step(r, bonds=None):
+    return r["loop"] / ((bonds or r["bonds"]) * r["steps"]) * 1e9
+
+
+# ---- 1. the LAMMPS cylinder ------------------------------------------------------------------
+steps = 300 if quick else 1000
+repeats = 1 if quick else 3
 K, G, DELTA, S0 = "14.9e9", "14.9e9", "0.0015001", "0.0005"
-cases = [
+cyl_cases = [
     ("peri/lps", f"{K} {G} {DELTA} {S0} 0.0", None),
     ("peri/lps/omp", f"{K} {G} {DELTA} {S0} 0.0", None),
     ("peri/lps-tc", f"bulk {K} shear {G} horizon {DELTA} s0t {S0}", "peri/lps"),
@@ -25,76 +84,160 @@ cases = [
     ("peri/lps-visco", f"bulk {K} shear {G} horizon {DELTA} s0t {S0} lambda 0.5 tau 0.001",
      "peri/ves"),
 ]
-
-
-def run(style, coeff, ranks=1):
-    cmd = [lmp, "-in", "in.cylinder", "-log", "none", "-var", "pairstyle", style,
-           "-var", "paircoeff", coeff, "-var", "steps", str(steps)]
-    if style.endswith("/omp"):
-        cmd += ["-pk", "omp", "1"]
-    if ranks > 1:
-        cmd = ["mpirun", "-np", str(ranks)] + cmd
-    out = subprocess.run(cmd, cwd=os.path.dirname(os.path.abspath(__file__)), env=env,
-                         capture_output=True, text=True, check=True).stdout
-    loop = float(re.search(r"Loop time of ([0-9.eE+-]+)", out).group(1))
-    bonds = re.search(r"total # of bonds = (\d+)", out)
-    family = re.search(r"bond family memory = ([0-9.eE+-]+) bytes/bond", out)
-    damage = float(re.findall(r"^\s+\d+\s+\S+\s+(\S+)\s*$", out, re.M)[-1])
-    return loop, int(bonds.group(1)) if bonds else None, \
-        float(family.group(1)) if family else None, damage
-
-
-rows, times, nbonds = [], {}, None
-for style, coeff, ref in cases:
-    loop, bonds, family, damage = run(style, coeff)
-    nbonds = bonds or nbonds
-    times[style] = loop
-    rows.append((style, loop, family, damage, ref))
-for style, coeff, ref in cases:
+cyl, nbonds = {}, None
+for style, coeff, ref in cyl_cases:
+    r = fastest(repeats, "in.cylinder", dict(pairstyle=style, paircoeff=coeff, steps=steps),
+                suffix_omp=style.endswith("/omp"))
+    cyl[style] = r
+    nbonds = r["bonds"] or nbonds
+    print(f"cylinder {style}: {r['loop']:.2f} s", flush=True)
+for style, coeff, ref in cyl_cases:
     if ref:
-        times[style + " 2 ranks"] = run(style, coeff, 2)[0]
-omp_ratio = times["peri/lps/omp"] / times["peri/lps-tc"]
+        cyl[style + " 2 ranks"] = fastest(repeats, "in.cylinder",
+                                          dict(pairstyle=style, paircoeff=coeff, steps=steps),
+                                          ranks=2)
+        cyl[style + " 2 threads"] = fastest(repeats, "in.cylinder",
+                                            dict(pairstyle=style + "/omp", paircoeff=coeff,
+                                                 steps=steps), threads=2, suffix_omp=True)
 
-lines = ["| style | wall s | ns per bond-step | speed-up vs LAMMPS | bytes/bond (family) | "
-         "2 ranks speed-up | total damage |", "|---|---|---|---|---|---|---|"]
-for style, loop, family, damage, ref in rows:
-    ns = loop / (nbonds * steps) * 1e9
-    ratio = f"{times[ref] / loop:.2f}x vs {ref}" if ref else "-"
-    two = f"{loop / times[style + ' 2 ranks']:.2f}x" if ref else "-"
-    fam = f"{family:.1f}" if family else "-"
-    lines.append(f"| {style} | {loop:.2f} | {ns:.1f} | {ratio} | {fam} | {two} | {damage:.2f} |")
-table = "\n".join(lines)
-print(table)
+lines = ["| style | wall s | ns per bond-step | speed-up vs LAMMPS | bytes/bond (whole process) | "
+         "2 ranks | 2 threads (/omp) | total damage |", "|---|---|---|---|---|---|---|---|"]
+for style, coeff, ref in cyl_cases:
+    r = cyl[style]
+    ratio = f"**{cyl[ref]['loop'] / r['loop']:.2f}x** vs {ref}" if ref else "-"
+    two = f"{r['loop'] / cyl[style + ' 2 ranks']['loop']:.2f}x" if ref else "-"
+    thr = f"{r['loop'] / cyl[style + ' 2 threads']['loop']:.2f}x" if ref else "-"
+    lines.append(f"| {style} | {r['loop']:.2f} | {ns_per_bond_step(r, nbonds):.1f} | {ratio} | "
+                 f"{r['rss'] / nbonds:.0f} | {two} | {thr} | {r['last']:.2f} |")
+cyl_table = "\n".join(lines)
+omp_ratio = cyl["peri/lps/omp"]["loop"] / cyl["peri/lps-tc"]["loop"]
+print(cyl_table)
+print(f"peri/lps-tc vs peri/lps/omp (one thread): {omp_ratio:.2f}x")
+if quick:
+    sys.exit(0)
+
+# ---- 2. the laminated block at two sizes -----------------------------------------------------
+# glass K, G from E 74 GPa, nu 0.2; PVB from E 15.8 MPa, nu 0.49 (the paper's), horizon 3 dx
+KG, GG, KP, GP, D = "41.111e9", "30.833e9", "263.33e6", "5.3020e6", "0.0030001"
+block_styles = [
+    # LAMMPS's: one set of constants per type pair, the glass/PVB bonds with the PVB's
+    ("peri/lps", dict(glass=f"{KG} {GG} {D} 1e-4 0.0", pvb=f"{KP} {GP} {D} 1.0 0.0",
+                      interface=f"{KP} {GP} {D} 1e-4 0.0"), None),
+    # ours: each half of a glass/PVB bond with its own end's material, the glass's failure
+    ("peri/lps-tc", dict(glass=f"bulk {KG} shear {GG} horizon {D} s0t 1e-4 density 2500",
+                         pvb=f"bulk {KP} shear {GP} horizon {D} density 1000",
+                         interface="bonded"), "peri/lps"),
+    ("peri/ves", dict(glass=f"{KG} {GG} {D} 1e-4 0.0 0.0 1.0",
+                      pvb=f"{KP} {GP} {D} 1.0 0.0 0.5 2e-4",
+                      interface=f"{KP} {GP} {D} 1e-4 0.0 0.5 2e-4"), None),
+    ("peri/lps-visco", dict(glass=f"bulk {KG} shear {GG} horizon {D} s0t 1e-4 density 2500",
+                            pvb=f"bulk {KP} shear {GP} horizon {D} lambda 0.5 tau 2e-4 "
+                                "density 1000", interface="bonded"), "peri/ves"),
+]
+sizes = [("small", dict(nx=50, ny=25, nz=20, steps=200)),
+         ("large", dict(nx=100, ny=50, nz=40, steps=50))]
+block = {}
+for size, dims in sizes:
+    for style, coeffs, ref in block_styles:
+        r = run("in.block", dict(dims, pairstyle=style, **coeffs))
+        block[(size, style)] = r
+        print(f"block {size} {style}: {r['loop']:.2f} s", flush=True)
+    for style, coeffs, ref in block_styles:
+        if ref and size == "large":
+            block[(size, style, "2 ranks")] = run("in.block", dict(dims, pairstyle=style, **coeffs),
+                                                  ranks=2)
+            block[(size, style, "2 threads")] = run(
+                "in.block", dict(dims, pairstyle=style + "/omp", **coeffs), threads=2,
+                suffix_omp=True)
+            print(f"block {size} {style}: 2 ranks "
+                  f"{block[(size, style, '2 ranks')]['loop']:.2f} s, 2 threads "
+                  f"{block[(size, style, '2 threads')]['loop']:.2f} s", flush=True)
+
+lines = ["| block | particles x bonds | style | steps | wall s | ns per bond-step | "
+         "speed-up vs LAMMPS | bytes/bond (whole process) |", "|---|---|---|---|---|---|---|---|"]
+for size, dims in sizes:
+    n = (dims["nx"] + 1) * (dims["ny"] + 1) * (dims["nz"] + 1)
+    for style, coeffs, ref in block_styles:
+        r = block[(size, style)]
+        bonds = r["bonds"] or block[(size, "peri/lps-tc")]["bonds"]
+        ratio = f"**{block[(size, ref)]['loop'] / r['loop']:.2f}x** vs {ref}" if ref else "-"
+        lines.append(f"| {size} | {n:,} x {bonds:,} | {style} | {r['steps']} | {r['loop']:.2f} | "
+                     f"{ns_per_bond_step(r, bonds):.1f} | {ratio} | {r['rss'] / bonds:.0f} |")
+block_table = "\n".join(lines)
+print(block_table)
+
+lines = ["| style (large block) | 1 rank s | 2 MPI ranks s | speed-up | 1 rank x 2 threads s | "
+         "speed-up |", "|---|---|---|---|---|---|"]
+for style, coeffs, ref in block_styles:
+    if not ref:
+        continue
+    one = block[("large", style)]["loop"]
+    two = block[("large", style, "2 ranks")]["loop"]
+    thr = block[("large", style, "2 threads")]["loop"]
+    lines.append(f"| {style} | {one:.2f} | {two:.2f} | {one / two:.2f}x | {thr:.2f} | "
+                 f"{one / thr:.2f}x |")
+scaling_table = "\n".join(lines)
+print(scaling_table)
+
+# ---- 4. the paper's beam ---------------------------------------------------------------------
+beam_dir = os.path.join(top, "examples", "lg-beam")
+beam = {}
+with tempfile.TemporaryDirectory() as out:
+    for label, threads in (("1 core", 1), ("2 threads (/omp)", 2)):
+        beam[label] = run("in.lg-beam", dict(out=out), cwd=beam_dir, threads=threads,
+                          suffix_omp=threads > 1)
+        print(f"beam {label}: {beam[label]['loop']:.1f} s", flush=True)
+b1 = beam["1 core"]
+beam_text = (f"examples/lg-beam/in.lg-beam at the paper's resolution (dx 1.5 mm, horizon 4.5 mm, "
+             f"dt 4e-8 s, 300 us = {b1['steps']} steps, {b1['bonds']:,} bonds, outputs and "
+             f"pictures included): **{b1['loop']:.0f} s on one core**, "
+             f"{beam['2 threads (/omp)']['loop']:.0f} s on 2 threads (-sf omp -pk omp 2); "
+             f"{ns_per_bond_step(b1):.1f} ns per bond-step; largest resident set "
+             f"{b1['rss'] / 1e6:.0f} MB.\n")
+print(beam_text)
+
 
 def full_plate_section():
     """The paper's 1.2-million-particle plate (examples/lg-plate/measure_full.py), if measured."""
     path = os.path.join(top, "doc", "results", "lg-plate", "full-resolution.json")
     if not os.path.exists(path):
         return ""
-    import json
     f = json.load(open(path))
-    ns = f["seconds_per_step"] / f["bonds"] * 1e9 * f["np"]
+    ns = f["seconds_per_step"] / f["bonds"] * 1e9 * f["np"] * f.get("threads", 1)
+    how = f"{f['np']} rank(s)" + (f" x {f['threads']} threads" if f.get("threads", 1) > 1 else "")
     return ("\n## The paper's plate at full resolution\n\n"
-            f"examples/lg-plate/measure_full.py (dx = {f['dx'] * 1e3:g} mm): {f['particles']:,} "
-            f"particles, {f['bonds']:,} bonds, {f['steps_run']} steps on {f['np']} rank(s): "
-            f"{f['seconds_per_step']:.2f} s per step ({ns:.1f} ns per bond-step and core), "
-            f"set-up {f['setup_s']:.0f} s; the paper's 0.5 ms (6250 steps) would take about "
-            f"{f['estimated_run_s'] / 3600:.1f} h; largest resident set "
-            f"{f['max_rss_gb_per_rank']:.1f} GB per rank, "
+            f"examples/lg-plate/measure_full.py (dx = {f['dx'] * 1e3:g} mm, measured "
+            f"{f.get('date', 'earlier')}): {f['particles']:,} particles, {f['bonds']:,} bonds, "
+            f"{f['steps_run']} steps on {how}: {f['seconds_per_step']:.2f} s per step "
+            f"({ns:.1f} ns per bond-step and core), set-up {f['setup_s']:.0f} s; the paper's "
+            f"0.5 ms (6250 steps) would take about {f['estimated_run_s'] / 3600:.2f} h; largest "
+            f"resident set {f['max_rss_gb_per_rank']:.1f} GB per rank, "
             f"{f['max_rss_gb_per_rank'] * 1e9 * f['np'] / f['bonds']:.0f} bytes per bond in all "
             f"(the bond family's rectangular arrays {f.get('family_bytes_per_bond', 0):.0f}).\n")
 
 
 doc = os.path.join(top, "doc", "performance.md")
 with open(doc, "w") as fp:
-    fp.write("# Performance\n\nRegenerate with `bench/bench.py` (after `scripts/build.sh`). "
-             f"LAMMPS's examples/peri cylinder: 3487 particles, {nbonds} bonds, {steps} steps "
-             "with the indenter, one core unless stated, OMP_NUM_THREADS=1, measured "
-             f"{time.strftime('%Y-%m-%d')} on this project's 2-core machine.\n\n" + table +
-             "\n\nSame physics on both sides: critical stretch 5e-4 in tension only (LAMMPS "
-             "alpha = 0), one Prony term lambda 0.5, tau 1 ms. LAMMPS's styles report no "
-             "family memory here. Damage differs between the LAMMPS and PERI-VISCO columns "
-             "only through round-off amplified by fracture and through peri/ves's wrong "
-             "deviatoric term (it uses one end's dilatation). peri/lps-tc against "
-             f"peri/lps/omp (one thread): {omp_ratio:.2f}x.\n" + full_plate_section())
+    fp.write(
+        "# Performance\n\nRegenerate with `bench/bench.py` (after `scripts/build.sh`; about 15 "
+        f"minutes). Measured {time.strftime('%Y-%m-%d')} on this project's 2-core machine "
+        "(a virtual machine whose speed varies by up to 30 % from run to run: the cylinder runs are "
+        "repeated three times and the fastest kept). OMP_NUM_THREADS=1 unless stated. Bytes per "
+        "bond: the largest resident set of the whole process (atoms, lists, LAMMPS) over the "
+        "bonds.\n\n"
+        f"## LAMMPS's examples/peri cylinder\n\n3487 particles, {nbonds:,} bonds, {steps} steps "
+        "with the indenter, one core unless stated.\n\n" + cyl_table +
+        "\n\nSame physics on both sides: critical stretch 5e-4 in tension only (LAMMPS "
+        "alpha = 0), one Prony term lambda 0.5, tau 1 ms. Damage differs between the LAMMPS and "
+        "PERI-VISCO columns through round-off amplified by fracture and through peri/ves's "
+        "deviatoric term (it uses one end's dilatation); peri/lps/omp's from peri/lps likewise. "
+        f"peri/lps-tc against peri/lps/omp (one thread): **{omp_ratio:.2f}x**.\n\n"
+        "## A laminated block\n\nbench/in.block: glass / PVB / glass (the middle fifth PVB), "
+        "dx 1 mm, horizon 3 dx, a rigid sphere pressed into the top face at 20 m/s, dt 5e-8 s, "
+        "one core. The paper's glass (E 74 GPa, nu 0.2, s0t 1e-4) and PVB (E 15.8 MPa, nu 0.49, "
+        "lambda 0.5, tau 0.2 ms; elastic for peri/lps and peri/lps-tc). LAMMPS's styles take one "
+        "set of constants per type pair (the glass/PVB bonds get the PVB's), ours each half of "
+        "such a bond with its own end's material, so the two sides differ at the interface.\n\n" +
+        block_table + "\n\n## Scaling (the large block)\n\n" + scaling_table +
+        "\n\n## The paper's beam (case 3.3)\n\n" + beam_text + full_plate_section())
 print("written", doc)

@@ -6,7 +6,7 @@
 set -euo pipefail
 
 packages=(cmake ninja-build g++ dpkg-dev libgtest-dev libpng-dev libjpeg-dev
-          libopenmpi-dev openmpi-bin ccache python3-matplotlib clang libclang-rt-14-dev)
+          libopenmpi-dev openmpi-bin ccache python3-matplotlib time clang libclang-rt-14-dev)
 
 if [ "$(id -u)" -ne 0 ]; then
   SUDO=""
