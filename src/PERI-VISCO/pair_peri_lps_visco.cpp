@@ -1035,7 +1035,7 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
 {
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
-  const bool visco = !pair_bonds.history_index.empty();
+  const bool visco = !pair_history.empty();
   const bool ev = eflag || vflag_either;
   if (threads == 1) {
     compute_contact_unbonded(0, nlocal, 0, nall, nullptr, eflag);
@@ -1138,39 +1138,57 @@ void PairPeriLPSVisco::refresh_bond_cache()
     }
   }
   for (int k = 0; k < 2; k++) lists[k]->start[nlocal] = (int) next[k];
-  find_partner_slots();
   load_bond_history();
 }
 
 /* ----------------------------------------------------------------------
    the history of the pair list's bonds with a viscoelastic half, from the family's copies
-   (of the lower index; both copies agree when the list is built)
+   (of the lower index; both copies agree when the list is built), in list order: the bonds of
+   i with history are history_first[i] .. history_first[i + 1] - 1, elastic bonds have none
 ------------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::load_bond_history()
 {
   BondList &l = pair_bonds;
-  l.history_index.clear();
+  history_first.clear();
+  history_partner_slot.clear();
   pair_history.clear();
   pair_history_unstored = false;
   const int per_bond = fix_family->history_per_bond;
   if (per_bond == 0) return;
   const int nlocal = atom->nlocal;
   const int *type = atom->type;
-  l.history_index.assign(l.partner.size(), -1);
-  int count = 0;
+  history_first.assign(nlocal + 1, 0);
   for (int i = 0; i < nlocal; i++) {
-    if (!fix_family->has_bond_history(i)) continue;
-    for (int b = l.start[i]; b < l.start[i + 1]; b++)
-      if (!deviatoric_half_empty(type[i], l.partner_type[b])) l.history_index[b] = count++;
+    int count = 0;
+    if (fix_family->has_bond_history(i))
+      for (int b = l.start[i]; b < l.start[i + 1]; b++)
+        if (!deviatoric_half_empty(type[i], l.partner_type[b])) count++;
+    history_first[i + 1] = history_first[i] + count;
   }
-  pair_history.resize((size_t) count * per_bond);
-  for (int i = 0; i < nlocal; i++)
-    for (int b = l.start[i]; b < l.start[i + 1]; b++) {
-      if (l.history_index[b] < 0) continue;
-      const double *h = fix_family->bond_history[i].data() + (size_t) l.slot[b] * per_bond;
-      std::copy(h, h + per_bond, pair_history.data() + (size_t) l.history_index[b] * per_bond);
-    }
+  pair_history.resize((size_t) history_first[nlocal] * per_bond);
+  for_each_history_bond([&](int i, int b, int n) {
+    const double *h = fix_family->bond_history[i].data() + (size_t) l.slot[b] * per_bond;
+    std::copy(h, h + per_bond, pair_history.data() + (size_t) n * per_bond);
+  });
+  find_partner_slots();
+}
+
+/* ----------------------------------------------------------------------
+   f(i, b, n) for each bond b of the pair list with history, n its place in the history
+------------------------------------------------------------------------- */
+
+template <typename F> void PairPeriLPSVisco::for_each_history_bond(F f) const
+{
+  const BondList &l = pair_bonds;
+  const int *type = atom->type;
+  const int nlocal = (int) history_first.size() - 1;
+  for (int i = 0; i < nlocal; i++) {
+    int n = history_first[i];
+    if (n == history_first[i + 1]) continue;
+    for (int b = l.start[i]; b < l.start[i + 1]; b++)
+      if (!deviatoric_half_empty(type[i], l.partner_type[b])) f(i, b, n++);
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -1185,49 +1203,44 @@ void PairPeriLPSVisco::store_bond_history()
   const BondList &l = pair_bonds;
   const int per_bond = fix_family->history_per_bond;
   const int half_size = per_bond / 2;
-  const int nlocal = (int) l.start.size() - 1;
-  for (int i = 0; i < nlocal; i++)
-    for (int b = l.start[i]; b < l.start[i + 1]; b++) {
-      if (l.history_index[b] < 0) continue;
-      const double *h = pair_history.data() + (size_t) l.history_index[b] * per_bond;
-      const int slot_i = l.slot[b] >= 0 ? l.slot[b] : -1 - l.slot[b];
-      std::copy(h, h + per_bond, fix_family->bond_history[i].data() + (size_t) slot_i * per_bond);
-      if (l.partner_slot[b] < 0) continue;
-      double *hj = fix_family->bond_history[l.partner[b]].data() + (size_t) l.partner_slot[b] * per_bond;
-      std::copy(h + half_size, h + per_bond, hj);
-      std::copy(h, h + half_size, hj + half_size);
-    }
+  for_each_history_bond([&](int i, int b, int n) {
+    const double *h = pair_history.data() + (size_t) n * per_bond;
+    const int slot_i = l.slot[b] >= 0 ? l.slot[b] : -1 - l.slot[b];
+    std::copy(h, h + per_bond, fix_family->bond_history[i].data() + (size_t) slot_i * per_bond);
+    if (history_partner_slot[n] < 0) return;
+    double *hj = fix_family->bond_history[l.partner[b]].data() +
+        (size_t) history_partner_slot[n] * per_bond;
+    std::copy(h + half_size, h + per_bond, hj);
+    std::copy(h, h + half_size, hj + half_size);
+  });
 }
 
 /* ----------------------------------------------------------------------
    the slot of i in the family of j for each pair (i, j) of local particles whose bond has a
-   viscoelastic half, so that the pass over the pair keeps both ends' copies of its history:
-   the pairs are grouped by partner j (counting sort), then j's family marks its partners
+   viscoelastic half, so that both ends' copies of its history can be written back: the pairs
+   are grouped by partner j (counting sort), then j's family marks its partners
 ------------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::find_partner_slots()
 {
-  BondList &l = pair_bonds;
-  l.partner_slot.clear();
-  if (fix_family->history_per_bond == 0) return;
+  const BondList &l = pair_bonds;
   const int nlocal = atom->nlocal;
   const int *npartner = fix_family->npartner;
   int **local = fix_family->partner_local;
-  const size_t count = l.partner.size();
-  l.partner_slot.assign(count, -1);
+  history_partner_slot.assign(history_first[nlocal], -1);
 
   std::vector<int> first(nlocal + 1, 0);
-  for (size_t b = 0; b < count; b++)
+  for_each_history_bond([&](int, int b, int) {
     if (l.partner[b] < nlocal) first[l.partner[b] + 1]++;
+  });
   for (int j = 0; j < nlocal; j++) first[j + 1] += first[j];
-  std::vector<int> owner(first[nlocal]), bond(first[nlocal]), fill(first.begin(), first.end() - 1);
-  for (int i = 0; i < nlocal; i++)
-    for (int b = l.start[i]; b < l.start[i + 1]; b++) {
-      const int j = l.partner[b];
-      if (j >= nlocal || !fix_family->has_bond_history(i)) continue;
-      owner[fill[j]] = i;
-      bond[fill[j]++] = b;
-    }
+  std::vector<int> owner(first[nlocal]), place(first[nlocal]), fill(first.begin(), first.end() - 1);
+  for_each_history_bond([&](int i, int b, int n) {
+    const int j = l.partner[b];
+    if (j >= nlocal) return;
+    owner[fill[j]] = i;
+    place[fill[j]++] = n;
+  });
   std::vector<int> slot_of(nlocal, -1), marked_by(nlocal, -1);
   for (int j = 0; j < nlocal; j++) {
     if (fill[j] == first[j]) continue;
@@ -1238,8 +1251,8 @@ void PairPeriLPSVisco::find_partner_slots()
         marked_by[i] = j;
       }
     }
-    for (int n = first[j]; n < fill[j]; n++)
-      if (marked_by[owner[n]] == j) l.partner_slot[bond[n]] = slot_of[owner[n]];
+    for (int k = first[j]; k < fill[j]; k++)
+      if (marked_by[owner[k]] == j) history_partner_slot[place[k]] = slot_of[owner[k]];
   }
 }
 
@@ -1440,8 +1453,8 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
   const int *start = pair_bonds.start.data();
   const int *partner_index = pair_bonds.partner.data();
   const int *slot = pair_bonds.slot.data();
-  const int *partner_slot = pair_bonds.partner_slot.data();
-  const int *history_index = pair_bonds.history_index.data();
+  const int *history_partner = history_partner_slot.data();
+  const int *first_history = history_first.data();
   double *history = pair_history.data();
   if (VISCO) pair_history_unstored = true;
   const int *partner_type = pair_bonds.partner_type.data();
@@ -1464,6 +1477,8 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
     const TensionCompressionFailure *failure_i = failure[itype];
     double fx = 0.0, fy = 0.0, fz = 0.0, energy_i = 0.0;
     const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
+    int next_history = VISCO ? first_history[i] : 0;
+    const bool has_history = VISCO && next_history < first_history[i + 1];
     for (int b = start[i]; b < start[i + 1]; b++) {
       const int j = partner_index[b];
       const double *cj = coef + 4 * j;
@@ -1481,14 +1496,19 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
       const int jtype = partner_type[b];
 
       double *h = nullptr;
-      if (VISCO && history_index[b] >= 0 && slot[b] >= 0) {
-        // [i's half, j's half]; the dissipation of j's half here too when j is local
-        h = history + (size_t) history_index[b] * 2 * stride_half;
-        t_i -= 15.0 * ci[1] *
-            half[itype].advance(h, ed_i, advance, 15.0 * ci[1] * weight[b], &dissipated);
-        t_j -= 15.0 * cj[1] *
-            half[jtype].advance(h + stride_half, ed_j, advance, 15.0 * cj[1] * weight_partner[b],
-                                partner_slot[b] >= 0 ? &dissipated : nullptr);
+      if (VISCO && has_history && (half[itype].n || half[jtype].n)) {
+        // the next of i's bonds with history (broken ones keep their place)
+        const int n = next_history++;
+        if (slot[b] >= 0) {
+          // [i's half, j's half]; the dissipation of j's half here too when j is local
+          h = history + (size_t) n * 2 * stride_half;
+          t_i -= 15.0 * ci[1] *
+              half[itype].advance(h, ed_i, advance, 15.0 * ci[1] * weight[b], &dissipated);
+          t_j -= 15.0 * cj[1] *
+              half[jtype].advance(h + stride_half, ed_j, advance,
+                                  15.0 * cj[1] * weight_partner[b],
+                                  history_partner[n] >= 0 ? &dissipated : nullptr);
+        }
       }
 
       const double s = (r > 0.0) ? -(t_i + t_j) / r : 0.0;

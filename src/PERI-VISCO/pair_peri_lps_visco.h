@@ -111,9 +111,6 @@ class PairPeriLPSVisco : public Pair {
   struct BondList {
     std::vector<int> start, partner, slot, partner_type;
     std::vector<double> length0, weight, weight_partner, length;
-    // pairs with a viscoelastic half: the partner's slot of i in its own family (-1: a ghost,
-    // or none) and the bond's place in the history of the list (-1: no history)
-    std::vector<int> partner_slot, history_index;
     void resize(int nlocal, size_t count, bool pairs);
   };
   // elastic bonds (no Prony half), each pair once: from the lower local index when both ends
@@ -125,6 +122,10 @@ class PairPeriLPSVisco : public Pair {
   // written to restart files) are loaded from it and brought up to date by
   // store_bond_history() before atoms move between processes or are written
   std::vector<double> pair_history;
+  // the bonds of i with history are history_first[i] .. history_first[i + 1] - 1 in it; the
+  // partner's slot of i in its own family for each (-1: a ghost partner, or none)
+  std::vector<int> history_first, history_partner_slot;
+  template <typename F> void for_each_history_bond(F f) const;
   bool pair_history_unstored;
   void load_bond_history();
   bool deviatoric_half_empty(int itype, int jtype) const
