@@ -198,22 +198,34 @@ print(beam_text)
 
 
 def full_plate_section():
-    """The paper's 1.2-million-particle plate (examples/lg-plate/measure_full.py), if measured."""
-    path = os.path.join(top, "doc", "results", "lg-plate", "full-resolution.json")
-    if not os.path.exists(path):
+    """The paper's plate at full resolution (examples/lg-plate/measure_full.py), if measured:
+    on 2 ranks (full-resolution.json) and on 1 rank x 2 threads (full-resolution-threads.json)"""
+    rows = []
+    for name in ("full-resolution.json", "full-resolution-threads.json"):
+        path = os.path.join(top, "doc", "results", "lg-plate", name)
+        if os.path.exists(path):
+            rows.append(json.load(open(path)))
+    if not rows:
         return ""
-    f = json.load(open(path))
-    ns = f["seconds_per_step"] / f["bonds"] * 1e9 * f["np"] * f.get("threads", 1)
-    how = f"{f['np']} rank(s)" + (f" x {f['threads']} threads" if f.get("threads", 1) > 1 else "")
-    return ("\n## The paper's plate at full resolution\n\n"
-            f"examples/lg-plate/measure_full.py (dx = {f['dx'] * 1e3:g} mm, measured "
-            f"{f.get('date', 'earlier')}): {f['particles']:,} particles, {f['bonds']:,} bonds, "
-            f"{f['steps_run']} steps on {how}: {f['seconds_per_step']:.2f} s per step "
-            f"({ns:.1f} ns per bond-step and core), set-up {f['setup_s']:.0f} s; the paper's "
-            f"0.5 ms (6250 steps) would take about {f['estimated_run_s'] / 3600:.2f} h; largest "
-            f"resident set {f['max_rss_gb_per_rank']:.1f} GB per rank, "
-            f"{f['max_rss_gb_per_rank'] * 1e9 * f['np'] / f['bonds']:.0f} bytes per bond in all "
-            f"(the bond family's rectangular arrays {f.get('family_bytes_per_bond', 0):.0f}).\n")
+    f = rows[0]
+    text = ("\n## The paper's plate at full resolution\n\n"
+            f"examples/lg-plate/measure_full.py (dx = {f['dx'] * 1e3:g} mm, the paper's dt 8e-8 s): "
+            f"{f['particles']:,} particles (the paper counts 1,195,259 with its impactor), "
+            f"{f['bonds']:,} bonds; a few steps measured, the paper's 0.5 ms (6250 steps) "
+            "extrapolated. Not rerun by this script (each takes a few minutes and 6 GB).\n\n"
+            "| run | measured | steps | s per step | ns per bond-step and core | set-up s | "
+            "0.5 ms takes | largest resident set |\n|---|---|---|---|---|---|---|---|\n")
+    for f in rows:
+        threads = f.get("threads", 1)
+        ns = f["seconds_per_step"] / f["bonds"] * 1e9 * f["np"] * threads
+        how = f"{f['np']} rank(s) x {threads} thread(s)"
+        text += (f"| {how} | {f.get('date', 'earlier')} | {f['steps_run']} | "
+                 f"{f['seconds_per_step']:.3f} | {ns:.1f} | {f['setup_s']:.0f} | "
+                 f"**{f['estimated_run_s'] / 3600:.2f} h** | {f['max_rss_gb_per_rank']:.2f} GB per "
+                 f"rank, {f['max_rss_gb_per_rank'] * 1e9 * f['np'] / f['bonds']:.0f} bytes per "
+                 "bond in all |\n")
+    return text + (f"\nThe bond family's rectangular arrays take {f.get('family_bytes_per_bond', 0):.0f} "
+                   "bytes per bond of these.\n")
 
 
 doc = os.path.join(top, "doc", "performance.md")

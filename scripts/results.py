@@ -301,10 +301,11 @@ def plate_section():
     if full:
         out.append(f"The paper's resolution (`-var dx 0.3e-3`, `measure_full.py`): "
                    f"{full['particles']:,} particles, {full.get('bonds', 0):,} bonds; "
-                   f"{full['steps_run']} steps on {full['np']} ranks measured "
+                   f"{full['steps_run']} steps on {full['np']} ranks "
+                   f"x {full.get('threads', 1)} thread(s) measured "
                    f"{full['seconds_per_step']:.2f} s per step after {full['setup_s']:.0f} s of "
                    f"set-up (bond family), so the paper's 0.5 ms (6250 steps of 8e-8 s) would "
-                   f"take about {full['estimated_run_s'] / 3600:.1f} h here; the largest rank "
+                   f"take about {full['estimated_run_s'] / 3600:.2f} h here; the largest rank "
                    f"held {full['max_rss_gb_per_rank']:.1f} GB (LAMMPS's own count: "
                    f"{full.get('memory_mb_per_rank', 0) / 1000:.1f} GB per rank).\n")
     else:

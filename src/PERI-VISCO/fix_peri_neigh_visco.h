@@ -22,11 +22,13 @@ class PairPeriLPSVisco;
 // The bond family of the PERI-VISCO pair styles. It is a FixPeriNeigh, so LAMMPS's own
 // compute damage/atom reads it (partner tags, 0 for a broken bond, vinter), but it builds the
 // family with the per-material rules of the pair style (horizon per type pair, no bonds across
-// an interface declared 'none'), stores partners sorted by bond vector so that every particle sums its
-// bonds in an order independent of the domain decomposition, computes the weighted volume with
-// the pair style's influence function, and carries the per-bond viscoelastic history (both
-// halves of each bond, see PairPeriLPSVisco) with the atoms, through bond compaction and in
-// restart files. Created by the pair style; not meant to be given in an input script.
+// an interface declared 'none'), stores partners sorted by bond vector so that a particle can
+// sum its bonds in an order independent of the domain decomposition (kernel generic), computes
+// the weighted volume with the pair style's influence function, and carries the per-bond
+// viscoelastic history (both halves of each bond, see PairPeriLPSVisco) with the atoms, through
+// bond compaction and in restart files; the pair style's pair kernel keeps its own copy between
+// reneighbourings and stores it back before atoms move (PRE_EXCHANGE) or are written. Created
+// by the pair style; not meant to be given in an input script.
 
 class FixPeriNeighVisco : public FixPeriNeigh {
   friend class PairPeriLPSVisco;

@@ -604,14 +604,16 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
 
   // before the family exists (the setup of the first run), contact over the whole list
   if (!fix_family->family_built()) {
-    compute_contact(eflag);
+    refresh_contact_pairs(false);
+    compute_contact_unbonded(0, atom->nlocal, 0, atom->nlocal + atom->nghost, nullptr, eflag);
+    bond_cache_generation = -1;
     return;
   }
 
   bonds_lost += 0.5 * fix_family->refresh_partner_local();
   if (fix_family->partner_local_generation != bond_cache_generation) {
     refresh_bond_cache();
-    refresh_contact_pairs();
+    refresh_contact_pairs(true);
   }
   if (update->setupflag) check_densities();
   update_relaxation_steps();
@@ -801,71 +803,6 @@ void PairPeriLPSVisco::check_finite()
                bad_all[0] != MAXTAGINT ? bad_all[0] : bad_all[1], update->ntimestep);
 }
 
-/* ----------------------------------------------------------------------
-   short-range contact between any two particles (bonded or not) closer than
-   min(0.9 r_ref, 1.35 lc), over the half neighbor list (LAMMPS peri/lps form)
-------------------------------------------------------------------------- */
-
-void PairPeriLPSVisco::compute_contact(int eflag)
-{
-  double **f = atom->f;
-  double **x = atom->x;
-  double **x0 = atom->x0;
-  double *vfrac = atom->vfrac;
-  int *type = atom->type;
-  const int nlocal = atom->nlocal;
-  const int newton_pair = force->newton_pair;
-  const int periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
-  const double contact_max = 1.35 * lattice_spacing;
-
-  const int inum = list->inum;
-  const int *ilist = list->ilist;
-  const int *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
-
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const int itype = type[i];
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const double delx = x[i][0] - x[j][0];
-      const double dely = x[i][1] - x[j][1];
-      const double delz = x[i][2] - x[j][2];
-      const double rsq = delx * delx + dely * dely + delz * delz;
-      if (rsq >= contact_max * contact_max) continue;
-      double delx0 = x0[i][0] - x0[j][0];
-      double dely0 = x0[i][1] - x0[j][1];
-      double delz0 = x0[i][2] - x0[j][2];
-      if (periodic) domain->minimum_image(delx0, dely0, delz0);
-      const double rsq0 = delx0 * delx0 + dely0 * dely0 + delz0 * delz0;
-      const double d_contact = MIN(0.9 * sqrt(rsq0), contact_max);
-      const double r = sqrt(rsq);
-      if (r >= d_contact || r <= 0.0) continue;
-
-      const ShortRangeContact &c = contact[itype][type[j]];
-      const double coeff = c.coefficient(r, d_contact);
-      const double fi = coeff * vfrac[j];
-      f[i][0] += delx * fi;
-      f[i][1] += dely * fi;
-      f[i][2] += delz * fi;
-      if (newton_pair || j < nlocal) {
-        const double fj = coeff * vfrac[i];
-        f[j][0] -= delx * fj;
-        f[j][1] -= dely * fj;
-        f[j][2] -= delz * fj;
-      }
-      double evdwl = 0.0;
-      if (eflag) {
-        const double dr = r - d_contact;
-        evdwl = 0.5 * c.stiffness * vfrac[j] * dr * dr / c.horizon;
-      }
-      if (evflag) ev_tally(i, j, nlocal, newton_pair, evdwl, 0.0, fi * vfrac[i], delx, dely, delz);
-    }
-  }
-}
-
 /* ---------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::BondList::resize(int nlocal, size_t count, bool pairs)
@@ -900,10 +837,11 @@ double PairPeriLPSVisco::contact_coefficient(int itype, int jtype, double r, dou
 
 /* ----------------------------------------------------------------------
    the pairs of the neighbor list that may touch without an intact bond between them: a
-   particle's intact partners are marked, the rest of its neighbors kept
+   particle's intact partners are marked, the rest of its neighbors kept (all of them when
+   there are no bonds yet, without_bonds = false)
 ------------------------------------------------------------------------- */
 
-void PairPeriLPSVisco::refresh_contact_pairs()
+void PairPeriLPSVisco::refresh_contact_pairs(bool without_bonds)
 {
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
@@ -923,7 +861,7 @@ void PairPeriLPSVisco::refresh_contact_pairs()
   for (int pass = 0; pass < 2; pass++) {
     for (int ii = 0; ii < inum; ii++) {
       const int i = ilist[ii];
-      for (int jj = 0; jj < npartner[i]; jj++)
+      for (int jj = 0; without_bonds && jj < npartner[i]; jj++)
         if (partner[i][jj] != 0 && local[i][jj] >= 0) contact_mark[local[i][jj]] = pass * nall + i;
       const int *jlist = firstneigh[i];
       int *out = pass ? contact_partner.data() + contact_start[i] : nullptr;

@@ -29,7 +29,9 @@ namespace LAMMPS_NS {
 // Each bond force is (t_ij + t_ji) M V_j beta, where t_ij is evaluated with particle i's
 // material, dilatation, weighted volume and history and t_ji with j's, so equal and opposite
 // forces (linear momentum) hold for any dilatation field and across materials. Both halves of
-// a bond's viscoelastic history are kept by both particles and updated identically.
+// a bond's viscoelastic history are kept by both particles. The default kernel computes each
+// bond between two local particles once for both ends (the pair list); 'kernel generic' from
+// each end, in the family's order (decomposition-independent sums).
 
 class PairPeriLPSVisco : public Pair {
   friend class FixPeriNeighVisco;
@@ -153,7 +155,6 @@ class PairPeriLPSVisco : public Pair {
   void read_material_file_coeff(int narg, char **arg);
   FILE *open_material_file(const std::string &name);
   void update_relaxation_steps();
-  void compute_contact(int eflag);
   void compute_contact_unbonded(int ilo, int ihi, int jlo, int jhi, double *f_other, int eflag);
   // threads of the bond loops: 1, or comm->nthreads in the /omp styles; each thread takes the
   // particles thread_first[t] .. thread_first[t + 1] - 1 and keeps what it adds to others
@@ -163,7 +164,7 @@ class PairPeriLPSVisco : public Pair {
   void partition_threads(int threads);
   void compute_pair_forces(int threads, int eflag);
   void dilatation_pairs(int ilo, int ihi, double *theta_beyond);
-  void refresh_contact_pairs();
+  void refresh_contact_pairs(bool without_bonds);
   double contact_coefficient(int itype, int jtype, double r, double r0_ref, double &energy) const;
   void compute_dilatation(int threads);
   template <int VISCO, int EFLAG> void compute_directed_bonds();
