@@ -41,6 +41,16 @@ using namespace PeriVisco;
 
 static const char FAMILY_FIX_ID[] = "PERI_NEIGH_VISCO";
 
+// the calling thread's number in a parallel region of the /omp styles, 0 without OpenMP
+static inline int thread_number()
+{
+#if defined(_OPENMP)
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+
 /* ---------------------------------------------------------------------- */
 
 PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
@@ -990,11 +1000,7 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
 #pragma omp parallel num_threads(threads) reduction(+ : dissipated_all)
 #endif
   {
-#if defined(_OPENMP)
-    const int t = omp_get_thread_num();
-#else
-    const int t = 0;
-#endif
+    const int t = thread_number();
     const int ilo = thread_first[t], ihi = thread_first[t + 1];
     double *own = thread_force[t].data();
     std::fill(own, own + 3 * nall, 0.0);
@@ -1247,11 +1253,7 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
 #pragma omp parallel num_threads(threads)
 #endif
     {
-#if defined(_OPENMP)
-      const int t = omp_get_thread_num();
-#else
-      const int t = 0;
-#endif
+      const int t = thread_number();
       double *own = thread_theta[t].data();
       std::fill(own, own + nlocal, 0.0);
       dilatation_pairs(thread_first[t], thread_first[t + 1], own);
@@ -1755,7 +1757,12 @@ void PairPeriLPSVisco::read_restart(FILE *fp)
 
 double PairPeriLPSVisco::memory_usage()
 {
-  double bytes = 5.0 * nmax * sizeof(double);
+  double bytes = 5.0 * nmax * sizeof(double);    // theta, particle_coef
+  for (const auto &v : thread_force) bytes += v.capacity() * sizeof(double);
+  for (const auto &v : thread_theta) bytes += v.capacity() * sizeof(double);
+  bytes += pair_history.capacity() * sizeof(double) +
+      (history_first.capacity() + history_partner_slot.capacity() + contact_start.capacity() +
+       contact_partner.capacity() + contact_mark.capacity()) * sizeof(int);
   for (const BondList *l : {&pair_bonds, &directed_bonds})
     bytes += (l->start.capacity() + l->partner.capacity() + l->slot.capacity() +
               l->partner_type.capacity()) * sizeof(int) +
