@@ -848,10 +848,10 @@ double PairPeriLPSVisco::contact_coefficient(int itype, int jtype, double r, dou
 /* ----------------------------------------------------------------------
    the pairs of the neighbor list that may touch without an intact bond between them: a
    particle's intact partners are marked, the rest of its neighbors kept (all of them when
-   there are no bonds yet, without_bonds = false)
+   there are no bonds yet: exclude_bonded false)
 ------------------------------------------------------------------------- */
 
-void PairPeriLPSVisco::refresh_contact_pairs(bool without_bonds)
+void PairPeriLPSVisco::refresh_contact_pairs(bool exclude_bonded)
 {
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
@@ -871,7 +871,7 @@ void PairPeriLPSVisco::refresh_contact_pairs(bool without_bonds)
   for (int pass = 0; pass < 2; pass++) {
     for (int ii = 0; ii < inum; ii++) {
       const int i = ilist[ii];
-      for (int jj = 0; without_bonds && jj < npartner[i]; jj++)
+      for (int jj = 0; exclude_bonded && jj < npartner[i]; jj++)
         if (partner[i][jj] != 0 && local[i][jj] >= 0) contact_mark[local[i][jj]] = pass * nall + i;
       const int *jlist = firstneigh[i];
       int *out = pass ? contact_partner.data() + contact_start[i] : nullptr;
@@ -1025,9 +1025,9 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
    the reference configuration (the influence function, the partial-volume factor and the
    partner's volume in one weight) computed once per reneighbouring, not per step, and the
    partner's local index looked up once (not atom->map() per bond and step).
-   An elastic bond between two local particles is listed once, so that its deformed length,
-   extension and force are computed once for both ends (Newton's third law); a bond with a
-   viscoelastic half is listed from both ends, each advancing the history it keeps.
+   With kernel fast a bond between two local particles is listed once, so that its deformed
+   length, extension, force and history are computed once for both ends (Newton's third law);
+   with kernel generic every bond is listed from both ends.
 ------------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::refresh_bond_cache()

@@ -115,9 +115,10 @@ class PairPeriLPSVisco : public Pair {
     std::vector<double> length0, weight, weight_partner, length;
     void resize(int nlocal, size_t count, bool pairs);
   };
-  // elastic bonds (no Prony half), each pair once: from the lower local index when both ends
-  // are local (the force goes to both), from the local end when the partner is a ghost (its
-  // owner computes the other end); viscoelastic bonds once from each end, with their history
+  // kernel fast: every bond in pair_bonds, each pair once: from the lower local index when
+  // both ends are local (the force goes to both), from the local end when the partner is a
+  // ghost (its owner computes the other end). kernel generic: every bond in directed_bonds,
+  // once from each end, each particle summing its own in the family's order
   BondList pair_bonds, directed_bonds;
   // the viscoelastic history of the pair list's bonds, [i's half, j's half] per bond in list
   // order, so that the steps stream through it; the family's copies (carried with the atoms,
@@ -164,7 +165,7 @@ class PairPeriLPSVisco : public Pair {
   void partition_threads(int threads);
   void compute_pair_forces(int threads, int eflag);
   void dilatation_pairs(int ilo, int ihi, double *theta_beyond);
-  void refresh_contact_pairs(bool without_bonds);
+  void refresh_contact_pairs(bool exclude_bonded);
   double contact_coefficient(int itype, int jtype, double r, double r0_ref, double &energy) const;
   void compute_dilatation(int threads);
   template <int VISCO, int EFLAG> void compute_directed_bonds();
