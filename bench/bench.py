@@ -4,7 +4,7 @@ in one session of this script:
 
   1. LAMMPS's examples/peri cylinder hit by an indenter (in.cylinder; same physics on both sides:
      tension-only critical stretch 5e-4, LAMMPS alpha = 0; one standard-linear-solid term
-     lambda 0.5, tau 1 ms), one core, each run repeated and the fastest kept;
+     lambda 0.5, tau 1 ms), one core;
   2. a laminated block (glass / PVB / glass, in.block) at two sizes, indented at its centre;
   3. scaling of our styles on the larger block: 1 rank, 2 MPI ranks, 1 rank x 2 OpenMP threads
      (the /omp styles);
@@ -12,6 +12,7 @@ in one session of this script:
 
 Prints the tables (ns per bond and step, ratio to LAMMPS, bytes per bond from the largest
 resident set, speed-ups) and writes them to doc/performance.md.
+Each case is run more than once, the styles taking turns, and the fastest kept.
 Usage: bench/bench.py [--quick]   (--quick: the cylinder only, fewer steps; nothing written)"""
 import json
 import os
@@ -59,15 +60,6 @@ def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False):
                 rss=(rss_kb[-1] * 1024 if rss_kb else 0))
 
 
-def fastest(repeats, *args, **kwargs):
-    best = None
-    for _ in range(repeats):
-        r = run(*args, **kwargs)
-        if best is None or r["loop"] < best["loop"]:
-            best = r
-    return best
-
-
 def ns_per_bond_step(r, bonds=None):
     return r["loop"] / ((bonds or r["bonds"]) * r["steps"]) * 1e9
 
@@ -84,21 +76,27 @@ cyl_cases = [
     ("peri/lps-visco", f"bulk {K} shear {G} horizon {DELTA} s0t {S0} lambda 0.5 tau 0.001",
      "peri/ves"),
 ]
+def keep_fastest(table, key, r):
+    if key not in table or r["loop"] < table[key]["loop"]:
+        table[key] = r
+
+
+# the styles take turns, so that a slow spell of the machine falls on all of them
 cyl, nbonds = {}, None
-for style, coeff, ref in cyl_cases:
-    r = fastest(repeats, "in.cylinder", dict(pairstyle=style, paircoeff=coeff, steps=steps),
+for rep in range(repeats):
+    for style, coeff, ref in cyl_cases:
+        r = run("in.cylinder", dict(pairstyle=style, paircoeff=coeff, steps=steps),
                 suffix_omp=style.endswith("/omp"))
-    cyl[style] = r
-    nbonds = r["bonds"] or nbonds
-    print(f"cylinder {style}: {r['loop']:.2f} s", flush=True)
-for style, coeff, ref in cyl_cases:
-    if ref:
-        cyl[style + " 2 ranks"] = fastest(repeats, "in.cylinder",
-                                          dict(pairstyle=style, paircoeff=coeff, steps=steps),
-                                          ranks=2)
-        cyl[style + " 2 threads"] = fastest(repeats, "in.cylinder",
-                                            dict(pairstyle=style + "/omp", paircoeff=coeff,
-                                                 steps=steps), threads=2, suffix_omp=True)
+        keep_fastest(cyl, style, r)
+        nbonds = r["bonds"] or nbonds
+        print(f"cylinder {style}: {r['loop']:.2f} s", flush=True)
+        if ref:
+            keep_fastest(cyl, style + " 2 ranks",
+                         run("in.cylinder", dict(pairstyle=style, paircoeff=coeff, steps=steps),
+                             ranks=2))
+            keep_fastest(cyl, style + " 2 threads",
+                         run("in.cylinder", dict(pairstyle=style + "/omp", paircoeff=coeff,
+                                                 steps=steps), threads=2, suffix_omp=True))
 
 lines = ["| style | wall s | ns per bond-step | speed-up vs LAMMPS | bytes/bond (whole process) | "
          "2 ranks | 2 threads (/omp) | total damage |", "|---|---|---|---|---|---|---|---|"]
@@ -137,21 +135,18 @@ block_styles = [
 sizes = [("small", dict(nx=50, ny=25, nz=20, steps=200)),
          ("large", dict(nx=100, ny=50, nz=40, steps=50))]
 block = {}
-for size, dims in sizes:
-    for style, coeffs, ref in block_styles:
-        r = run("in.block", dict(dims, pairstyle=style, **coeffs))
-        block[(size, style)] = r
-        print(f"block {size} {style}: {r['loop']:.2f} s", flush=True)
-    for style, coeffs, ref in block_styles:
-        if ref and size == "large":
-            block[(size, style, "2 ranks")] = run("in.block", dict(dims, pairstyle=style, **coeffs),
-                                                  ranks=2)
-            block[(size, style, "2 threads")] = run(
-                "in.block", dict(dims, pairstyle=style + "/omp", **coeffs), threads=2,
-                suffix_omp=True)
-            print(f"block {size} {style}: 2 ranks "
-                  f"{block[(size, style, '2 ranks')]['loop']:.2f} s, 2 threads "
-                  f"{block[(size, style, '2 threads')]['loop']:.2f} s", flush=True)
+for rep in range(2):
+    for size, dims in sizes:
+        for style, coeffs, ref in block_styles:
+            r = run("in.block", dict(dims, pairstyle=style, **coeffs))
+            keep_fastest(block, (size, style), r)
+            print(f"block {size} {style}: {r['loop']:.2f} s", flush=True)
+            if ref and size == "large":
+                keep_fastest(block, (size, style, "2 ranks"),
+                             run("in.block", dict(dims, pairstyle=style, **coeffs), ranks=2))
+                keep_fastest(block, (size, style, "2 threads"),
+                             run("in.block", dict(dims, pairstyle=style + "/omp", **coeffs),
+                                 threads=2, suffix_omp=True))
 
 lines = ["| block | particles x bonds | style | steps | wall s | ns per bond-step | "
          "speed-up vs LAMMPS | bytes/bond (whole process) |", "|---|---|---|---|---|---|---|---|"]
@@ -231,10 +226,11 @@ def full_plate_section():
 doc = os.path.join(top, "doc", "performance.md")
 with open(doc, "w") as fp:
     fp.write(
-        "# Performance\n\nRegenerate with `bench/bench.py` (after `scripts/build.sh`; about 15 "
+        "# Performance\n\nRegenerate with `bench/bench.py` (after `scripts/build.sh`; about 25 "
         f"minutes). Measured {time.strftime('%Y-%m-%d')} on this project's 2-core machine "
-        "(a virtual machine whose speed varies by up to 30 % from run to run: the cylinder runs are "
-        "repeated three times and the fastest kept). OMP_NUM_THREADS=1 unless stated. Bytes per "
+        "(a virtual machine whose speed varies by up to 30 % from run to run: the styles take turns, "
+        "the cylinder three times and the block twice, and the fastest of each is kept). "
+        "OMP_NUM_THREADS=1 unless stated. Bytes per "
         "bond: the largest resident set of the whole process (atoms, lists, LAMMPS) over the "
         "bonds.\n\n"
         f"## LAMMPS's examples/peri cylinder\n\n3487 particles, {nbonds:,} bonds, {steps} steps "
