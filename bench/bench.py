@@ -31,12 +31,15 @@ base_env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1",
                 LAMMPS_POTENTIALS=os.path.join(top, "potentials"))
 
 
-def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False):
+def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False, sf=False):
     """One LAMMPS run; returns loop time, bonds, steps, last thermo line, largest RSS (bytes,
-    all ranks together)"""
+    all ranks together). suffix_omp: package omp with 'threads' threads (the inputs name the
+    /omp style); sf: also -sf omp (for inputs that name the plain styles)"""
     cmd = [lmp, "-in", inp, "-log", "none"]
     for k, v in variables.items():
         cmd += ["-var", k, str(v)]
+    if sf:
+        cmd += ["-sf", "omp"]
     if suffix_omp:
         cmd += ["-pk", "omp", str(threads)]
     if ranks > 1:
@@ -180,7 +183,7 @@ beam = {}
 with tempfile.TemporaryDirectory() as out:
     for label, threads in (("1 core", 1), ("2 threads (/omp)", 2)):
         beam[label] = run("in.lg-beam", dict(out=out), cwd=beam_dir, threads=threads,
-                          suffix_omp=threads > 1)
+                          suffix_omp=threads > 1, sf=threads > 1)
         print(f"beam {label}: {beam[label]['loop']:.1f} s", flush=True)
 b1 = beam["1 core"]
 beam_text = (f"examples/lg-beam/in.lg-beam at the paper's resolution (dx 1.5 mm, horizon 4.5 mm, "
