@@ -347,7 +347,7 @@ TEST(PairPeriLPSVisco, HistoryIsRankCountIndependentAndRestarts)
     const double tolerance = generic ? 0.0 : 1.0e-12 * LC;
     char file[64];
     snprintf(file, sizeof(file), "peri_visco_restart_%d.bin", world_size());
-    std::vector<double> x_world, x_restart, d_world;
+    std::vector<double> x_world, x_restart;
     {
       Instance world;
       world.commands(d);
