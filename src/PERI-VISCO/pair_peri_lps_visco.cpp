@@ -1452,50 +1452,41 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
       }
 
       const double s = (r > 0.0) ? -(t_i + t_j) / r : 0.0;
-      const double f_i = s * weight[b];
+      double f_i = s * weight[b], f_j = s * weight_partner[b];
+      if (r < contact_max && r < 0.9 * bond0) {
+        // a bonded pair pressed together also gets the short-range contact force (as any two
+        // particles do), along the bond like its own; its energy here, its virial with the bond's
+        double energy;
+        const double c = contact_coefficient(itype, jtype, r, bond0, energy);
+        f_i += c * vfrac[j];
+        f_j += c * vfrac[i];
+        if (EVFLAG && eflag_either)
+          ev_tally(i, j, nlocal, 0, energy * vfrac[j], 0.0, 0.0, delx, dely, delz);
+      }
       fx += delx * f_i;
       fy += dely * f_i;
       fz += delz * f_i;
-      const double f_j = s * weight_partner[b];
-      // j > i: a later particle of this share, one beyond it (another thread's), or a ghost
-      double *f_partner = (j < ihi) ? fp + 3 * j : (local_j ? f_beyond + 3 * j : nullptr);
       if (local_j) {
+        // j > i: a later particle of this share, one beyond it (another thread's)
+        double *f_partner = (j < ihi) ? fp + 3 * j : f_beyond + 3 * j;
         f_partner[0] -= delx * f_j;
         f_partner[1] -= dely * f_j;
         f_partner[2] -= delz * f_j;
       }
-      if (r < contact_max && r < 0.9 * bond0) {
-        // short-range contact of a bonded pair pressed together (as between any two particles)
-        double energy;
-        const double c = contact_coefficient(itype, jtype, r, bond0, energy);
-        fx += delx * c * vfrac[j];
-        fy += dely * c * vfrac[j];
-        fz += delz * c * vfrac[j];
-        if (local_j) {
-          f_partner[0] -= delx * c * vfrac[i];
-          f_partner[1] -= dely * c * vfrac[i];
-          f_partner[2] -= delz * c * vfrac[i];
-        }
-        if (EVFLAG && evflag)
-          ev_tally(i, j, nlocal, 0, eflag_either ? energy * vfrac[j] : 0.0, 0.0,
-                   c * vfrac[j] * vfrac[i], delx, dely, delz);
+      if (EVFLAG && vflag_either) {
+        ev_tally(i, i, nlocal, 0, 0.0, 0.0, 0.5 * f_i * vfrac[i], delx, dely, delz);
+        if (local_j) ev_tally(j, j, nlocal, 0, 0.0, 0.0, 0.5 * f_j * vfrac[j], delx, dely, delz);
       }
       if (slot[b] < 0) continue;
-      if (EVFLAG) {
+      if (EVFLAG && eflag_either) {
         // deviatoric strain energy density of each half (Silling et al. 2007, Eq. 95)
-        if (eflag_either) {
-          energy_i += 7.5 * ci[1] * half[itype].energy(h, ed_i) * weight[b];
-          if (local_j) {
-            const double energy_j =
-                7.5 * cj[1] * half[jtype].energy(h ? h + stride_half : nullptr, ed_j) *
-                weight_partner[b];
-            if (eflag_global) eng_vdwl += energy_j;
-            if (eflag_atom) eatom[j] += energy_j;
-          }
-        }
-        if (vflag_either) {
-          ev_tally(i, i, nlocal, 0, 0.0, 0.0, 0.5 * f_i * vfrac[i], delx, dely, delz);
-          if (local_j) ev_tally(j, j, nlocal, 0, 0.0, 0.0, 0.5 * f_j * vfrac[j], delx, dely, delz);
+        energy_i += 7.5 * ci[1] * half[itype].energy(h, ed_i) * weight[b];
+        if (local_j) {
+          const double energy_j =
+              7.5 * cj[1] * half[jtype].energy(h ? h + stride_half : nullptr, ed_j) *
+              weight_partner[b];
+          if (eflag_global) eng_vdwl += energy_j;
+          if (eflag_atom) eatom[j] += energy_j;
         }
       }
       const int broken = failure_i[jtype].check(e, bond0);
@@ -1595,21 +1586,16 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
         t_j -= 15.0 * cj[1] * half[jtype].advance(h + stride_half, ed_j, advance, 0.0, nullptr);
       }
 
-      const double fbond = (r > 0.0) ? -(t_i + t_j) * w / r : 0.0;
+      double fbond = (r > 0.0) ? -(t_i + t_j) * w / r : 0.0;
+      if (r < contact_max && r < 0.9 * bond0) {
+        // contact of a bonded pair pressed together, i's side (j takes its own), along the bond
+        double energy;
+        fbond += contact_coefficient(itype, jtype, r, bond0, energy) * vfrac[j];
+        if (EFLAG) ev_tally(i, i, nlocal, 0, 0.5 * energy * vfrac[j], 0.0, 0.0, delx, dely, delz);
+      }
       fx += delx * fbond;
       fy += dely * fbond;
       fz += delz * fbond;
-      if (r < contact_max && r < 0.9 * bond0) {
-        // short-range contact of a bonded pair pressed together, i's side (j takes its own)
-        double energy;
-        const double c = contact_coefficient(itype, jtype, r, bond0, energy);
-        fx += delx * c * vfrac[j];
-        fy += dely * c * vfrac[j];
-        fz += delz * c * vfrac[j];
-        if (evflag)
-          ev_tally(i, i, nlocal, 0, EFLAG ? 0.5 * energy * vfrac[j] : 0.0, 0.0,
-                   0.5 * c * vfrac[j] * vfrac[i], delx, dely, delz);
-      }
 
       // deviatoric strain energy density of i's half (Silling et al. 2007, Eq. 95)
       if (EFLAG && slot[b] >= 0) energy_dev += 7.5 * ci[1] * half[itype].energy(h, ed_i) * w;
