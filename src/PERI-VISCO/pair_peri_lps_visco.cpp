@@ -595,6 +595,10 @@ void PairPeriLPSVisco::update_relaxation_steps()
     half.step = deviatoric_step[k].data();
     half.modulus = deviatoric_modulus[k].data();
     half.long_term_shear = materials[k].long_term_shear();
+    if (half.n == 1) {
+      half.single_step = half.step[0];
+      half.single_modulus = half.modulus[0];
+    }
   }
 }
 
@@ -825,6 +829,7 @@ void PairPeriLPSVisco::BondList::resize(int nlocal, size_t count, bool pairs)
   weight.resize(count);
   weight_partner.resize(pairs ? count : 0);
   length.resize(count);
+  inverse_length.resize(count);
 }
 
 /* ----------------------------------------------------------------------
@@ -863,6 +868,12 @@ void PairPeriLPSVisco::refresh_contact_pairs(bool exclude_bonded)
   contact_start.assign(nlocal + 1, 0);
   contact_partner.clear();
   std::vector<int> count(nlocal, 0);
+  // pairs farther apart than the contact distance plus the skin cannot touch before the next
+  // reneighbouring (no particle moves more than half the skin until then), so that the
+  // per-step loop does not go through the shell of neighbours between that and the cutoff
+  const double reach = 1.35 * lattice_spacing + neighbor->skin;
+  const double reach_sq = reach * reach;
+  double **x = atom->x;
   const int inum = list->inum;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
@@ -879,6 +890,10 @@ void PairPeriLPSVisco::refresh_contact_pairs(bool exclude_bonded)
       for (int k = 0; k < numneigh[i]; k++) {
         const int j = jlist[k] & NEIGHMASK;
         if (contact_mark[j] == pass * nall + i) continue;
+        const double delx = x[i][0] - x[j][0];
+        const double dely = x[i][1] - x[j][1];
+        const double delz = x[i][2] - x[j][2];
+        if (delx * delx + dely * dely + delz * delz >= reach_sq) continue;
         if (pass) out[n] = j;
         n++;
       }
@@ -983,13 +998,17 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
 {
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
-  const bool visco = !pair_history.empty();
+  // 0: no history, 1: at most one Prony term per material (the loop without the terms' loop),
+  // 2: the general series
+  const int visco = pair_history.empty() ? 0 : (deviatoric_terms_max() == 1 ? 1 : 2);
   const bool ev = eflag || vflag_either;
   if (threads == 1) {
     compute_contact_unbonded(0, nlocal, 0, nall, nullptr, eflag);
     double dissipated;
-    if (visco) dissipated = ev ? compute_pair_bonds<1, 1>(0, nlocal, nullptr)
-                               : compute_pair_bonds<1, 0>(0, nlocal, nullptr);
+    if (visco == 1) dissipated = ev ? compute_pair_bonds<1, 1>(0, nlocal, nullptr)
+                                    : compute_pair_bonds<1, 0>(0, nlocal, nullptr);
+    else if (visco == 2) dissipated = ev ? compute_pair_bonds<2, 1>(0, nlocal, nullptr)
+                                         : compute_pair_bonds<2, 0>(0, nlocal, nullptr);
     else dissipated = ev ? compute_pair_bonds<0, 1>(0, nlocal, nullptr)
                          : compute_pair_bonds<0, 0>(0, nlocal, nullptr);
     energy_dissipated += dissipated;
@@ -1005,8 +1024,9 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
     double *own = thread_force[t].data();
     std::fill(own, own + 3 * nall, 0.0);
     compute_contact_unbonded(ilo, ihi, ilo, ihi, own, 0);
-    dissipated_all += visco ? compute_pair_bonds<1, 0>(ilo, ihi, own)
-                            : compute_pair_bonds<0, 0>(ilo, ihi, own);
+    if (visco == 1) dissipated_all += compute_pair_bonds<1, 0>(ilo, ihi, own);
+    else if (visco == 2) dissipated_all += compute_pair_bonds<2, 0>(ilo, ihi, own);
+    else dissipated_all += compute_pair_bonds<0, 0>(ilo, ihi, own);
 #if defined(_OPENMP)
 #pragma omp barrier
 #endif
@@ -1208,14 +1228,17 @@ void PairPeriLPSVisco::find_partner_slots()
 
 void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
 {
-  const double *xp = atom->x[0];
+  const double *_noalias xp = atom->x[0];
   const int nlocal = atom->nlocal;
-  const int *start = pair_bonds.start.data();
-  const int *partner_index = pair_bonds.partner.data();
-  const double *length0 = pair_bonds.length0.data();
-  const double *weight = pair_bonds.weight.data();
-  const double *weight_partner = pair_bonds.weight_partner.data();
-  double *length = pair_bonds.length.data();
+  const int *_noalias start = pair_bonds.start.data();
+  const int *_noalias partner_index = pair_bonds.partner.data();
+  const double *_noalias length0 = pair_bonds.length0.data();
+  const double *_noalias weight = pair_bonds.weight.data();
+  const double *_noalias weight_partner = pair_bonds.weight_partner.data();
+  double *_noalias length = pair_bonds.length.data();
+  double *_noalias inverse_length = pair_bonds.inverse_length.data();
+  double *_noalias dilatation = theta;
+  double *_noalias dilatation_other = theta_beyond;
   for (int i = ilo; i < ihi; i++) {
     const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
     double sum = 0.0;
@@ -1226,13 +1249,15 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
       const double delz = zi - xp[3 * j + 2];
       const double r = sqrt(delx * delx + dely * dely + delz * delz);
       length[b] = r;
+      // the force pass multiplies by it: a division there would sit on its critical path
+      inverse_length[b] = (r > 0.0) ? 1.0 / r : 0.0;
       const double term = length0[b] * bond_extension(r, length0[b]);
       sum += weight[b] * term;
       // j > i: a later particle, of this share or beyond it
-      if (j < ihi) theta[j] += weight_partner[b] * term;
-      else if (j < nlocal) theta_beyond[j] += weight_partner[b] * term;
+      if (j < ihi) dilatation[j] += weight_partner[b] * term;
+      else if (j < nlocal) dilatation_other[j] += weight_partner[b] * term;
     }
-    theta[i] += sum;
+    dilatation[i] += sum;
   }
 }
 
@@ -1276,6 +1301,7 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
     const double *length0 = directed_bonds.length0.data();
     const double *weight = directed_bonds.weight.data();
     double *length = directed_bonds.length.data();
+    double *inverse_length = directed_bonds.inverse_length.data();
     for (int i = 0; i < nlocal; i++) {
       if (start[i] == start[i + 1]) continue;
       const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
@@ -1287,6 +1313,7 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
         const double delz = zi - x[j][2];
         const double r = sqrt(delx * delx + dely * dely + delz * delz);
         length[b] = r;
+        inverse_length[b] = (r > 0.0) ? 1.0 / r : 0.0;
         sum += weight[b] * length0[b] * bond_extension(r, length0[b]);
       }
       theta[i] += sum;
@@ -1384,24 +1411,28 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
 template <int VISCO, int EVFLAG>
 double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
 {
-  double *fp = atom->f[0];
-  const double *xp = atom->x[0];
+  // _noalias (LAMMPS's restrict): the force and history stores do not alias what the loop
+  // reads, so that the compiler keeps the particle's coefficients and positions in registers
+  double *_noalias fp = atom->f[0];
+  double *_noalias f_other = f_beyond;
+  const double *_noalias xp = atom->x[0];
   const double *vfrac = atom->vfrac;
   const int *type = atom->type;
   const int nlocal = atom->nlocal;
-  const double *coef = particle_coef[0];
-  const int *start = pair_bonds.start.data();
-  const int *partner_index = pair_bonds.partner.data();
-  const int *slot = pair_bonds.slot.data();
-  const int *history_partner = history_partner_slot.data();
-  const int *first_history = history_first.data();
-  double *history = pair_history.data();
+  const double *_noalias coef = particle_coef[0];
+  const int *_noalias start = pair_bonds.start.data();
+  const int *_noalias partner_index = pair_bonds.partner.data();
+  const int *_noalias slot = pair_bonds.slot.data();
+  const int *_noalias history_partner = history_partner_slot.data();
+  const int *_noalias first_history = history_first.data();
+  double *_noalias history = pair_history.data();
   if (VISCO) pair_history_unstored = true;
-  const int *partner_type = pair_bonds.partner_type.data();
-  const double *length0 = pair_bonds.length0.data();
-  const double *weight = pair_bonds.weight.data();
-  const double *weight_partner = pair_bonds.weight_partner.data();
-  const double *length = pair_bonds.length.data();
+  const int *_noalias partner_type = pair_bonds.partner_type.data();
+  const double *_noalias length0 = pair_bonds.length0.data();
+  const double *_noalias weight = pair_bonds.weight.data();
+  const double *_noalias weight_partner = pair_bonds.weight_partner.data();
+  const double *_noalias length = pair_bonds.length.data();
+  const double *_noalias inverse_length = pair_bonds.inverse_length.data();
   const double contact_max = 1.35 * lattice_spacing;
   const DeviatoricHalf *half = deviatoric_half.data();
 
@@ -1442,16 +1473,21 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
         if (slot[b] >= 0) {
           // [i's half, j's half]; the dissipation of j's half here too when j is local
           h = history + (size_t) n * 2 * stride_half;
-          t_i -= 15.0 * ci[1] *
-              half[itype].advance(h, ed_i, advance, 15.0 * ci[1] * weight[b], &dissipated);
-          t_j -= 15.0 * cj[1] *
-              half[jtype].advance(h + stride_half, ed_j, advance,
-                                  15.0 * cj[1] * weight_partner[b],
-                                  history_partner[n] >= 0 ? &dissipated : nullptr);
+          const double scale_i = 15.0 * ci[1] * weight[b];
+          const double scale_j = history_partner[n] >= 0 ? 15.0 * cj[1] * weight_partner[b] : 0.0;
+          if (VISCO == 1) {
+            t_i -= 15.0 * ci[1] * half[itype].advance_single(h, ed_i, advance, scale_i, dissipated);
+            t_j -= 15.0 * cj[1] *
+                half[jtype].advance_single(h + stride_half, ed_j, advance, scale_j, dissipated);
+          } else {
+            t_i -= 15.0 * ci[1] * half[itype].advance(h, ed_i, advance, scale_i, dissipated);
+            t_j -= 15.0 * cj[1] *
+                half[jtype].advance(h + stride_half, ed_j, advance, scale_j, dissipated);
+          }
         }
       }
 
-      const double s = (r > 0.0) ? -(t_i + t_j) / r : 0.0;
+      const double s = -(t_i + t_j) * inverse_length[b];
       double f_i = s * weight[b], f_j = s * weight_partner[b];
       if (r < contact_max && r < 0.9 * bond0) {
         // a bonded pair pressed together also gets the short-range contact force (as any two
@@ -1468,7 +1504,7 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
       fz += delz * f_i;
       if (local_j) {
         // j > i: a later particle of this share, one beyond it (another thread's)
-        double *f_partner = (j < ihi) ? fp + 3 * j : f_beyond + 3 * j;
+        double *f_partner = (j < ihi) ? fp + 3 * j : f_other + 3 * j;
         f_partner[0] -= delx * f_j;
         f_partner[1] -= dely * f_j;
         f_partner[2] -= delz * f_j;
@@ -1535,6 +1571,7 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
   const double *length0 = directed_bonds.length0.data();
   double *weight = directed_bonds.weight.data();
   const double *length = directed_bonds.length.data();
+  const double *inverse_length = directed_bonds.inverse_length.data();
 
   const double contact_max = 1.35 * lattice_spacing;
   const DeviatoricHalf *half = deviatoric_half.data();
@@ -1542,6 +1579,7 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
   const int stride_half = fix_family->history_per_bond / 2;
   const bigint history_step = fix_family->history_step;
   const bool advance = VISCO && history_step >= 0 && update->ntimestep != history_step;
+  double dissipated = 0.0;
 
   for (int i = 0; i < nlocal; i++) {
     const double *ci = coef[i];
@@ -1582,11 +1620,11 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
         // h[0..stride_half): i's half [ed_old, eb_1..], then j's half; the dissipation of
         // i's own half only
         h = fix_family->bond_history[i].data() + jj * 2 * stride_half;
-        t_i -= 15.0 * ci[1] * half[itype].advance(h, ed_i, advance, 15.0 * ci[1] * w, &energy_dissipated);
-        t_j -= 15.0 * cj[1] * half[jtype].advance(h + stride_half, ed_j, advance, 0.0, nullptr);
+        t_i -= 15.0 * ci[1] * half[itype].advance(h, ed_i, advance, 15.0 * ci[1] * w, dissipated);
+        t_j -= 15.0 * cj[1] * half[jtype].advance(h + stride_half, ed_j, advance, 0.0, dissipated);
       }
 
-      double fbond = (r > 0.0) ? -(t_i + t_j) * w / r : 0.0;
+      double fbond = -(t_i + t_j) * w * inverse_length[b];
       if (r < contact_max && r < 0.9 * bond0) {
         // contact of a bonded pair pressed together, i's side (j takes its own), along the bond
         double energy;
@@ -1625,6 +1663,7 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
       if (eflag_atom) eatom[i] += w;
     }
   }
+  energy_dissipated += dissipated;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -1753,7 +1792,7 @@ double PairPeriLPSVisco::memory_usage()
     bytes += (l->start.capacity() + l->partner.capacity() + l->slot.capacity() +
               l->partner_type.capacity()) * sizeof(int) +
         (l->length0.capacity() + l->weight.capacity() + l->weight_partner.capacity() +
-         l->length.capacity()) * sizeof(double);
+         l->length.capacity() + l->inverse_length.capacity()) * sizeof(double);
   return bytes;
 }
 

@@ -109,10 +109,10 @@ class PairPeriLPSVisco : public Pair {
   // partner's local index, its slot jj in i's family (-1 - jj once broken), partner type,
   // reference length, weight omega beta V_j (0 once broken), for a list of pairs also the
   // partner's weight omega beta V_i, and the deformed length of the step (from the dilatation
-  // pass, reused by the force pass)
+  // pass, reused by the force pass, with its inverse)
   struct BondList {
     std::vector<int> start, partner, slot, partner_type;
-    std::vector<double> length0, weight, weight_partner, length;
+    std::vector<double> length0, weight, weight_partner, length, inverse_length;
     void resize(int nlocal, size_t count, bool pairs);
   };
   // kernel fast: every bond in pair_bonds, each pair once: from the lower local index when

@@ -129,22 +129,44 @@ namespace PeriVisco {
     // One half of a bond's history hs = [ed_old, eb_1 .. eb_n]: advanced to the deviatoric
     // extension ed when 'advance' (Mitchell 2011, Eq. 21), ed kept as the next ed_old; returns
     // sum_k G_k eb_k. The dashpots' work, trapezoidal in time and times 'scale' (15 w / m of
-    // the half), is added to *dissipated when given.
-    double advance(double *hs, double ed, bool advance, double scale, double *dissipated) const
+    // the half; 0 where another process or end counts it), is added to 'dissipated', which the
+    // caller keeps in a local variable (a register, not a store and reload per bond)
+    double advance(double *hs, double ed, bool advance, double scale, double &dissipated) const
     {
       double relaxed = 0.0;
+      const double ed_old = hs[0];
       for (int k = 0; k < n; k++) {
-        double &eb = hs[1 + k];
+        double eb = hs[1 + k];
         if (advance) {
-          const double eb_new = step[k].advance(hs[0], ed, eb);
-          if (dissipated)
-            *dissipated += modulus[k] * scale * 0.5 * ((hs[0] - eb) + (ed - eb_new)) * (eb_new - eb);
+          const double eb_new = step[k].advance(ed_old, ed, eb);
+          dissipated += modulus[k] * scale * 0.5 * ((ed_old - eb) + (ed - eb_new)) * (eb_new - eb);
           eb = eb_new;
+          hs[1 + k] = eb;
         }
         relaxed += modulus[k] * eb;
       }
       hs[0] = ed;
       return relaxed;
+    }
+    // The same for a series of at most one term (the standard linear solid of the paper),
+    // without the loop and its pointers: single_step and single_modulus are those of the term,
+    // and zero for an elastic half (its eb stays 0 and adds nothing). Same arithmetic as
+    // advance() for n = 1.
+    RelaxationStep single_step;    // decay 1, relaxed 0, beta 0: nothing moves
+    double single_modulus = 0.0;
+    double advance_single(double *hs, double ed, bool advance, double scale,
+                          double &dissipated) const
+    {
+      const double ed_old = hs[0];
+      double eb = hs[1];
+      if (advance) {
+        const double eb_new = single_step.advance(ed_old, ed, eb);
+        dissipated += single_modulus * scale * 0.5 * ((ed_old - eb) + (ed - eb_new)) * (eb_new - eb);
+        eb = eb_new;
+        hs[1] = eb;
+      }
+      hs[0] = ed;
+      return single_modulus * eb;
     }
     // deviatoric strain energy of the half per 7.5 w / m (Silling et al. 2007, Eq. 95):
     // G_inf ed^2 + sum_k G_k (ed - eb_k)^2; hs = nullptr: no history (elastic)
