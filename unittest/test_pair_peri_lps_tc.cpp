@@ -69,6 +69,48 @@ TEST(PairPeriLPSTC, AgreesWithLammpsPeriLPS)
   EXPECT_GT(total, 1.0);
 }
 
+// Two blocks with a gap wider than the horizon (no bonds between them) thrown at each other:
+// only the short-range contact of unbonded pairs acts between them, and its list is rebuilt
+// at each reneighbouring from pairs within 1.35 lc plus the skin. Same motion as LAMMPS's
+// peri/lps (contact over its whole neighbor list), before, during and after the impact.
+TEST(PairPeriLPSTC, ContactOfSeparateBodiesAgreesWithLammpsPeriLPS)
+{
+  auto deck = [](const std::string &pair_lines) {
+    return std::string("units si\nboundary s s s\natom_style peri\natom_modify map array\n") +
+        fmt::format("lattice sc {:.17g}\n", LC) +
+        "region box block 0 16 0 4 0 4\n"
+        "create_box 1 box\n"
+        "region a block 0 6 INF INF INF INF\n"
+        "region b block 10 16 INF INF INF INF\n"
+        "create_atoms 1 region a\n"
+        "create_atoms 1 region b\n"
+        "group a region a\n"
+        "group b region b\n"
+        "set group all density 2500\n" +
+        fmt::format("set group all volume {:.17g}\n", LC * LC * LC) + pair_lines +
+        "timestep 2.0e-8\n"
+        "fix 1 all nve\n"
+        "thermo 0\n"
+        "velocity a set 200 0 0 units box\n"
+        "velocity b set -200 0 0 units box\n"
+        "variable va equal vcm(a,x)\n";
+  };
+  Instance ours, lammps;
+  ours.commands(deck(fmt::format("pair_style peri/lps-tc\npair_coeff * * bulk {} shear {} "
+                                 "horizon {}\n", K_GLASS, G_GLASS, HORIZON)));
+  lammps.commands(deck(fmt::format("pair_style peri/lps\npair_coeff * * {} {} {} 1.0 0.0\n",
+                                   K_GLASS, G_GLASS, HORIZON)));
+  for (int stage = 0; stage < 6; stage++) {
+    ours.command("run 100");
+    lammps.command("run 100");
+    auto x_ours = ours.gather("x", 3), x_lammps = lammps.gather("x", 3);
+    EXPECT_LT(max_abs_diff(x_ours, x_lammps), 1.0e-12 * LC) << "after " << (stage + 1) * 100;
+  }
+  // the blocks met (3 lc to close at 400 m/s: 375 steps) and pushed each other back
+  EXPECT_LT(ours.equal("v_va"), 100.0);
+  EXPECT_NEAR(ours.equal("v_va"), lammps.equal("v_va"), 1.0e-9 * 200.0);
+}
+
 // Uniaxial stretch e along x: x-aligned bonds have stretch exactly e, all others less.
 // Just above s0t every x-aligned bond breaks in tension, just below none does; the same for
 // -s0c in compression.
