@@ -3,7 +3,7 @@
 # Builds LAMMPS (PERI, PLUGIN, OPENMP, MPI) as a shared library with the PERI-VISCO styles
 # registered in it (so `lmp` knows them without `plugin load`), the same sources again as a
 # plugin (`plugin load peri-visco.so`) for other LAMMPS builds of the same version, and the tests.
-cmake_minimum_required(VERSION 3.16)
+cmake_minimum_required(VERSION 3.18)
 project(peri-visco CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -70,6 +70,16 @@ target_compile_definitions(lammps PRIVATE PERI_VISCO_LAMMPS_VERSION=${PERI_VISCO
 
 add_custom_target(peri-visco-lmp ALL DEPENDS lmp lammps)
 
+# the bond loops' square roots and divisions as SIMD loops: math functions need not set errno,
+# and selects on floating-point compares may be evaluated on both sides (no trap handlers).
+# Neither changes a result (no reassociation, no fast-math); applied to these sources only.
+set(PERI_VISCO_MATH_OPTIONS "")
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set(PERI_VISCO_MATH_OPTIONS -fno-math-errno -fno-trapping-math)
+endif()
+set_source_files_properties(${PERI_VISCO_SOURCES} TARGET_DIRECTORY lammps
+  PROPERTIES COMPILE_OPTIONS "${PERI_VISCO_MATH_OPTIONS}")
+
 # ---- the plugin: the same sources, loaded with `plugin load` ---------------------------------
 if(PERI_VISCO_BUILD_PLUGIN)
   find_package(MPI REQUIRED COMPONENTS CXX)
@@ -79,6 +89,7 @@ if(PERI_VISCO_BUILD_PLUGIN)
   target_compile_definitions(peri-visco-plugin PRIVATE LAMMPS_SMALLBIG LAMMPS_EXCEPTIONS
     PERI_VISCO_LAMMPS_VERSION=${PERI_VISCO_LAMMPS_VERSION})
   target_link_libraries(peri-visco-plugin PRIVATE MPI::MPI_CXX)
+  target_compile_options(peri-visco-plugin PRIVATE ${PERI_VISCO_MATH_OPTIONS})
   # the /omp styles' threads
   find_package(OpenMP COMPONENTS CXX)
   if(OpenMP_CXX_FOUND)

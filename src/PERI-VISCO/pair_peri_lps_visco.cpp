@@ -40,6 +40,8 @@ using namespace LAMMPS_NS;
 using namespace PeriVisco;
 
 static const char FAMILY_FIX_ID[] = "PERI_NEIGH_VISCO";
+// bonds per particle taken at a time by the dilatation pass's SIMD loop (a stack buffer)
+static constexpr int TERM_CHUNK = 64;
 
 // the calling thread's number in a parallel region of the /omp styles, 0 without OpenMP
 static inline int thread_number()
@@ -1239,23 +1241,36 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
   double *_noalias inverse_length = pair_bonds.inverse_length.data();
   double *_noalias dilatation = theta;
   double *_noalias dilatation_other = theta_beyond;
+  // three loops per particle: the gather of the squared lengths, then their square roots and
+  // inverses (no gather, no scatter: the compiler's SIMD loop), then the sums; the same
+  // operations in the same order as one loop, a quarter of the time of the scalar roots
+  double term[TERM_CHUNK];
   for (int i = ilo; i < ihi; i++) {
     const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
     double sum = 0.0;
-    for (int b = start[i]; b < start[i + 1]; b++) {
-      const int j = partner_index[b];
-      const double delx = xi - xp[3 * j];
-      const double dely = yi - xp[3 * j + 1];
-      const double delz = zi - xp[3 * j + 2];
-      const double r = sqrt(delx * delx + dely * dely + delz * delz);
-      length[b] = r;
-      // the force pass multiplies by it: a division there would sit on its critical path
-      inverse_length[b] = (r > 0.0) ? 1.0 / r : 0.0;
-      const double term = length0[b] * bond_extension(r, length0[b]);
-      sum += weight[b] * term;
-      // j > i: a later particle, of this share or beyond it
-      if (j < ihi) dilatation[j] += weight_partner[b] * term;
-      else if (j < nlocal) dilatation_other[j] += weight_partner[b] * term;
+    for (int first = start[i]; first < start[i + 1]; first += TERM_CHUNK) {
+      const int last = MIN(first + TERM_CHUNK, start[i + 1]);
+      for (int b = first; b < last; b++) {
+        const int j = partner_index[b];
+        const double delx = xi - xp[3 * j];
+        const double dely = yi - xp[3 * j + 1];
+        const double delz = zi - xp[3 * j + 2];
+        length[b] = delx * delx + dely * dely + delz * delz;
+      }
+      for (int b = first; b < last; b++) {
+        const double r = sqrt(length[b]);
+        length[b] = r;
+        // the force pass multiplies by it: a division there would sit on its critical path
+        inverse_length[b] = inverse_or_zero(r);
+        term[b - first] = length0[b] * bond_extension(r, length0[b]);
+      }
+      for (int b = first; b < last; b++) {
+        const int j = partner_index[b];
+        sum += weight[b] * term[b - first];
+        // j > i: a later particle, of this share or beyond it
+        if (j < ihi) dilatation[j] += weight_partner[b] * term[b - first];
+        else if (j < nlocal) dilatation_other[j] += weight_partner[b] * term[b - first];
+      }
     }
     dilatation[i] += sum;
   }
@@ -1313,7 +1328,7 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
         const double delz = zi - x[j][2];
         const double r = sqrt(delx * delx + dely * dely + delz * delz);
         length[b] = r;
-        inverse_length[b] = (r > 0.0) ? 1.0 / r : 0.0;
+        inverse_length[b] = inverse_or_zero(r);
         sum += weight[b] * length0[b] * bond_extension(r, length0[b]);
       }
       theta[i] += sum;

@@ -24,7 +24,16 @@ namespace PeriVisco {
   inline double bond_extension(double r, double r0)
   {
     const double e = r - r0;
-    return (std::fabs(e) < 2.2204e-16) ? 0.0 : e;
+    const double magnitude = std::fabs(e);
+    return (magnitude < 2.2204e-16) ? 0.0 : e;
+  }
+
+  // 1 / r, and 0 for particles at the same place (no direction, no force); written with
+  // selects instead of a branch, so that a loop of it can be a SIMD loop
+  inline double inverse_or_zero(double r)
+  {
+    const bool positive = r > 0.0;
+    return (positive ? 1.0 : 0.0) / (positive ? r : 1.0);
   }
 
   // beta_ij: fraction of the partner's volume inside the horizon, LAMMPS's linear ramp over
