@@ -229,10 +229,12 @@ def full_plate_section():
 doc = os.path.join(top, "doc", "performance.md")
 with open(doc, "w") as fp:
     fp.write(
-        "# Performance\n\nRegenerate with `bench/bench.py` (after `scripts/build.sh`; about 25 "
+        "# Performance\n\nRegenerate with `bench/bench.py` (after `scripts/build.sh`; 25-40 "
         f"minutes). Measured {time.strftime('%Y-%m-%d')} on this project's 2-core machine "
         "(a virtual machine whose speed varies by up to 30 % from run to run: the styles take turns, "
-        "the cylinder three times and the block twice, and the fastest of each is kept). "
+        "the cylinder three times and the block twice, and the fastest of each is kept; between "
+        "days it has differed by 2-3x in absolute time: LAMMPS's peri/lps on the cylinder, first "
+        f"table, is the yardstick of this run, {cyl['peri/lps']['loop']:.1f} s). "
         "OMP_NUM_THREADS=1 unless stated. Bytes per "
         "bond: the largest resident set of the whole process (atoms, lists, LAMMPS) over the "
         "bonds.\n\n"

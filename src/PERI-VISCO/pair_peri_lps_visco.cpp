@@ -1242,8 +1242,8 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
   double *_noalias dilatation = theta;
   double *_noalias dilatation_other = theta_beyond;
   // three loops per particle: the gather of the squared lengths, then their square roots and
-  // inverses (no gather, no scatter: the compiler's SIMD loop), then the sums; the same
-  // operations in the same order as one loop, a quarter of the time of the scalar roots
+  // inverses (no gather, no scatter: the compiler's SIMD loop, two bonds at a time with the
+  // baseline SSE2), then the sums; the same operations in the same order as one loop
   double term[TERM_CHUNK];
   for (int i = ilo; i < ihi; i++) {
     const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];

@@ -170,7 +170,8 @@ namespace PeriVisco {
       double eb = hs[1];
       if (advance) {
         const double eb_new = single_step.advance(ed_old, ed, eb);
-        dissipated += single_modulus * scale * 0.5 * ((ed_old - eb) + (ed - eb_new)) * (eb_new - eb);
+        dissipated +=
+            single_modulus * scale * 0.5 * ((ed_old - eb) + (ed - eb_new)) * (eb_new - eb);
         eb = eb_new;
         hs[1] = eb;
       }
