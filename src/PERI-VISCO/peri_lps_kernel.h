@@ -145,17 +145,21 @@ namespace PeriVisco {
       double relaxed = 0.0;
       const double ed_old = hs[0];
       for (int k = 0; k < n; k++) {
-        double eb = hs[1 + k];
-        if (advance) {
-          const double eb_new = step[k].advance(ed_old, ed, eb);
-          dissipated += modulus[k] * scale * 0.5 * ((ed_old - eb) + (ed - eb_new)) * (eb_new - eb);
-          eb = eb_new;
-          hs[1 + k] = eb;
-        }
-        relaxed += modulus[k] * eb;
+        if (advance)
+          hs[1 + k] = advanced_term(step[k], modulus[k], ed_old, ed, hs[1 + k], scale, dissipated);
+        relaxed += modulus[k] * hs[1 + k];
       }
       hs[0] = ed;
       return relaxed;
+    }
+    // one term's back extension eb over the step, its dashpot's work (trapezoidal in time, times
+    // 'scale') added to 'dissipated'
+    static double advanced_term(const RelaxationStep &step, double modulus, double ed_old,
+                                double ed, double eb, double scale, double &dissipated)
+    {
+      const double eb_new = step.advance(ed_old, ed, eb);
+      dissipated += modulus * scale * 0.5 * ((ed_old - eb) + (ed - eb_new)) * (eb_new - eb);
+      return eb_new;
     }
     // The same for a series of at most one term (the standard linear solid of the paper),
     // without the loop and its pointers: single_step and single_modulus are those of the term,
@@ -166,17 +170,10 @@ namespace PeriVisco {
     double advance_single(double *hs, double ed, bool advance, double scale,
                           double &dissipated) const
     {
-      const double ed_old = hs[0];
-      double eb = hs[1];
-      if (advance) {
-        const double eb_new = single_step.advance(ed_old, ed, eb);
-        dissipated +=
-            single_modulus * scale * 0.5 * ((ed_old - eb) + (ed - eb_new)) * (eb_new - eb);
-        eb = eb_new;
-        hs[1] = eb;
-      }
+      if (advance)
+        hs[1] = advanced_term(single_step, single_modulus, hs[0], ed, hs[1], scale, dissipated);
       hs[0] = ed;
-      return single_modulus * eb;
+      return single_modulus * hs[1];
     }
     // deviatoric strain energy of the half per 7.5 w / m (Silling et al. 2007, Eq. 95):
     // G_inf ed^2 + sum_k G_k (ed - eb_k)^2; hs = nullptr: no history (elastic)
