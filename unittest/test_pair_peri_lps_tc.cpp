@@ -73,22 +73,30 @@ TEST(PairPeriLPSTC, AgreesWithLammpsPeriLPS)
 // only the short-range contact of unbonded pairs acts between them, and its list is rebuilt
 // at each reneighbouring from pairs within 1.35 lc plus the skin. Same motion as LAMMPS's
 // peri/lps (contact over its whole neighbor list), before, during and after the impact.
-TEST(PairPeriLPSTC, ContactOfSeparateBodiesAgreesWithLammpsPeriLPS)
+// The contact loop takes the pairs within the contact distance + half a lattice spacing and
+// renews them when a particle has moved a quarter of one. With a neighbor skin of 2.5 lc the
+// blocks (5 lc apart) close 2.5 lc per neighbor list: the list of step 312 finds them 2.5 lc
+// apart, beyond that reach, and they touch 144 steps later, before the next: a contact list
+// renewed only with the neighbor list would miss the impact that LAMMPS's loop finds
+class SeparateBodies : public ::testing::TestWithParam<const char *> {};
+
+TEST_P(SeparateBodies, ContactAgreesWithLammpsPeriLPS)
 {
-  auto deck = [](const std::string &pair_lines) {
+  const std::string skin = GetParam();
+  auto deck = [&skin](const std::string &pair_lines) {
     return std::string("units si\nboundary s s s\natom_style peri\natom_modify map array\n") +
         fmt::format("lattice sc {:.17g}\n", LC) +
-        "region box block 0 16 0 4 0 4\n"
+        "region box block 0 17 0 4 0 4\n"
         "create_box 1 box\n"
         "region a block 0 6 INF INF INF INF\n"
-        "region b block 10 16 INF INF INF INF\n"
+        "region b block 11 17 INF INF INF INF\n"
         "create_atoms 1 region a\n"
         "create_atoms 1 region b\n"
         "group a region a\n"
         "group b region b\n"
         "set group all density 2500\n" +
         fmt::format("set group all volume {:.17g}\n", LC * LC * LC) + pair_lines +
-        "timestep 2.0e-8\n"
+        skin + "timestep 2.0e-8\n"
         "fix 1 all nve\n"
         "thermo 0\n"
         "velocity a set 200 0 0 units box\n"
@@ -100,16 +108,20 @@ TEST(PairPeriLPSTC, ContactOfSeparateBodiesAgreesWithLammpsPeriLPS)
                                  "horizon {}\n", K_GLASS, G_GLASS, HORIZON)));
   lammps.commands(deck(fmt::format("pair_style peri/lps\npair_coeff * * {} {} {} 1.0 0.0\n",
                                    K_GLASS, G_GLASS, HORIZON)));
-  for (int stage = 0; stage < 6; stage++) {
-    ours.command("run 100");
-    lammps.command("run 100");
+  // stages of runs without a setup between them (a setup renews every list)
+  for (int stage = 0; stage < 2; stage++) {
+    ours.command("run 400 pre no post no");
+    lammps.command("run 400 pre no post no");
     auto x_ours = ours.gather("x", 3), x_lammps = lammps.gather("x", 3);
-    EXPECT_LT(max_abs_diff(x_ours, x_lammps), 1.0e-12 * LC) << "after " << (stage + 1) * 100;
+    EXPECT_LT(max_abs_diff(x_ours, x_lammps), 1.0e-12 * LC) << "after " << (stage + 1) * 400;
   }
-  // the blocks met (3 lc to close at 400 m/s: 375 steps) and pushed each other back
+  // the blocks met (3.65 lc to close at 400 m/s: 456 steps) and pushed each other back
   EXPECT_LT(ours.equal("v_va"), 100.0);
   EXPECT_NEAR(ours.equal("v_va"), lammps.equal("v_va"), 1.0e-9 * 200.0);
 }
+
+INSTANTIATE_TEST_SUITE_P(PairPeriLPSTC, SeparateBodies,
+                         ::testing::Values("", "neighbor 0.0025 bin\n"));
 
 // Uniaxial stretch e along x: x-aligned bonds have stretch exactly e, all others less.
 // Just above s0t every x-aligned bond breaks in tension, just below none does; the same for

@@ -6,6 +6,7 @@
 #include "fix_peri_neigh_visco.h"
 #include "force.h"
 #include "modify.h"
+#include "neighbor.h"
 #include "pair_peri_lps_visco.h"
 #include "peri_lps_kernel.h"
 #include "update.h"
@@ -476,6 +477,50 @@ TEST(Laminated, PairKernelEqualsGenericKernel)
   const auto threaded = run("", "peri/lps-visco/omp", "package omp 3\n");
   EXPECT_LT(max_abs_diff(threaded.first, fast.first), 1.0e-12 * LC);
   EXPECT_EQ(max_abs_diff(threaded.second, fast.second), 0.0);
+}
+
+// The bond lists are rebuilt only when a local index changes; sorting the atoms every few
+// steps moves every index and forces the rebuilds (with the viscoelastic history carried
+// through them) that an unsorted serial run skips: both must move the same
+TEST(Laminated, BondListsFollowSortedAtoms)
+{
+  auto run = [](const std::string &sort) {
+    Instance lmp;
+    lmp.commands(block_deck(16, 4, 8, LC, 3) + "atom_modify sort " + sort + "\n" +
+                 "region pvb block INF INF INF INF 2.5 5.5\n"
+                 "region top block INF INF INF INF 5.5 INF\n"
+                 "set region pvb type 2\n"
+                 "set region top type 3\n"
+                 "set type 2 density 1000\n"
+                 "pair_style peri/lps-visco horizon 0.003015\n"
+                 "pair_coeff * * laminated-glass.materials glass pvb glass\n"
+                 "pair_coeff 1 2 bonded\n"
+                 "neighbor 0.000005 bin\nneigh_modify every 1 delay 0 check yes\n"
+                 "timestep 1.0e-8\n"
+                 "fix 1 all nve\n"
+                 "compute d all damage/atom\n"
+                 "compute e all pair peri/lps-visco\n"
+                 "thermo_style custom step c_e[4]\n"
+                 "thermo 300\n"
+                 "region left block INF 2 INF INF INF INF\n"
+                 "region right block 14 INF INF INF INF INF\n"
+                 "group left region left\n"
+                 "group right region right\n"
+                 "velocity left set -10 0 0 units box\n"
+                 "velocity right set 10 0 0 units box\n"
+                 "run 300\n");
+    return std::make_tuple(lmp.gather_by_position("x", 3), lmp.gather_by_position("c_d", 1),
+                           lmp.equal("c_e[4]"),
+                           (double) lmp.lmp->neighbor->ncalls);
+  };
+  const auto kept = run("0 0.0");
+  const auto sorted = run("5 0.0");
+  EXPECT_GT(std::get<3>(kept), 3.0) << "the neighbor lists should have been rebuilt";
+  EXPECT_LT(max_abs_diff(std::get<0>(kept), std::get<0>(sorted)), 1.0e-12 * LC);
+  EXPECT_EQ(max_abs_diff(std::get<1>(kept), std::get<1>(sorted)), 0.0);
+  // the energy the dashpots dissipated: the history went through the rebuilds
+  EXPECT_GT(std::get<2>(kept), 0.0);
+  EXPECT_NEAR(std::get<2>(kept), std::get<2>(sorted), 1.0e-9 * std::get<2>(kept));
 }
 
 // Bonds are pairs: if j is in i's family, i is in j's. A horizon of exactly 3 lattice spacings

@@ -33,7 +33,7 @@ using namespace PeriVisco;
 FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
     FixPeriNeigh(lmp, narg, arg), pair(nullptr), history_per_bond(0), history_per_atom(0),
     atom_history(nullptr), breaks(nullptr), history_step(-1), partner_local(nullptr),
-    partner_local_valid(false), partner_local_generation(0)
+    partner_local_valid(false), partner_local_generation(0), neighbor_refreshes(0)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix PERI_NEIGH/VISCO command: it takes no arguments");
   pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);
@@ -254,12 +254,23 @@ int FixPeriNeighVisco::refresh_partner_local()
 {
   if (partner_local_valid) return 0;
   partner_local_valid = true;
-  partner_local_generation++;
+  neighbor_refreshes++;
   int lost = 0;
   const int nlocal = atom->nlocal;
+  const tagint *tag = atom->tag;
+  // the generation (which the pair style's bond lists follow) moves only when something they
+  // hold may have changed: a run's setup (types, volumes, the family itself), another atom at
+  // a local index (exchange, sorting), another local index of a partner (ghosts), a lost bond.
+  // A serial run, or particles that stay on their process, rebuild them on few reneighbourings
+  bool changed = update->setupflag || nlocal != (int) local_tag.size();
+  local_tag.resize(nlocal);
   for (int i = 0; i < nlocal; i++) {
+    changed = changed || local_tag[i] != tag[i];
+    local_tag[i] = tag[i];
     for (int jj = 0; jj < npartner[i]; jj++) {
+      const int before = partner_local[i][jj];
       partner_local[i][jj] = -1;
+      // a bond broken since (by the pair style, which marked it in its lists) changes nothing
       if (partner[i][jj] == 0) continue;
       const int j = atom->map(partner[i][jj]);
       if (j < 0) {
@@ -269,8 +280,10 @@ int FixPeriNeighVisco::refresh_partner_local()
         continue;
       }
       partner_local[i][jj] = domain->closest_image(i, j);
+      changed = changed || partner_local[i][jj] != before;
     }
   }
+  if (changed || lost) partner_local_generation++;
   return lost;
 }
 

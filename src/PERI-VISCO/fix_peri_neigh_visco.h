@@ -97,7 +97,10 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   // (atoms are exchanged, sorted and ghosted only then)
   int **partner_local;
   bool partner_local_valid;
-  bigint partner_local_generation;    // counts the refreshes, for caches of the pair style
+  // counts the refreshes that changed a local index (or lost a bond, or began a run), for the
+  // bond lists of the pair style; neighbor_refreshes counts all (one per neighbor list build)
+  bigint partner_local_generation, neighbor_refreshes;
+  std::vector<tagint> local_tag;    // the atom at each local index when last refreshed
 
   int refresh_partner_local();    // returns the number of partners lost (bonds broken)
   void store_pair_history();

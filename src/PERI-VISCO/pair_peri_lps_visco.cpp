@@ -40,8 +40,129 @@ using namespace LAMMPS_NS;
 using namespace PeriVisco;
 
 static const char FAMILY_FIX_ID[] = "PERI_NEIGH_VISCO";
-// bonds per particle taken at a time by the dilatation pass's SIMD loop (a stack buffer)
+// bonds per particle taken at a time by the SIMD loops of the dilatation and force passes
+// (stack buffers)
 static constexpr int TERM_CHUNK = 64;
+
+// The SIMD loops below are compiled twice where the compiler can pick at run time (GCC on
+// x86-64 Linux, an ifunc): for AVX2 (four bonds at a time, gathers) and for the baseline
+// (SSE2, two). No FMA in either, so both give the same bits: IEEE add, multiply, divide and
+// square root are exact roundings, and the loops reorder no sums.
+#if defined(__GNUC__) && !defined(__clang__) && !defined(__INTEL_COMPILER) && \
+    defined(__x86_64__) && defined(__linux__)
+#define PERI_VISCO_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define PERI_VISCO_SIMD_CLONES
+#endif
+
+/* ----------------------------------------------------------------------
+   the dilatation pass's arithmetic for 'count' bonds of one particle: deformed length r from
+   its square (in 'length', replaced by r), 1 / r, and the bond's term r0 e of theta (without
+   the weight). r and 1 / r are kept for the force pass: storing them costs less than a second
+   square root and division there (measured)
+------------------------------------------------------------------------- */
+
+PERI_VISCO_SIMD_CLONES
+static void lengths_and_terms(int count, const double *_noalias length0, double *_noalias length,
+                              double *_noalias inverse_length, double *_noalias term)
+{
+  for (int k = 0; k < count; k++) {
+    const double r = sqrt(length[k]);
+    length[k] = r;
+    // the force pass multiplies by it: a division there would sit on its critical path
+    inverse_length[k] = inverse_or_zero(r);
+    term[k] = length0[k] * bond_extension(r, length0[k]);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   the scalar force states t_i, t_j of both halves of 'count' pair bonds of particle i (ci: its
+   coefficients a = 3 p / m at ci[2], b = 15 G / m at ci[3]; the partners' gathered from coef),
+   t = a r0 + b ed - 15 / m G_1 eb with ed = e - theta r0 / 3 (Silling et al. 2007, Eq. 96,
+   with the Prony split of Mitchell 2011), for bonds with a history of at most one deviatoric
+   term per half (the paper's standard linear solid), history [ed_old, eb] of i's half then
+   j's per bond:
+   each half's back extension advanced when ADVANCE (DeviatoricHalf::advanced_term, written
+   out for a SIMD loop), its term - 15 / m G_1 eb taken off t and its dashpot's work stored in
+   work_i / work_j for the caller to add in bond order; j's work counts only where
+   partner_slot >= 0 (j local). A broken bond (slot < 0) keeps its history; its force states
+   are those of the unchanged history and act on nothing (its weights are 0, so are its work
+   and force).
+------------------------------------------------------------------------- */
+
+template <bool ADVANCE>
+static inline __attribute__((always_inline)) void single_term_states(
+    int count, const int *_noalias partner, const int *_noalias partner_type,
+    const int *_noalias slot, const int *_noalias partner_slot, const double *_noalias length,
+    const double *_noalias length0, const double *_noalias weight,
+    const double *_noalias weight_partner, const double *_noalias coef, const double *ci,
+    const DeviatoricHalf &half_i, SingleTermTable table, double *_noalias history,
+    double *_noalias t_i, double *_noalias t_j, double *_noalias work_i, double *_noalias work_j)
+{
+  const double theta3_i = ci[0], inv_m_i = ci[1], a_i = ci[2], b_i = ci[3];
+  const double relaxed_i = half_i.single_step.relaxed, beta_i = half_i.single_step.beta;
+  const double modulus_i = half_i.single_modulus;
+  // selects only, no branch (and ADVANCE a template parameter, not a flag), so that GCC
+  // makes it a SIMD loop
+  for (int k = 0; k < count; k++) {
+    const int cj = 4 * partner[k], jtype = partner_type[k];
+    const double bond0 = length0[k];
+    const double e = bond_extension(length[k], bond0);
+    const double ed_i = e - theta3_i * bond0;
+    const double ed_j = e - coef[cj] * bond0;
+    const bool intact = slot[k] >= 0;
+    double *hs = history + 4 * k;
+
+    const double ed_old_i = hs[0], eb_i = hs[1];
+    const double eb_new_i =
+        ADVANCE ? eb_i + relaxed_i * (ed_old_i - eb_i) + beta_i * (ed_i - ed_old_i) : eb_i;
+    const double scale_i = 15.0 * inv_m_i * weight[k];
+    work_i[k] = ADVANCE
+        ? modulus_i * scale_i * 0.5 * ((ed_old_i - eb_i) + (ed_i - eb_new_i)) * (eb_new_i - eb_i)
+        : 0.0;
+    hs[0] = intact ? ed_i : ed_old_i;
+    hs[1] = intact ? eb_new_i : eb_i;
+    t_i[k] = a_i * bond0 + b_i * ed_i - 15.0 * inv_m_i * (modulus_i * eb_new_i);
+
+    const double relaxed_j = table.relaxed[jtype], beta_j = table.beta[jtype];
+    const double modulus_j = table.modulus[jtype];
+    const double ed_old_j = hs[2], eb_j = hs[3];
+    const double eb_new_j =
+        ADVANCE ? eb_j + relaxed_j * (ed_old_j - eb_j) + beta_j * (ed_j - ed_old_j) : eb_j;
+    const double scale_j_local = 15.0 * coef[cj + 1] * weight_partner[k];
+    const double scale_j = partner_slot[k] >= 0 ? scale_j_local : 0.0;
+    work_j[k] = ADVANCE
+        ? modulus_j * scale_j * 0.5 * ((ed_old_j - eb_j) + (ed_j - eb_new_j)) * (eb_new_j - eb_j)
+        : 0.0;
+    hs[2] = intact ? ed_j : ed_old_j;
+    hs[3] = intact ? eb_new_j : eb_j;
+    t_j[k] = coef[cj + 2] * bond0 + coef[cj + 3] * ed_j -
+        15.0 * coef[cj + 1] * (modulus_j * eb_new_j);
+  }
+}
+
+// the step's update, and the force states of a second force call on the same step
+#define SINGLE_TERM_ARGUMENTS                                                                    \
+  int count, const int *_noalias partner, const int *_noalias partner_type,                     \
+      const int *_noalias slot, const int *_noalias partner_slot,                               \
+      const double *_noalias length, const double *_noalias length0,                            \
+      const double *_noalias weight, const double *_noalias weight_partner,                     \
+      const double *_noalias coef, const double *ci, const DeviatoricHalf &half_i,              \
+      SingleTermTable table, double *_noalias history, double *_noalias t_i,                    \
+      double *_noalias t_j, double *_noalias work_i, double *_noalias work_j
+PERI_VISCO_SIMD_CLONES static void single_term_states_advanced(SINGLE_TERM_ARGUMENTS)
+{
+  single_term_states<true>(count, partner, partner_type, slot, partner_slot, length, length0,
+                           weight, weight_partner, coef, ci, half_i, table, history, t_i, t_j,
+                           work_i, work_j);
+}
+PERI_VISCO_SIMD_CLONES static void single_term_states_held(SINGLE_TERM_ARGUMENTS)
+{
+  single_term_states<false>(count, partner, partner_type, slot, partner_slot, length, length0,
+                            weight, weight_partner, coef, ci, half_i, table, history, t_i, t_j,
+                            work_i, work_j);
+}
+#undef SINGLE_TERM_ARGUMENTS
 
 // the calling thread's number in a parallel region of the /omp styles, 0 without OpenMP
 static inline int thread_number()
@@ -76,7 +197,9 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   lattice_spacing = 0.0;
   dt_stable_silling = dt_stable_wave = 0.0;
   dt_reported = -1.0;
-  bond_cache_generation = -1;
+  bond_cache_generation = contact_generation = -1;
+  bonds_broken_in_lists = 0;
+  broken_bonds_unhanded = false;
   pair_history_unstored = false;
   threads_wanted = 1;
   use_threads = false;
@@ -602,6 +725,14 @@ void PairPeriLPSVisco::update_relaxation_steps()
       half.single_modulus = half.modulus[0];
     }
   }
+  single_term_relaxed.assign(atom->ntypes + 1, 0.0);
+  single_term_beta.assign(atom->ntypes + 1, 0.0);
+  single_term_modulus.assign(atom->ntypes + 1, 0.0);
+  for (int t = 1; t <= atom->ntypes; t++) {
+    single_term_relaxed[t] = deviatoric_half[t].single_step.relaxed;
+    single_term_beta[t] = deviatoric_half[t].single_step.beta;
+    single_term_modulus[t] = deviatoric_half[t].single_modulus;
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -622,14 +753,25 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   if (!fix_family->family_built()) {
     refresh_contact_pairs(false);
     compute_contact_unbonded(0, atom->nlocal, 0, atom->nlocal + atom->nghost, nullptr, eflag);
-    bond_cache_generation = -1;
+    bond_cache_generation = contact_generation = -1;
     return;
   }
 
   bonds_lost += 0.5 * fix_family->refresh_partner_local();
-  if (fix_family->partner_local_generation != bond_cache_generation) {
+  // the contact list follows the neighbor list, the bond lists a change of local indices, or
+  // (on a reneighbouring) 1/32 of their bonds broken since they were built: a broken bond
+  // costs a loop iteration until it leaves them
+  const bool reneighboured = fix_family->neighbor_refreshes != contact_generation;
+  const size_t listed = pair_bonds.partner.size() + directed_bonds.partner.size();
+  if (fix_family->partner_local_generation != bond_cache_generation ||
+      (reneighboured && 32 * bonds_broken_in_lists > listed))
     refresh_bond_cache();
+  if (reneighboured) {
+    contact_generation = fix_family->neighbor_refreshes;
     refresh_contact_pairs(true);
+    hand_broken_bonds_to_contact();
+  } else if (!near_pairs_current()) {
+    refresh_near_pairs();
   }
   if (update->setupflag) check_densities();
   update_relaxation_steps();
@@ -906,6 +1048,58 @@ void PairPeriLPSVisco::refresh_contact_pairs(bool exclude_bonded)
       contact_partner.resize(contact_start[nlocal]);
     }
   }
+  refresh_near_pairs();
+}
+
+/* ----------------------------------------------------------------------
+   the contact loop's pairs: those of the candidates (refresh_contact_pairs, the neighbor
+   list's shell of contact distance + skin) within the contact distance + near_skin now, with
+   the positions they were chosen at. They stay complete until a particle (local or ghost: the
+   loop sees both) has moved near_skin / 2 from there; near_skin is below the neighbor skin, so
+   that the loop goes through the few pairs near contact instead of the whole shell (in intact
+   material every pair that near is an intact bond, which the bond loops take). Kept in the
+   candidates' order: the contact sums are those of the whole list, term for term.
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::refresh_near_pairs()
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const double *xp = atom->x[0];
+  near_skin = MIN(neighbor->skin, 0.5 * lattice_spacing);
+  const double reach = 1.35 * lattice_spacing + near_skin;
+  const double reach_sq = reach * reach;
+  near_start.assign(nlocal + 1, 0);
+  near_partner.clear();
+  for (int i = 0; i < nlocal; i++) {
+    for (int k = contact_start[i]; k < contact_start[i + 1]; k++) {
+      const int j = contact_partner[k];
+      const double delx = xp[3 * i] - xp[3 * j];
+      const double dely = xp[3 * i + 1] - xp[3 * j + 1];
+      const double delz = xp[3 * i + 2] - xp[3 * j + 2];
+      if (delx * delx + dely * dely + delz * delz < reach_sq) near_partner.push_back(j);
+    }
+    near_start[i + 1] = (int) near_partner.size();
+  }
+  near_reference_x.assign(xp, xp + 3 * nall);
+}
+
+// false once a particle has moved near_skin / 2 or more since refresh_near_pairs()
+bool PairPeriLPSVisco::near_pairs_current() const
+{
+  const int nall = atom->nlocal + atom->nghost;
+  if ((int) near_reference_x.size() != 3 * nall) return false;
+  const double *xp = atom->x[0];
+  const double *x_ref = near_reference_x.data();
+  const double limit_sq = 0.25 * near_skin * near_skin;
+  double moved_sq = 0.0;
+  for (int k = 0; k < nall; k++) {
+    const double dx = xp[3 * k] - x_ref[3 * k];
+    const double dy = xp[3 * k + 1] - x_ref[3 * k + 1];
+    const double dz = xp[3 * k + 2] - x_ref[3 * k + 2];
+    moved_sq = MAX(moved_sq, dx * dx + dy * dy + dz * dz);
+  }
+  return moved_sq < limit_sq;
 }
 
 /* ----------------------------------------------------------------------
@@ -926,8 +1120,8 @@ void PairPeriLPSVisco::compute_contact_unbonded(int ilo, int ihi, int jlo, int j
   const int newton_pair = force->newton_pair;
   const int periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
   const double contact_max = 1.35 * lattice_spacing;
-  const int *start = contact_start.data();
-  const int *partner_index = contact_partner.data();
+  const int *start = near_start.data();
+  const int *partner_index = near_partner.data();
 
   for (int i = ilo; i < ihi; i++) {
     const int itype = type[i];
@@ -1000,9 +1194,11 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
 {
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
-  // 0: no history, 1: at most one Prony term per material (the loop without the terms' loop),
-  // 2: the general series
-  const int visco = pair_history.empty() ? 0 : (deviatoric_terms_max() == 1 ? 1 : 2);
+  // 0: no history, 1: at most one Prony term per material (its history [ed_old, eb] per
+  // half, 4 values per bond; the SIMD loop without the terms' loop), 2: the general series
+  const int visco = pair_history.empty()                 ? 0
+      : (fix_family->history_per_bond == 4) ? 1
+                                            : 2;
   const bool ev = eflag || vflag_either;
   if (threads == 1) {
     compute_contact_unbonded(0, nlocal, 0, nall, nullptr, eflag);
@@ -1056,6 +1252,8 @@ void PairPeriLPSVisco::refresh_bond_cache()
 {
   store_bond_history();
   bond_cache_generation = fix_family->partner_local_generation;
+  bonds_broken_in_lists = 0;
+  broken_bonds_unhanded = false;
   const int nlocal = atom->nlocal;
   const int *type = atom->type;
   const double *vfrac = atom->vfrac;
@@ -1086,21 +1284,30 @@ void PairPeriLPSVisco::refresh_bond_cache()
   BondList *lists[2] = {&directed_bonds, &pair_bonds};
   for (int i = 0; i < nlocal; i++) {
     for (int k = 0; k < 2; k++) lists[k]->start[i] = (int) next[k];
-    for (int jj = 0; jj < npartner[i]; jj++) {
-      const int k = kind(i, jj);
-      if (k < 0) continue;
-      BondList &l = *lists[k];
-      const size_t b = next[k]++;
-      const int j = local[i][jj];
-      const double bond0 = r0[i][jj];
-      const double omega_beta = influence(bond0) *
-          partial_volume_factor(bond0, horizon_pair[type[i]][type[j]], half_lc);
-      l.partner[b] = j;
-      l.slot[b] = jj;
-      l.partner_type[b] = type[j];
-      l.length0[b] = bond0;
-      l.weight[b] = omega_beta * vfrac[j];
-      if (k == 1) l.weight_partner[b] = omega_beta * vfrac[i];
+    // the pair list takes i's bonds with a viscoelastic half first, the elastic ones after
+    // them, so that the force pass's SIMD loop finds the history bonds of a particle together
+    // (and their history in the same order); the list from both ends keeps the family's order
+    for (int pass = 0; pass < 2; pass++) {
+      for (int jj = 0; jj < npartner[i]; jj++) {
+        const int k = kind(i, jj);
+        if (k < 0) continue;
+        // pass 0: the list from both ends, the pair list's bonds with a viscoelastic half;
+        // pass 1: the pair list's elastic bonds
+        const bool second = k == 1 && deviatoric_half_empty(type[i], type[local[i][jj]]);
+        if (second != (pass == 1)) continue;
+        BondList &l = *lists[k];
+        const size_t b = next[k]++;
+        const int j = local[i][jj];
+        const double bond0 = r0[i][jj];
+        const double omega_beta = influence(bond0) *
+            partial_volume_factor(bond0, horizon_pair[type[i]][type[j]], half_lc);
+        l.partner[b] = j;
+        l.slot[b] = jj;
+        l.partner_type[b] = type[j];
+        l.length0[b] = bond0;
+        l.weight[b] = omega_beta * vfrac[j];
+        if (k == 1) l.weight_partner[b] = omega_beta * vfrac[i];
+      }
     }
   }
   for (int k = 0; k < 2; k++) lists[k]->start[nlocal] = (int) next[k];
@@ -1242,8 +1449,8 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
   double *_noalias dilatation = theta;
   double *_noalias dilatation_other = theta_beyond;
   // three loops per particle: the gather of the squared lengths, then their square roots and
-  // inverses (no gather, no scatter: the compiler's SIMD loop, two bonds at a time with the
-  // baseline SSE2), then the sums; the same operations in the same order as one loop
+  // inverses (no gather, no scatter: the compiler's SIMD loop), then the sums; the same
+  // operations in the same order as one loop
   double term[TERM_CHUNK];
   for (int i = ilo; i < ihi; i++) {
     const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
@@ -1257,13 +1464,8 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
         const double delz = zi - xp[3 * j + 2];
         length[b] = delx * delx + dely * dely + delz * delz;
       }
-      for (int b = first; b < last; b++) {
-        const double r = sqrt(length[b]);
-        length[b] = r;
-        // the force pass multiplies by it: a division there would sit on its critical path
-        inverse_length[b] = inverse_or_zero(r);
-        term[b - first] = length0[b] * bond_extension(r, length0[b]);
-      }
+      lengths_and_terms(last - first, length0 + first, length + first, inverse_length + first,
+                        term);
       for (int b = first; b < last; b++) {
         const int j = partner_index[b];
         sum += weight[b] * term[b - first];
@@ -1377,6 +1579,23 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
 }
 
 /* ----------------------------------------------------------------------
+   the bond lists keep a bond broken since they were built (no weight, a negative slot), and
+   its contact in the bond loop; the contact list just rebuilt holds it too (it excludes only
+   intact bonds): a zero reference length takes it out of the bond loop's contact test
+   (r < 0.9 r0), so that the pair's contact is counted once. Its other uses of r0 are
+   multiplied by its zero weight or skipped for its slot.
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::hand_broken_bonds_to_contact()
+{
+  if (!broken_bonds_unhanded) return;
+  broken_bonds_unhanded = false;
+  for (BondList *l : {&pair_bonds, &directed_bonds})
+    for (size_t b = 0; b < l->slot.size(); b++)
+      if (l->slot[b] < 0) l->length0[b] = 0.0;
+}
+
+/* ----------------------------------------------------------------------
    bond b (of particle i) breaks: the family records it (damage, break records), the compact
    list keeps it with no weight and a negative slot, so that it neither acts nor breaks again.
    A bond of the pair list breaks at both ends when both are local.
@@ -1387,6 +1606,8 @@ void PairPeriLPSVisco::break_bond(int i, int b, int kind, double partner_volume)
   fix_family->break_bond(i, directed_bonds.slot[b], kind, partner_volume);
   directed_bonds.slot[b] = -1 - directed_bonds.slot[b];
   directed_bonds.weight[b] = 0.0;
+  bonds_broken_in_lists++;
+  broken_bonds_unhanded = true;
   if (kind == 1) bonds_broken_tension += 0.5;
   else bonds_broken_compression += 0.5;
 }
@@ -1411,6 +1632,8 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
   }
   l.slot[b] = -1 - l.slot[b];
   l.weight[b] = l.weight_partner[b] = 0.0;
+  bonds_broken_in_lists++;
+  broken_bonds_unhanded = true;
   if (kind == 1) bonds_broken_tension += halves;
   else bonds_broken_compression += halves;
 }
@@ -1450,11 +1673,16 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
   const double *_noalias inverse_length = pair_bonds.inverse_length.data();
   const double contact_max = 1.35 * lattice_spacing;
   const DeviatoricHalf *half = deviatoric_half.data();
+  const SingleTermTable single_table = {single_term_relaxed.data(), single_term_beta.data(),
+                                        single_term_modulus.data()};
 
   const int stride_half = fix_family->history_per_bond / 2;
   const bigint history_step = fix_family->history_step;
   const bool advance = VISCO && history_step >= 0 && update->ntimestep != history_step;
   double dissipated = 0.0;
+  // per chunk of a particle's bonds with one-term histories, from the SIMD loop: both
+  // halves' scalar force states and the dashpots' work
+  double state_i[TERM_CHUNK], state_j[TERM_CHUNK], work_i[TERM_CHUNK], work_j[TERM_CHUNK];
 
   for (int i = ilo; i < ihi; i++) {
     if (start[i] == start[i + 1]) continue;
@@ -1463,90 +1691,111 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
     const TensionCompressionFailure *failure_i = failure[itype];
     double fx = 0.0, fy = 0.0, fz = 0.0, energy_i = 0.0;
     const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
-    int next_history = VISCO ? first_history[i] : 0;
-    const bool has_history = VISCO && next_history < first_history[i + 1];
-    for (int b = start[i]; b < start[i + 1]; b++) {
-      const int j = partner_index[b];
-      const double *cj = coef + 4 * j;
-      const double delx = xi - xp[3 * j];
-      const double dely = yi - xp[3 * j + 1];
-      const double delz = zi - xp[3 * j + 2];
-      const double r = length[b];
-      const double bond0 = length0[b];
-      const double e = bond_extension(r, bond0);
-      const double ed_i = e - ci[0] * bond0;
-      const double ed_j = e - cj[0] * bond0;
-      double t_i = ci[2] * bond0 + ci[3] * ed_i;
-      double t_j = cj[2] * bond0 + cj[3] * ed_j;
-      const bool local_j = j < nlocal;
-      const int jtype = partner_type[b];
+    // the bonds of i with history come first in its list (refresh_bond_cache): bond
+    // start[i] + k has history first_history[i] + k
+    const int history_end = VISCO ? start[i] + first_history[i + 1] - first_history[i] : 0;
+    for (int first = start[i]; first < start[i + 1]; first += TERM_CHUNK) {
+      const int last = MIN(first + TERM_CHUNK, start[i + 1]);
+      const int with_history = VISCO ? MAX(0, MIN(history_end, last) - first) : 0;
+      const int history_offset = VISCO ? first_history[i] + first - start[i] : 0;
+      if (VISCO == 1 && with_history)
+        (advance ? single_term_states_advanced : single_term_states_held)(
+            with_history, partner_index + first, partner_type + first, slot + first,
+            history_partner + history_offset, length + first, length0 + first, weight + first,
+            weight_partner + first, coef, ci, half[itype], single_table,
+            history + (size_t) history_offset * 4, state_i, state_j, work_i, work_j);
 
-      double *h = nullptr;
-      if (VISCO && has_history && (half[itype].n || half[jtype].n)) {
-        // the next of i's bonds with history (broken ones keep their place)
-        const int n = next_history++;
-        if (slot[b] >= 0) {
-          // [i's half, j's half]; the dissipation of j's half here too when j is local
-          h = history + (size_t) n * 2 * stride_half;
+      for (int b = first; b < last; b++) {
+        const int k = b - first;
+        const int j = partner_index[b];
+        const double delx = xi - xp[3 * j];
+        const double dely = yi - xp[3 * j + 1];
+        const double delz = zi - xp[3 * j + 2];
+        const double r = length[b];
+        const double bond0 = length0[b];
+        const double e = bond_extension(r, bond0);
+        double t_i, t_j;
+        if (VISCO == 1 && k < with_history) {
+          t_i = state_i[k];
+          t_j = state_j[k];
+        } else {
+          // elastic halves (and the series' elastic part): inline, a SIMD loop measured slower
+          const double *cj = coef + 4 * j;
+          t_i = ci[2] * bond0 + ci[3] * (e - ci[0] * bond0);
+          t_j = cj[2] * bond0 + cj[3] * (e - cj[0] * bond0);
+        }
+        const bool local_j = j < nlocal;
+        const int jtype = partner_type[b];
+        double *h = (VISCO && k < with_history && slot[b] >= 0)
+            ? history + (size_t) (history_offset + k) * 2 * stride_half
+            : nullptr;
+        if (VISCO == 1 && k < with_history) {
+          dissipated += work_i[k];
+          dissipated += work_j[k];
+        }
+        if (VISCO == 2 && h) {
+          // the general series, [i's half, j's half]; the dissipation of j's half here too
+          // when j is local
+          const double *cj = coef + 4 * j;
           const double scale_i = 15.0 * ci[1] * weight[b];
-          const double scale_j = history_partner[n] >= 0 ? 15.0 * cj[1] * weight_partner[b] : 0.0;
-          if (VISCO == 1) {
-            t_i -= 15.0 * ci[1] * half[itype].advance_single(h, ed_i, advance, scale_i, dissipated);
-            t_j -= 15.0 * cj[1] *
-                half[jtype].advance_single(h + stride_half, ed_j, advance, scale_j, dissipated);
-          } else {
-            t_i -= 15.0 * ci[1] * half[itype].advance(h, ed_i, advance, scale_i, dissipated);
-            t_j -= 15.0 * cj[1] *
-                half[jtype].advance(h + stride_half, ed_j, advance, scale_j, dissipated);
+          const double scale_j =
+              history_partner[history_offset + k] >= 0 ? 15.0 * cj[1] * weight_partner[b] : 0.0;
+          t_i -= 15.0 * ci[1] *
+              half[itype].advance(h, e - ci[0] * bond0, advance, scale_i, dissipated);
+          t_j -= 15.0 * cj[1] *
+              half[jtype].advance(h + stride_half, e - cj[0] * bond0, advance, scale_j,
+                                  dissipated);
+        }
+
+        const double s = -(t_i + t_j) * inverse_length[b];
+        double f_i = s * weight[b], f_j = s * weight_partner[b];
+        if (r < contact_max && r < 0.9 * bond0) {
+          // a bonded pair pressed together also gets the short-range contact force (as any
+          // two particles do), along the bond like its own; its energy here, its virial with
+          // the bond's
+          double energy;
+          const double c = contact_coefficient(itype, jtype, r, bond0, energy);
+          f_i += c * vfrac[j];
+          f_j += c * vfrac[i];
+          if (EVFLAG && eflag_either)
+            ev_tally(i, j, nlocal, 0, energy * vfrac[j], 0.0, 0.0, delx, dely, delz);
+        }
+        fx += delx * f_i;
+        fy += dely * f_i;
+        fz += delz * f_i;
+        if (local_j) {
+          // j > i: a later particle of this share, one beyond it (another thread's)
+          double *f_partner = (j < ihi) ? fp + 3 * j : f_other + 3 * j;
+          f_partner[0] -= delx * f_j;
+          f_partner[1] -= dely * f_j;
+          f_partner[2] -= delz * f_j;
+        }
+        if (EVFLAG && vflag_either) {
+          ev_tally(i, i, nlocal, 0, 0.0, 0.0, 0.5 * f_i * vfrac[i], delx, dely, delz);
+          if (local_j)
+            ev_tally(j, j, nlocal, 0, 0.0, 0.0, 0.5 * f_j * vfrac[j], delx, dely, delz);
+        }
+        if (slot[b] < 0) continue;
+        if (EVFLAG && eflag_either) {
+          // deviatoric strain energy density of each half (Silling et al. 2007, Eq. 95)
+          const double *cj = coef + 4 * j;
+          energy_i += 7.5 * ci[1] * half[itype].energy(h, e - ci[0] * bond0) * weight[b];
+          if (local_j) {
+            const double energy_j = 7.5 * cj[1] *
+                half[jtype].energy(h ? h + stride_half : nullptr, e - cj[0] * bond0) *
+                weight_partner[b];
+            if (eflag_global) eng_vdwl += energy_j;
+            if (eflag_atom) eatom[j] += energy_j;
           }
         }
-      }
-
-      const double s = -(t_i + t_j) * inverse_length[b];
-      double f_i = s * weight[b], f_j = s * weight_partner[b];
-      if (r < contact_max && r < 0.9 * bond0) {
-        // a bonded pair pressed together also gets the short-range contact force (as any two
-        // particles do), along the bond like its own; its energy here, its virial with the bond's
-        double energy;
-        const double c = contact_coefficient(itype, jtype, r, bond0, energy);
-        f_i += c * vfrac[j];
-        f_j += c * vfrac[i];
-        if (EVFLAG && eflag_either)
-          ev_tally(i, j, nlocal, 0, energy * vfrac[j], 0.0, 0.0, delx, dely, delz);
-      }
-      fx += delx * f_i;
-      fy += dely * f_i;
-      fz += delz * f_i;
-      if (local_j) {
-        // j > i: a later particle of this share, one beyond it (another thread's)
-        double *f_partner = (j < ihi) ? fp + 3 * j : f_other + 3 * j;
-        f_partner[0] -= delx * f_j;
-        f_partner[1] -= dely * f_j;
-        f_partner[2] -= delz * f_j;
-      }
-      if (EVFLAG && vflag_either) {
-        ev_tally(i, i, nlocal, 0, 0.0, 0.0, 0.5 * f_i * vfrac[i], delx, dely, delz);
-        if (local_j) ev_tally(j, j, nlocal, 0, 0.0, 0.0, 0.5 * f_j * vfrac[j], delx, dely, delz);
-      }
-      if (slot[b] < 0) continue;
-      if (EVFLAG && eflag_either) {
-        // deviatoric strain energy density of each half (Silling et al. 2007, Eq. 95)
-        energy_i += 7.5 * ci[1] * half[itype].energy(h, ed_i) * weight[b];
-        if (local_j) {
-          const double energy_j =
-              7.5 * cj[1] * half[jtype].energy(h ? h + stride_half : nullptr, ed_j) *
-              weight_partner[b];
-          if (eflag_global) eng_vdwl += energy_j;
-          if (eflag_atom) eatom[j] += energy_j;
-        }
-      }
-      const int broken = failure_i[jtype].check(e, bond0);
-      if (broken) {
-        // rare, and it writes both ends' family records
+        const int broken = failure_i[jtype].check(e, bond0);
+        if (broken) {
+          // rare, and it writes both ends' family records
 #if defined(_OPENMP)
 #pragma omp critical(peri_visco_break_bond)
 #endif
-        break_pair_bond(i, b, broken);
+          break_pair_bond(i, b, broken);
+        }
       }
     }
     fp[3 * i] += fx;
@@ -1802,7 +2051,8 @@ double PairPeriLPSVisco::memory_usage()
   for (const auto &v : thread_theta) bytes += v.capacity() * sizeof(double);
   bytes += pair_history.capacity() * sizeof(double) +
       (history_first.capacity() + history_partner_slot.capacity() + contact_start.capacity() +
-       contact_partner.capacity() + contact_mark.capacity()) * sizeof(int);
+       contact_partner.capacity() + contact_mark.capacity() + near_start.capacity() +
+       near_partner.capacity()) * sizeof(int) + near_reference_x.capacity() * sizeof(double);
   for (const BondList *l : {&pair_bonds, &directed_bonds})
     bytes += (l->start.capacity() + l->partner.capacity() + l->slot.capacity() +
               l->partner_type.capacity()) * sizeof(int) +

@@ -94,6 +94,8 @@ class PairPeriLPSVisco : public Pair {
   std::vector<std::vector<PeriVisco::RelaxationStep>> deviatoric_step, volumetric_step;
   std::vector<std::vector<double>> deviatoric_modulus;    // G_k of each material's terms
   std::vector<PeriVisco::DeviatoricHalf> deviatoric_half;  // per atom type, into the above
+  // per atom type, its one-term half (0 for elastic or several terms): PeriVisco::SingleTermTable
+  std::vector<double> single_term_relaxed, single_term_beta, single_term_modulus;
   double relaxation_dt;
 
   class FixPeriNeighVisco *fix_family;
@@ -140,11 +142,20 @@ class PairPeriLPSVisco : public Pair {
   // the bond lists (CSR over the local particles); intact bonds take their contact in the bond
   // loops, where the deformed length is known, so that intact material is not searched
   std::vector<int> contact_start, contact_partner, contact_mark;
-  bigint bond_cache_generation;
+  // of those, the pairs the per-step contact loop goes through (refresh_near_pairs)
+  std::vector<int> near_start, near_partner;
+  std::vector<double> near_reference_x;
+  double near_skin;
+  void refresh_near_pairs();
+  bool near_pairs_current() const;
+  bigint bond_cache_generation, contact_generation;    // the family's counts they follow
   bool generic_kernel;    // pair_style ... kernel generic: every bond from both ends, one loop
   void refresh_bond_cache();
   void break_bond(int i, int b, int kind, double partner_volume);
   void break_pair_bond(int i, int b, int kind);
+  size_t bonds_broken_in_lists;    // entries broken since the lists were built
+  bool broken_bonds_unhanded;      // some not yet handed to the contact list
+  void hand_broken_bonds_to_contact();
   int nmax;
 
   // per-process running totals, summed by compute pair (pvector)

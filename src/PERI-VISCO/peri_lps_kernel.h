@@ -185,6 +185,13 @@ namespace PeriVisco {
     }
   };
 
+  // The one-term halves of all atom types as flat tables (index: type), so that a SIMD loop
+  // over a particle's bonds can gather its partners' without the series' pointers; an
+  // elastic type has relaxed = beta = modulus = 0 (nothing moves, nothing adds)
+  struct SingleTermTable {
+    const double *relaxed, *beta, *modulus;
+  };
+
 }    // namespace PeriVisco
 }    // namespace LAMMPS_NS
 
