@@ -103,21 +103,30 @@ TEST_P(SeparateBodies, ContactAgreesWithLammpsPeriLPS)
         "velocity b set -200 0 0 units box\n"
         "variable va equal vcm(a,x)\n";
   };
-  Instance ours, lammps;
+  Instance ours;
   ours.commands(deck(fmt::format("pair_style peri/lps-tc\npair_coeff * * bulk {} shear {} "
                                  "horizon {}\n", K_GLASS, G_GLASS, HORIZON)));
-  lammps.commands(deck(fmt::format("pair_style peri/lps\npair_coeff * * {} {} {} 1.0 0.0\n",
-                                   K_GLASS, G_GLASS, HORIZON)));
   // stages of runs without a setup between them (a setup renews every list)
+  std::vector<std::vector<double>> x_ours;
   for (int stage = 0; stage < 2; stage++) {
     ours.command("run 400 pre no post no");
-    lammps.command("run 400 pre no post no");
-    auto x_ours = ours.gather("x", 3), x_lammps = lammps.gather("x", 3);
-    EXPECT_LT(max_abs_diff(x_ours, x_lammps), 1.0e-12 * LC) << "after " << (stage + 1) * 400;
+    x_ours.push_back(ours.gather_by_position("x", 3));
   }
   // the blocks met (3.65 lc to close at 400 m/s: 456 steps) and pushed each other back
-  EXPECT_LT(ours.equal("v_va"), 100.0);
-  EXPECT_NEAR(ours.equal("v_va"), lammps.equal("v_va"), 1.0e-9 * 200.0);
+  const double va = ours.equal("v_va");
+  EXPECT_LT(va, 100.0);
+  // the reference: LAMMPS's peri/lps on one process (on several, with the large skin, it
+  // moves differently from its own serial run; ours does not)
+  on_serial_instance([&](Instance &lammps) {
+    lammps.commands(deck(fmt::format("pair_style peri/lps\npair_coeff * * {} {} {} 1.0 0.0\n",
+                                     K_GLASS, G_GLASS, HORIZON)));
+    for (int stage = 0; stage < 2; stage++) {
+      lammps.command("run 400 pre no post no");
+      EXPECT_LT(max_abs_diff(x_ours[stage], lammps.gather_by_position("x", 3)), 1.0e-12 * LC)
+          << "after " << (stage + 1) * 400;
+    }
+    EXPECT_NEAR(va, lammps.equal("v_va"), 1.0e-9 * 200.0);
+  });
 }
 
 INSTANTIATE_TEST_SUITE_P(PairPeriLPSTC, SeparateBodies,
