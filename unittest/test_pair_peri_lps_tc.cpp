@@ -73,64 +73,85 @@ TEST(PairPeriLPSTC, AgreesWithLammpsPeriLPS)
 // only the short-range contact of unbonded pairs acts between them, and its list is rebuilt
 // at each reneighbouring from pairs within 1.35 lc plus the skin. Same motion as LAMMPS's
 // peri/lps (contact over its whole neighbor list), before, during and after the impact.
-// The contact loop takes the pairs within the contact distance + half a lattice spacing and
-// renews them when a particle has moved a quarter of one. With a neighbor skin of 2.5 lc the
-// blocks (5 lc apart) close 2.5 lc per neighbor list: the list of step 312 finds them 2.5 lc
-// apart, beyond that reach, and they touch 144 steps later, before the next: a contact list
-// renewed only with the neighbor list would miss the impact that LAMMPS's loop finds
-class SeparateBodies : public ::testing::TestWithParam<const char *> {};
-
-TEST_P(SeparateBodies, ContactAgreesWithLammpsPeriLPS)
+TEST(PairPeriLPSTC, ContactOfSeparateBodiesAgreesWithLammpsPeriLPS)
 {
-  const std::string skin = GetParam();
-  auto deck = [&skin](const std::string &pair_lines) {
+  auto deck = [](const std::string &pair_lines) {
     return std::string("units si\nboundary s s s\natom_style peri\natom_modify map array\n") +
         fmt::format("lattice sc {:.17g}\n", LC) +
-        "region box block 0 17 0 4 0 4\n"
+        "region box block 0 16 0 4 0 4\n"
         "create_box 1 box\n"
         "region a block 0 6 INF INF INF INF\n"
-        "region b block 11 17 INF INF INF INF\n"
+        "region b block 10 16 INF INF INF INF\n"
         "create_atoms 1 region a\n"
         "create_atoms 1 region b\n"
         "group a region a\n"
         "group b region b\n"
         "set group all density 2500\n" +
         fmt::format("set group all volume {:.17g}\n", LC * LC * LC) + pair_lines +
-        skin + "timestep 2.0e-8\n"
+        "timestep 2.0e-8\n"
         "fix 1 all nve\n"
         "thermo 0\n"
         "velocity a set 200 0 0 units box\n"
         "velocity b set -200 0 0 units box\n"
         "variable va equal vcm(a,x)\n";
   };
-  Instance ours;
+  Instance ours, lammps;
   ours.commands(deck(fmt::format("pair_style peri/lps-tc\npair_coeff * * bulk {} shear {} "
                                  "horizon {}\n", K_GLASS, G_GLASS, HORIZON)));
-  // stages of runs without a setup between them (a setup renews every list)
-  std::vector<std::vector<double>> x_ours;
-  for (int stage = 0; stage < 2; stage++) {
-    ours.command("run 400 pre no post no");
-    x_ours.push_back(ours.gather_by_position("x", 3));
+  lammps.commands(deck(fmt::format("pair_style peri/lps\npair_coeff * * {} {} {} 1.0 0.0\n",
+                                   K_GLASS, G_GLASS, HORIZON)));
+  for (int stage = 0; stage < 6; stage++) {
+    ours.command("run 100");
+    lammps.command("run 100");
+    auto x_ours = ours.gather("x", 3), x_lammps = lammps.gather("x", 3);
+    EXPECT_LT(max_abs_diff(x_ours, x_lammps), 1.0e-12 * LC) << "after " << (stage + 1) * 100;
   }
-  // the blocks met (3.65 lc to close at 400 m/s: 456 steps) and pushed each other back
-  const double va = ours.equal("v_va");
-  EXPECT_LT(va, 100.0);
-  // the reference: LAMMPS's peri/lps on one process (on several, with the large skin, it
-  // moves differently from its own serial run; ours does not)
-  on_serial_instance([&](Instance &lammps) {
-    lammps.commands(deck(fmt::format("pair_style peri/lps\npair_coeff * * {} {} {} 1.0 0.0\n",
-                                     K_GLASS, G_GLASS, HORIZON)));
-    for (int stage = 0; stage < 2; stage++) {
-      lammps.command("run 400 pre no post no");
-      EXPECT_LT(max_abs_diff(x_ours[stage], lammps.gather_by_position("x", 3)), 1.0e-12 * LC)
-          << "after " << (stage + 1) * 400;
-    }
-    EXPECT_NEAR(va, lammps.equal("v_va"), 1.0e-9 * 200.0);
-  });
+  // the blocks met (3 lc to close at 400 m/s: 375 steps) and pushed each other back
+  EXPECT_LT(ours.equal("v_va"), 100.0);
+  EXPECT_NEAR(ours.equal("v_va"), lammps.equal("v_va"), 1.0e-9 * 200.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(PairPeriLPSTC, SeparateBodies,
-                         ::testing::Values("", "neighbor 0.0025 bin\n"));
+// The contact loop takes the pairs within the contact distance + min(skin, lc / 2) and renews
+// them when a particle has moved half that since. With a neighbor skin of 2.5 lc the blocks
+// (5 lc apart) close 2.5 lc per neighbor list: the list of step 312 finds them 2.5 lc apart,
+// beyond that reach, and they touch 144 steps later, before the next list. A contact loop
+// renewed only with the neighbor list would miss the impact; with a skin of 0.3 lc the
+// neighbor list itself is renewed as often as needed (LAMMPS's guarantee), and both runs must
+// move alike. One run without setups (each renews every list).
+TEST(PairPeriLPSTC, ContactListFollowsMotionBetweenNeighborLists)
+{
+  auto run = [](const std::string &skin) {
+    Instance lmp;
+    lmp.commands(std::string("units si\nboundary s s s\natom_style peri\natom_modify map array\n") +
+                 fmt::format("lattice sc {:.17g}\n", LC) +
+                 "region box block 0 17 0 4 0 4\n"
+                 "create_box 1 box\n"
+                 "region a block 0 6 INF INF INF INF\n"
+                 "region b block 11 17 INF INF INF INF\n"
+                 "create_atoms 1 region a\n"
+                 "create_atoms 1 region b\n"
+                 "group a region a\n"
+                 "group b region b\n"
+                 "set group all density 2500\n" +
+                 fmt::format("set group all volume {:.17g}\n", LC * LC * LC) +
+                 fmt::format("pair_style peri/lps-tc\npair_coeff * * bulk {} shear {} "
+                             "horizon {}\n", K_GLASS, G_GLASS, HORIZON) +
+                 "neighbor " + skin + " bin\n"
+                 "timestep 2.0e-8\n"
+                 "fix 1 all nve\n"
+                 "thermo 0\n"
+                 "velocity a set 200 0 0 units box\n"
+                 "velocity b set -200 0 0 units box\n"
+                 "variable va equal vcm(a,x)\n"
+                 "run 800\n");
+    return std::make_pair(lmp.gather_by_position("x", 3), lmp.equal("v_va"));
+  };
+  const auto wide = run("0.0025"), narrow = run("0.0003");
+  // the blocks met (3.65 lc to close at 400 m/s: 456 steps) and pushed each other back
+  EXPECT_LT(narrow.second, 100.0);
+  EXPECT_LT(max_abs_diff(wide.first, narrow.first), 1.0e-12 * LC);
+  EXPECT_NEAR(wide.second, narrow.second, 1.0e-9 * 200.0);
+}
 
 // Uniaxial stretch e along x: x-aligned bonds have stretch exactly e, all others less.
 // Just above s0t every x-aligned bond breaks in tension, just below none does; the same for

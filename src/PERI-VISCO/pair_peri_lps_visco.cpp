@@ -82,8 +82,7 @@ static void lengths_and_terms(int count, const double *_noalias length0, double 
    with the Prony split of Mitchell 2011), for bonds with a history of at most one deviatoric
    term per half (the paper's standard linear solid), history [ed_old, eb] of i's half then
    j's per bond:
-   each half's back extension advanced when ADVANCE (DeviatoricHalf::advanced_term, written
-   out for a SIMD loop), its term - 15 / m G_1 eb taken off t and its dashpot's work stored in
+   each half's back extension advanced when ADVANCE (DeviatoricHalf::advanced_term), its term - 15 / m G_1 eb taken off t and its dashpot's work stored in
    work_i / work_j for the caller to add in bond order; j's work counts only where
    partner_slot >= 0 (j local). A broken bond (slot < 0) keeps its history; its force states
    are those of the unchanged history and act on nothing (its weights are 0, so are its work
@@ -100,7 +99,7 @@ static inline __attribute__((always_inline)) void single_term_states(
     double *_noalias t_i, double *_noalias t_j, double *_noalias work_i, double *_noalias work_j)
 {
   const double theta3_i = ci[0], inv_m_i = ci[1], a_i = ci[2], b_i = ci[3];
-  const double relaxed_i = half_i.single_step.relaxed, beta_i = half_i.single_step.beta;
+  const RelaxationStep step_i = half_i.single_step;
   const double modulus_i = half_i.single_modulus;
   // selects only, no branch (and ADVANCE a template parameter, not a flag), so that GCC
   // makes it a SIMD loop
@@ -114,26 +113,29 @@ static inline __attribute__((always_inline)) void single_term_states(
     double *hs = history + 4 * k;
 
     const double ed_old_i = hs[0], eb_i = hs[1];
-    const double eb_new_i =
-        ADVANCE ? eb_i + relaxed_i * (ed_old_i - eb_i) + beta_i * (ed_i - ed_old_i) : eb_i;
-    const double scale_i = 15.0 * inv_m_i * weight[k];
-    work_i[k] = ADVANCE
-        ? modulus_i * scale_i * 0.5 * ((ed_old_i - eb_i) + (ed_i - eb_new_i)) * (eb_new_i - eb_i)
-        : 0.0;
+    double dashpot_i = 0.0;
+    const double eb_new_i = ADVANCE
+        ? DeviatoricHalf::advanced_term(step_i, modulus_i, ed_old_i, ed_i, eb_i,
+                                        15.0 * inv_m_i * weight[k], dashpot_i)
+        : eb_i;
+    work_i[k] = dashpot_i;
     hs[0] = intact ? ed_i : ed_old_i;
     hs[1] = intact ? eb_new_i : eb_i;
     t_i[k] = a_i * bond0 + b_i * ed_i - 15.0 * inv_m_i * (modulus_i * eb_new_i);
 
-    const double relaxed_j = table.relaxed[jtype], beta_j = table.beta[jtype];
+    RelaxationStep step_j;
+    step_j.relaxed = table.relaxed[jtype];
+    step_j.beta = table.beta[jtype];
     const double modulus_j = table.modulus[jtype];
     const double ed_old_j = hs[2], eb_j = hs[3];
-    const double eb_new_j =
-        ADVANCE ? eb_j + relaxed_j * (ed_old_j - eb_j) + beta_j * (ed_j - ed_old_j) : eb_j;
     const double scale_j_local = 15.0 * coef[cj + 1] * weight_partner[k];
     const double scale_j = partner_slot[k] >= 0 ? scale_j_local : 0.0;
-    work_j[k] = ADVANCE
-        ? modulus_j * scale_j * 0.5 * ((ed_old_j - eb_j) + (ed_j - eb_new_j)) * (eb_new_j - eb_j)
-        : 0.0;
+    double dashpot_j = 0.0;
+    const double eb_new_j = ADVANCE
+        ? DeviatoricHalf::advanced_term(step_j, modulus_j, ed_old_j, ed_j, eb_j, scale_j,
+                                        dashpot_j)
+        : eb_j;
+    work_j[k] = dashpot_j;
     hs[2] = intact ? ed_j : ed_old_j;
     hs[3] = intact ? eb_new_j : eb_j;
     t_j[k] = coef[cj + 2] * bond0 + coef[cj + 3] * ed_j -
@@ -1719,7 +1721,8 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
           t_i = state_i[k];
           t_j = state_j[k];
         } else {
-          // elastic halves (and the series' elastic part): inline, a SIMD loop measured slower
+          // elastic halves (and the series' elastic part) inline: a SIMD loop of them measured
+          // no faster
           const double *cj = coef + 4 * j;
           t_i = ci[2] * bond0 + ci[3] * (e - ci[0] * bond0);
           t_j = cj[2] * bond0 + cj[3] * (e - cj[0] * bond0);

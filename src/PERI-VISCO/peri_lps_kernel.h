@@ -161,20 +161,11 @@ namespace PeriVisco {
       dissipated += modulus * scale * 0.5 * ((ed_old - eb) + (ed - eb_new)) * (eb_new - eb);
       return eb_new;
     }
-    // The same for a series of at most one term (the standard linear solid of the paper),
-    // without the loop and its pointers: single_step and single_modulus are those of the term,
-    // and zero for an elastic half (its eb stays 0 and adds nothing). Same arithmetic as
-    // advance() for n = 1.
+    // The term of a series of at most one term (the standard linear solid of the paper), for
+    // the SIMD loop of such bonds (tables by type, no pointers): zero for an elastic half
+    // (its eb stays 0 and adds nothing)
     RelaxationStep single_step;    // decay 1, relaxed 0, beta 0: nothing moves
     double single_modulus = 0.0;
-    double advance_single(double *hs, double ed, bool advance, double scale,
-                          double &dissipated) const
-    {
-      if (advance)
-        hs[1] = advanced_term(single_step, single_modulus, hs[0], ed, hs[1], scale, dissipated);
-      hs[0] = ed;
-      return single_modulus * hs[1];
-    }
     // deviatoric strain energy of the half per 7.5 w / m (Silling et al. 2007, Eq. 95):
     // G_inf ed^2 + sum_k G_k (ed - eb_k)^2; hs = nullptr: no history (elastic)
     double energy(const double *hs, double ed) const
