@@ -377,18 +377,24 @@ TEST(PairPeriLPSVisco, HistoryIsRankCountIndependentAndRestarts)
 
 /* ---- laminated scenes ----------------------------------------------------------------------- */
 
+// glass / PVB / glass layers of a block_deck of 3 types, 8 lattice spacings high: type 2 (the
+// PVB, density 1000) from 2.5 to 5.5 lc, type 3 above
+static std::string laminated_layers()
+{
+  return "region pvb block INF INF INF INF 2.5 5.5\n"
+         "region top block INF INF INF INF 5.5 INF\n"
+         "set region pvb type 2\n"
+         "set region top type 3\n"
+         "set type 2 density 1000\n";
+}
+
 // glass / PVB / glass in one pair style: no bonds across the glass-PVB interfaces (the paper's
 // choice), the weighted volume counts only the bonds a material keeps, momentum is conserved,
 // and an elastic-only scene carries no history at all
 TEST(Laminated, OneStyleHoldsGlassAndPVB)
 {
   Instance lmp;
-  lmp.commands(block_deck(8, 4, 8, LC, 3) +
-               "region pvb block INF INF INF INF 2.5 5.5\n"
-               "region top block INF INF INF INF 5.5 INF\n"
-               "set region pvb type 2\n"
-               "set region top type 3\n"
-               "set type 2 density 1000\n"
+  lmp.commands(block_deck(8, 4, 8, LC, 3) + laminated_layers() +
                "pair_style peri/lps-visco horizon 0.003015\n"
                "pair_coeff * * laminated-glass.materials glass pvb glass\n"
                "timestep 1.0e-8\n"
@@ -443,12 +449,7 @@ TEST(Laminated, PairKernelEqualsGenericKernel)
   auto run = [](const std::string &kernel, const std::string &style = "peri/lps-visco",
                 const std::string &package = "") {
     Instance lmp;
-    lmp.commands(package + block_deck(16, 4, 8, LC, 3) +
-                 "region pvb block INF INF INF INF 2.5 5.5\n"
-                 "region top block INF INF INF INF 5.5 INF\n"
-                 "set region pvb type 2\n"
-                 "set region top type 3\n"
-                 "set type 2 density 1000\n"
+    lmp.commands(package + block_deck(16, 4, 8, LC, 3) + laminated_layers() +
                  "pair_style " + style + " horizon 0.003015 " + kernel + "\n"
                  "pair_coeff * * laminated-glass.materials glass pvb glass\n"
                  "pair_coeff 1 2 bonded\n"
@@ -487,11 +488,7 @@ TEST(Laminated, BondListsFollowSortedAtoms)
   auto run = [](const std::string &sort) {
     Instance lmp;
     lmp.commands(block_deck(16, 4, 8, LC, 3) + "atom_modify sort " + sort + "\n" +
-                 "region pvb block INF INF INF INF 2.5 5.5\n"
-                 "region top block INF INF INF INF 5.5 INF\n"
-                 "set region pvb type 2\n"
-                 "set region top type 3\n"
-                 "set type 2 density 1000\n"
+                 laminated_layers() +
                  "pair_style peri/lps-visco horizon 0.003015\n"
                  "pair_coeff * * laminated-glass.materials glass pvb glass\n"
                  "pair_coeff 1 2 bonded\n"

@@ -54,6 +54,12 @@ static constexpr int TERM_CHUNK = 64;
 #else
 #define PERI_VISCO_SIMD_CLONES
 #endif
+// a loop body compiled into each of those clones, for its ISA
+#if defined(__GNUC__)
+#define PERI_VISCO_INLINE_BODY inline __attribute__((always_inline))
+#else
+#define PERI_VISCO_INLINE_BODY inline
+#endif
 
 /* ----------------------------------------------------------------------
    the dilatation pass's arithmetic for 'count' bonds of one particle: deformed length r from
@@ -81,16 +87,16 @@ static void lengths_and_terms(int count, const double *_noalias length0, double 
    t = a r0 + b ed - 15 / m G_1 eb with ed = e - theta r0 / 3 (Silling et al. 2007, Eq. 96,
    with the Prony split of Mitchell 2011), for bonds with a history of at most one deviatoric
    term per half (the paper's standard linear solid), history [ed_old, eb] of i's half then
-   j's per bond:
-   each half's back extension advanced when ADVANCE (DeviatoricHalf::advanced_term), its term - 15 / m G_1 eb taken off t and its dashpot's work stored in
-   work_i / work_j for the caller to add in bond order; j's work counts only where
+   j's per bond: each half's back extension advanced when ADVANCE
+   (DeviatoricHalf::advanced_term), its term - 15 / m G_1 eb taken off t and its dashpot's
+   work stored in work_i / work_j for the caller to add in bond order; j's work counts only where
    partner_slot >= 0 (j local). A broken bond (slot < 0) keeps its history; its force states
    are those of the unchanged history and act on nothing (its weights are 0, so are its work
    and force).
 ------------------------------------------------------------------------- */
 
 template <bool ADVANCE>
-static inline __attribute__((always_inline)) void single_term_states(
+static PERI_VISCO_INLINE_BODY void single_term_states(
     int count, const int *_noalias partner, const int *_noalias partner_type,
     const int *_noalias slot, const int *_noalias partner_slot, const double *_noalias length,
     const double *_noalias length0, const double *_noalias weight,
