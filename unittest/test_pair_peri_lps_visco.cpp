@@ -377,6 +377,19 @@ TEST(PairPeriLPSVisco, HistoryIsRankCountIndependentAndRestarts)
 
 /* ---- laminated scenes ----------------------------------------------------------------------- */
 
+// the ends of a 16 lc long block pulled apart at 10 m/s each for 300 steps (of 1e-8 s): the
+// glass breaks
+static std::string pulled_apart()
+{
+  return "region left block INF 2 INF INF INF INF\n"
+         "region right block 14 INF INF INF INF INF\n"
+         "group left region left\n"
+         "group right region right\n"
+         "velocity left set -10 0 0 units box\n"
+         "velocity right set 10 0 0 units box\n"
+         "run 300\n";
+}
+
 // glass / PVB / glass layers of a block_deck of 3 types, 8 lattice spacings high: type 2 (the
 // PVB, density 1000) from 2.5 to 5.5 lc, type 3 above
 static std::string laminated_layers()
@@ -456,14 +469,8 @@ TEST(Laminated, PairKernelEqualsGenericKernel)
                  "timestep 1.0e-8\n"
                  "fix 1 all nve\n"
                  "compute d all damage/atom\n"
-                 "thermo 50\n"
-                 "region left block INF 2 INF INF INF INF\n"
-                 "region right block 14 INF INF INF INF INF\n"
-                 "group left region left\n"
-                 "group right region right\n"
-                 "velocity left set -10 0 0 units box\n"
-                 "velocity right set 10 0 0 units box\n"
-                 "run 300\n");
+                 "thermo 50\n" +
+                 pulled_apart());
     return std::make_pair(lmp.gather_by_position("x", 3), lmp.gather_by_position("c_d", 1));
   };
   const auto fast = run("");
@@ -498,14 +505,8 @@ TEST(Laminated, BondListsFollowSortedAtoms)
                  "compute d all damage/atom\n"
                  "compute e all pair peri/lps-visco\n"
                  "thermo_style custom step c_e[4]\n"
-                 "thermo 300\n"
-                 "region left block INF 2 INF INF INF INF\n"
-                 "region right block 14 INF INF INF INF INF\n"
-                 "group left region left\n"
-                 "group right region right\n"
-                 "velocity left set -10 0 0 units box\n"
-                 "velocity right set 10 0 0 units box\n"
-                 "run 300\n");
+                 "thermo 300\n" +
+                 pulled_apart());
     return std::make_tuple(lmp.gather_by_position("x", 3), lmp.gather_by_position("c_d", 1),
                            lmp.equal("c_e[4]"),
                            (double) lmp.lmp->neighbor->ncalls);
