@@ -1724,8 +1724,11 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
         const double e = bond_extension(r, bond0);
         double t_i, t_j;
         if (VISCO == 1 && k < with_history) {
+          // from the SIMD loop, with its dashpots' work added in bond order
           t_i = state_i[k];
           t_j = state_j[k];
+          dissipated += work_i[k];
+          dissipated += work_j[k];
         } else {
           // elastic halves (and the series' elastic part) inline: a SIMD loop of them measured
           // no faster
@@ -1738,10 +1741,6 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
         double *h = (VISCO && k < with_history && slot[b] >= 0)
             ? history + (size_t) (history_offset + k) * 2 * stride_half
             : nullptr;
-        if (VISCO == 1 && k < with_history) {
-          dissipated += work_i[k];
-          dissipated += work_j[k];
-        }
         if (VISCO == 2 && h) {
           // the general series, [i's half, j's half]; the dissipation of j's half here too
           // when j is local
