@@ -75,7 +75,7 @@ add_custom_target(peri-visco-lmp ALL DEPENDS lmp lammps)
 # Neither changes a result (no reassociation, no fast-math); applied to these sources only.
 set(PERI_VISCO_MATH_OPTIONS "")
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set(PERI_VISCO_MATH_OPTIONS -fno-math-errno -fno-trapping-math)
+  set(PERI_VISCO_MATH_OPTIONS -fno-math-errno -fno-trapping-math -ffp-contract=off)
 endif()
 set_source_files_properties(${PERI_VISCO_SOURCES} TARGET_DIRECTORY lammps
   PROPERTIES COMPILE_OPTIONS "${PERI_VISCO_MATH_OPTIONS}")

@@ -111,6 +111,47 @@ TEST(PairPeriLPSTC, ContactOfSeparateBodiesAgreesWithLammpsPeriLPS)
   EXPECT_NEAR(ours.equal("v_va"), lammps.equal("v_va"), 1.0e-9 * 200.0);
 }
 
+// A bar crushed from both ends: bonded neighbours pressed below 0.9 of their reference length
+// get the short-range contact force on top of their bond's (LAMMPS's peri/lps applies it to
+// every pair). The bond loop tests for it only for particles whose dilatation pass found such a
+// bond (or one near its critical stretch) this step; the same motion as LAMMPS's peri/lps, whose
+// contact acts between every two particles of its neighbor list
+TEST(PairPeriLPSTC, BondedContactAgreesWithLammpsPeriLPS)
+{
+  auto deck = [](const std::string &pair_lines) {
+    return block_deck(16, 4, 4, LC) + pair_lines +
+        "timestep 1.0e-8\n"
+        "fix 1 all nve\n"
+        "thermo 0\n"
+        "region left block INF 2 INF INF INF INF\n"
+        "region right block 14 INF INF INF INF INF\n"
+        "group left region left\n"
+        "group right region right\n"
+        "velocity left set 1500 0 0 units box\n"
+        "velocity right set -1500 0 0 units box\n"
+        "compute distance all pair/local dist\n"
+        "compute closest all reduce min c_distance\n"
+        "variable closest equal c_closest\n"
+        "variable ke equal ke\n"
+        "thermo_style custom step ke c_closest\n";
+  };
+  Instance ours, lammps;
+  ours.commands(deck(lps_tc_coeff(1.0)));
+  lammps.commands(deck(fmt::format("pair_style peri/lps\npair_coeff * * {} {} {} 1.0 0.0\n",
+                                   K_GLASS, G_GLASS, HORIZON)));
+  double closest = LC;
+  for (int stage = 0; stage < 4; stage++) {
+    ours.command("run 50");
+    lammps.command("run 50");
+    auto x_ours = ours.gather("x", 3), x_lammps = lammps.gather("x", 3);
+    EXPECT_LT(max_abs_diff(x_ours, x_lammps), 1.0e-12 * LC) << "after " << (stage + 1) * 50;
+    EXPECT_NEAR(ours.equal("v_ke"), lammps.equal("v_ke"), 1.0e-9 * lammps.equal("v_ke"));
+    closest = std::min(closest, ours.equal("v_closest"));
+  }
+  // the test means something only if bonded neighbours came into contact
+  EXPECT_LT(closest, 0.9 * LC);
+}
+
 // The contact loop takes the pairs within the contact distance + min(skin, lc / 2) and renews
 // them when a particle has moved half that since. With a neighbor skin of 2.5 lc the blocks
 // (5 lc apart) close 2.5 lc per neighbor list: the list of step 312 finds them 2.5 lc apart,

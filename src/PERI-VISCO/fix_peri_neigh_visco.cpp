@@ -258,6 +258,7 @@ int FixPeriNeighVisco::refresh_partner_local()
   int lost = 0;
   const int nlocal = atom->nlocal;
   const tagint *tag = atom->tag;
+  const int *sametag = atom->sametag;
   // the generation (which the pair style's bond lists follow) moves only when something they
   // hold may have changed: a run's setup (types, volumes, the family itself), another atom at
   // a local index (exchange, sorting), another local index of a partner (ghosts), a lost bond.
@@ -279,7 +280,8 @@ int FixPeriNeighVisco::refresh_partner_local()
         lost++;
         continue;
       }
-      partner_local[i][jj] = domain->closest_image(i, j);
+      // the search through the images only where the partner has several (periodic)
+      partner_local[i][jj] = (sametag[j] >= 0) ? domain->closest_image(i, j) : j;
       changed = changed || partner_local[i][jj] != before;
     }
   }

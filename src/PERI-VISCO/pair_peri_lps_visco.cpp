@@ -50,7 +50,7 @@ static constexpr int TERM_CHUNK = 64;
 // square root are exact roundings, and the loops reorder no sums.
 #if defined(__GNUC__) && !defined(__clang__) && !defined(__INTEL_COMPILER) && \
     defined(__x86_64__) && defined(__linux__)
-#define PERI_VISCO_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
+#define PERI_VISCO_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define PERI_VISCO_SIMD_CLONES
 #endif
@@ -62,23 +62,38 @@ static constexpr int TERM_CHUNK = 64;
 #endif
 
 /* ----------------------------------------------------------------------
-   the dilatation pass's arithmetic for 'count' bonds of one particle: deformed length r from
-   its square (in 'length', replaced by r), 1 / r, and the bond's term r0 e of theta (without
-   the weight). r and 1 / r are kept for the force pass: storing them costs less than a second
-   square root and division there (measured)
+   the dilatation pass's arithmetic for 'count' pair bonds of one particle: deformed length r
+   from its square, the extension e = r - r0 and 1 / r (kept for the force pass: storing them
+   costs less than a second square root and division there, measured), and the bond's term
+   r0 e of theta (without the weight). Returns 1 where an intact bond may break this step
+   (e beyond the particle type's smallest thresholds 'screen_tension' r0, -'screen_compression'
+   r0) or a bond is pressed into contact (r < contact_max and r < 0.9 r0): only then does the
+   force pass need the failure and contact tests (TensionCompressionFailure::check, the bond
+   loop's contact) for this particle
 ------------------------------------------------------------------------- */
 
 PERI_VISCO_SIMD_CLONES
-static void lengths_and_terms(int count, const double *_noalias length0, double *_noalias length,
-                              double *_noalias inverse_length, double *_noalias term)
+static int lengths_and_terms(int count, const double *_noalias squared_length,
+                             const double *_noalias length0, const int *_noalias slot,
+                             double screen_tension, double screen_compression,
+                             double contact_max, double *_noalias extension,
+                             double *_noalias inverse_length, double *_noalias term)
 {
+  int near_limit = 0;
   for (int k = 0; k < count; k++) {
-    const double r = sqrt(length[k]);
-    length[k] = r;
+    const double r = sqrt(squared_length[k]);
+    const double bond0 = length0[k];
+    const double e = bond_extension(r, bond0);
+    extension[k] = e;
     // the force pass multiplies by it: a division there would sit on its critical path
     inverse_length[k] = inverse_or_zero(r);
-    term[k] = length0[k] * bond_extension(r, length0[k]);
+    term[k] = bond0 * e;
+    const bool may_break = (slot[k] >= 0) &
+        ((e > screen_tension * bond0) | (e < -(screen_compression * bond0)));
+    const bool touching = (r < contact_max) & (r < 0.9 * bond0);
+    near_limit |= (int) (may_break | touching);
   }
+  return near_limit;
 }
 
 /* ----------------------------------------------------------------------
@@ -98,7 +113,7 @@ static void lengths_and_terms(int count, const double *_noalias length0, double 
 template <bool ADVANCE>
 static PERI_VISCO_INLINE_BODY void single_term_states(
     int count, const int *_noalias partner, const int *_noalias partner_type,
-    const int *_noalias slot, const int *_noalias partner_slot, const double *_noalias length,
+    const int *_noalias slot, const int *_noalias partner_slot, const double *_noalias extension,
     const double *_noalias length0, const double *_noalias weight,
     const double *_noalias weight_partner, const double *_noalias coef, const double *ci,
     const DeviatoricHalf &half_i, SingleTermTable table, double *_noalias history,
@@ -112,7 +127,7 @@ static PERI_VISCO_INLINE_BODY void single_term_states(
   for (int k = 0; k < count; k++) {
     const int cj = 4 * partner[k], jtype = partner_type[k];
     const double bond0 = length0[k];
-    const double e = bond_extension(length[k], bond0);
+    const double e = extension[k];
     const double ed_i = e - theta3_i * bond0;
     const double ed_j = e - coef[cj] * bond0;
     const bool intact = slot[k] >= 0;
@@ -153,20 +168,20 @@ static PERI_VISCO_INLINE_BODY void single_term_states(
 #define SINGLE_TERM_ARGUMENTS                                                                    \
   int count, const int *_noalias partner, const int *_noalias partner_type,                     \
       const int *_noalias slot, const int *_noalias partner_slot,                               \
-      const double *_noalias length, const double *_noalias length0,                            \
+      const double *_noalias extension, const double *_noalias length0,                         \
       const double *_noalias weight, const double *_noalias weight_partner,                     \
       const double *_noalias coef, const double *ci, const DeviatoricHalf &half_i,              \
       SingleTermTable table, double *_noalias history, double *_noalias t_i,                    \
       double *_noalias t_j, double *_noalias work_i, double *_noalias work_j
 PERI_VISCO_SIMD_CLONES static void single_term_states_advanced(SINGLE_TERM_ARGUMENTS)
 {
-  single_term_states<true>(count, partner, partner_type, slot, partner_slot, length, length0,
+  single_term_states<true>(count, partner, partner_type, slot, partner_slot, extension, length0,
                            weight, weight_partner, coef, ci, half_i, table, history, t_i, t_j,
                            work_i, work_j);
 }
 PERI_VISCO_SIMD_CLONES static void single_term_states_held(SINGLE_TERM_ARGUMENTS)
 {
-  single_term_states<false>(count, partner, partner_type, slot, partner_slot, length, length0,
+  single_term_states<false>(count, partner, partner_type, slot, partner_slot, extension, length0,
                             weight, weight_partner, coef, ci, half_i, table, history, t_i, t_j,
                             work_i, work_j);
 }
@@ -581,6 +596,12 @@ double PairPeriLPSVisco::init_one(int i, int j)
 
   horizon_pair[i][j] = horizon_pair[j][i] = delta_bond;
   failure[i][j] = failure[j][i] = rule;
+  for (const int t : {i, j}) {
+    // the products of TensionCompressionFailure::check(e, r0), rounded the same way
+    failure_screen_tension[t] = MIN(failure_screen_tension[t], 0.999 * rule.critical_stretch_tension);
+    failure_screen_compression[t] =
+        MIN(failure_screen_compression[t], 0.999 * rule.critical_stretch_compression);
+  }
   contact[i][j] = contact[j][i] =
       ShortRangeContact{short_range_stiffness(k_contact, delta_contact), delta_contact};
   cut[i][j] = cut[j][i] = delta_max;
@@ -638,6 +659,9 @@ void PairPeriLPSVisco::init_style()
   const double lc = lattice_spacing;
 
   const int ntypes = atom->ntypes;
+  // lowered by init_one() for each pair of types
+  failure_screen_tension.assign(ntypes + 1, std::numeric_limits<double>::infinity());
+  failure_screen_compression.assign(ntypes + 1, std::numeric_limits<double>::infinity());
   for (int i = 1; i <= ntypes; i++) {
     if (type_material[i] < 0)
       error->all(FLERR, "No material (pair_coeff {} {}) for atom type {}", i, i, i);
@@ -980,7 +1004,8 @@ void PairPeriLPSVisco::BondList::resize(int nlocal, size_t count, bool pairs)
   length0.resize(count);
   weight.resize(count);
   weight_partner.resize(pairs ? count : 0);
-  length.resize(count);
+  length.resize(pairs ? 0 : count);
+  extension.resize(pairs ? count : 0);
   inverse_length.resize(count);
 }
 
@@ -1019,41 +1044,48 @@ void PairPeriLPSVisco::refresh_contact_pairs(bool exclude_bonded)
   contact_mark.assign(nall, -1);
   contact_start.assign(nlocal + 1, 0);
   contact_partner.clear();
-  std::vector<int> count(nlocal, 0);
-  // pairs farther apart than the contact distance plus the skin cannot touch before the next
-  // reneighbouring (no particle moves more than half the skin until then), so that the
-  // per-step loop does not go through the shell of neighbours between that and the cutoff
-  const double reach = 1.35 * lattice_spacing + neighbor->skin;
-  const double reach_sq = reach * reach;
-  double **x = atom->x;
+  // the list's cutoff is the contact distance plus the skin (init_style): pairs farther apart
+  // cannot touch before the next reneighbouring, so that the per-step loop does not go
+  // through the shell of neighbours between that and the horizon
   const int inum = list->inum;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
-  // first the number per particle (ilist need not be in local order), then the pairs
-  for (int pass = 0; pass < 2; pass++) {
+  // the neighbors of i that are not its intact bonds (into out when given), their number;
+  // 'mark' tells this call's bonds of i from those of other calls
+  auto unbonded = [&](int i, int mark, int *out) {
+    for (int jj = 0; exclude_bonded && jj < npartner[i]; jj++)
+      if (partner[i][jj] != 0 && local[i][jj] >= 0) contact_mark[local[i][jj]] = mark;
+    const int *jlist = firstneigh[i];
+    int n = 0;
+    for (int k = 0; k < numneigh[i]; k++) {
+      const int j = jlist[k] & NEIGHMASK;
+      if (contact_mark[j] == mark) continue;
+      if (out) out[n] = j;
+      n++;
+    }
+    return n;
+  };
+  bool in_order = inum == nlocal;
+  for (int ii = 0; in_order && ii < inum; ii++) in_order = ilist[ii] == ii;
+  if (in_order) {
+    // LAMMPS's half lists of local atoms come in local order: one pass
+    for (int i = 0; i < nlocal; i++) {
+      const size_t first = contact_partner.size();
+      contact_partner.resize(first + numneigh[i]);
+      const int n = unbonded(i, i, contact_partner.data() + first);
+      contact_partner.resize(first + n);
+      contact_start[i + 1] = (int) contact_partner.size();
+    }
+  } else {
+    // first the number per particle, then the pairs
+    std::vector<int> count(nlocal, 0);
+    for (int ii = 0; ii < inum; ii++) count[ilist[ii]] = unbonded(ilist[ii], ilist[ii], nullptr);
+    for (int i = 0; i < nlocal; i++) contact_start[i + 1] = contact_start[i] + count[i];
+    contact_partner.resize(contact_start[nlocal]);
     for (int ii = 0; ii < inum; ii++) {
       const int i = ilist[ii];
-      for (int jj = 0; exclude_bonded && jj < npartner[i]; jj++)
-        if (partner[i][jj] != 0 && local[i][jj] >= 0) contact_mark[local[i][jj]] = pass * nall + i;
-      const int *jlist = firstneigh[i];
-      int *out = pass ? contact_partner.data() + contact_start[i] : nullptr;
-      int n = 0;
-      for (int k = 0; k < numneigh[i]; k++) {
-        const int j = jlist[k] & NEIGHMASK;
-        if (contact_mark[j] == pass * nall + i) continue;
-        const double delx = x[i][0] - x[j][0];
-        const double dely = x[i][1] - x[j][1];
-        const double delz = x[i][2] - x[j][2];
-        if (delx * delx + dely * dely + delz * delz >= reach_sq) continue;
-        if (pass) out[n] = j;
-        n++;
-      }
-      count[i] = n;
-    }
-    if (pass == 0) {
-      for (int i = 0; i < nlocal; i++) contact_start[i + 1] = contact_start[i] + count[i];
-      contact_partner.resize(contact_start[nlocal]);
+      unbonded(i, nall + i, contact_partner.data() + contact_start[i]);
     }
   }
   refresh_near_pairs();
@@ -1446,23 +1478,29 @@ void PairPeriLPSVisco::find_partner_slots()
 void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
 {
   const double *_noalias xp = atom->x[0];
+  const int *type = atom->type;
   const int nlocal = atom->nlocal;
   const int *_noalias start = pair_bonds.start.data();
   const int *_noalias partner_index = pair_bonds.partner.data();
+  const int *_noalias slot = pair_bonds.slot.data();
   const double *_noalias length0 = pair_bonds.length0.data();
   const double *_noalias weight = pair_bonds.weight.data();
   const double *_noalias weight_partner = pair_bonds.weight_partner.data();
-  double *_noalias length = pair_bonds.length.data();
+  double *_noalias extension = pair_bonds.extension.data();
   double *_noalias inverse_length = pair_bonds.inverse_length.data();
   double *_noalias dilatation = theta;
   double *_noalias dilatation_other = theta_beyond;
+  char *near_limit = bonds_near_limit.data();
+  const double contact_max = 1.35 * lattice_spacing;
   // three loops per particle: the gather of the squared lengths, then their square roots and
   // inverses (no gather, no scatter: the compiler's SIMD loop), then the sums; the same
   // operations in the same order as one loop
-  double term[TERM_CHUNK];
+  double squared_length[TERM_CHUNK], term[TERM_CHUNK];
   for (int i = ilo; i < ihi; i++) {
     const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
+    const int itype = type[i];
     double sum = 0.0;
+    int near_limit_i = 0;
     for (int first = start[i]; first < start[i + 1]; first += TERM_CHUNK) {
       const int last = MIN(first + TERM_CHUNK, start[i + 1]);
       for (int b = first; b < last; b++) {
@@ -1470,10 +1508,12 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
         const double delx = xi - xp[3 * j];
         const double dely = yi - xp[3 * j + 1];
         const double delz = zi - xp[3 * j + 2];
-        length[b] = delx * delx + dely * dely + delz * delz;
+        squared_length[b - first] = delx * delx + dely * dely + delz * delz;
       }
-      lengths_and_terms(last - first, length0 + first, length + first, inverse_length + first,
-                        term);
+      near_limit_i |= lengths_and_terms(last - first, squared_length, length0 + first,
+                                        slot + first, failure_screen_tension[itype],
+                                        failure_screen_compression[itype], contact_max,
+                                        extension + first, inverse_length + first, term);
       for (int b = first; b < last; b++) {
         const int j = partner_index[b];
         sum += weight[b] * term[b - first];
@@ -1483,6 +1523,7 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
       }
     }
     dilatation[i] += sum;
+    near_limit[i] = (char) near_limit_i;
   }
 }
 
@@ -1494,6 +1535,7 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
   const double *wvolume = fix_family->wvolume;
 
   for (int i = 0; i < nlocal; i++) theta[i] = 0.0;
+  if ((int) bonds_near_limit.size() < nlocal) bonds_near_limit.resize(nmax);
 
   // pairs: one length per bond, its term to both ends
   if (threads == 1) {
@@ -1677,7 +1719,8 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
   const double *_noalias length0 = pair_bonds.length0.data();
   const double *_noalias weight = pair_bonds.weight.data();
   const double *_noalias weight_partner = pair_bonds.weight_partner.data();
-  const double *_noalias length = pair_bonds.length.data();
+  const double *_noalias extension = pair_bonds.extension.data();
+  const char *near_limit = bonds_near_limit.data();
   const double *_noalias inverse_length = pair_bonds.inverse_length.data();
   const double contact_max = 1.35 * lattice_spacing;
   const DeviatoricHalf *half = deviatoric_half.data();
@@ -1697,6 +1740,9 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
     const double *ci = coef + 4 * i;
     const int itype = type[i];
     const TensionCompressionFailure *failure_i = failure[itype];
+    // the bond loop's failure and contact tests where the dilatation pass found them needed
+    // for a bond of i this step; energy and virial are tallied with them
+    const bool near_limit_i = EVFLAG || near_limit[i];
     double fx = 0.0, fy = 0.0, fz = 0.0, energy_i = 0.0;
     const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
     // the bonds of i with history come first in its list (refresh_bond_cache): bond
@@ -1709,7 +1755,7 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
       if (VISCO == 1 && with_history)
         (advance ? single_term_states_advanced : single_term_states_held)(
             with_history, partner_index + first, partner_type + first, slot + first,
-            history_partner + history_offset, length + first, length0 + first, weight + first,
+            history_partner + history_offset, extension + first, length0 + first, weight + first,
             weight_partner + first, coef, ci, half[itype], single_table,
             history + (size_t) history_offset * 4, state_i, state_j, work_i, work_j);
 
@@ -1719,9 +1765,8 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
         const double delx = xi - xp[3 * j];
         const double dely = yi - xp[3 * j + 1];
         const double delz = zi - xp[3 * j + 2];
-        const double r = length[b];
         const double bond0 = length0[b];
-        const double e = bond_extension(r, bond0);
+        const double e = extension[b];
         double t_i, t_j;
         if (VISCO == 1 && k < with_history) {
           // from the SIMD loop, with its dashpots' work added in bond order
@@ -1737,13 +1782,13 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
           t_j = cj[2] * bond0 + cj[3] * (e - cj[0] * bond0);
         }
         const bool local_j = j < nlocal;
-        const int jtype = partner_type[b];
         double *h = (VISCO && k < with_history && slot[b] >= 0)
             ? history + (size_t) (history_offset + k) * 2 * stride_half
             : nullptr;
         if (VISCO == 2 && h) {
           // the general series, [i's half, j's half]; the dissipation of j's half here too
           // when j is local
+          const int jtype = partner_type[b];
           const double *cj = coef + 4 * j;
           const double scale_i = 15.0 * ci[1] * weight[b];
           const double scale_j =
@@ -1757,16 +1802,20 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
 
         const double s = -(t_i + t_j) * inverse_length[b];
         double f_i = s * weight[b], f_j = s * weight_partner[b];
-        if (r < contact_max && r < 0.9 * bond0) {
-          // a bonded pair pressed together also gets the short-range contact force (as any
-          // two particles do), along the bond like its own; its energy here, its virial with
-          // the bond's
-          double energy;
-          const double c = contact_coefficient(itype, jtype, r, bond0, energy);
-          f_i += c * vfrac[j];
-          f_j += c * vfrac[i];
-          if (EVFLAG && eflag_either)
-            ev_tally(i, j, nlocal, 0, energy * vfrac[j], 0.0, 0.0, delx, dely, delz);
+        if (near_limit_i) {
+          // the deformed length as the dilatation pass computed it (the same bits)
+          const double r = sqrt(delx * delx + dely * dely + delz * delz);
+          if (r < contact_max && r < 0.9 * bond0) {
+            // a bonded pair pressed together also gets the short-range contact force (as any
+            // two particles do), along the bond like its own; its energy here, its virial with
+            // the bond's
+            double energy;
+            const double c = contact_coefficient(itype, partner_type[b], r, bond0, energy);
+            f_i += c * vfrac[j];
+            f_j += c * vfrac[i];
+            if (EVFLAG && eflag_either)
+              ev_tally(i, j, nlocal, 0, energy * vfrac[j], 0.0, 0.0, delx, dely, delz);
+          }
         }
         fx += delx * f_i;
         fy += dely * f_i;
@@ -1778,12 +1827,16 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
           f_partner[1] -= dely * f_j;
           f_partner[2] -= delz * f_j;
         }
+        // the failure test (and energy) only where the dilatation pass found a bond of i near
+        // its threshold (or in contact) this step
+        if (!near_limit_i) continue;
         if (EVFLAG && vflag_either) {
           ev_tally(i, i, nlocal, 0, 0.0, 0.0, 0.5 * f_i * vfrac[i], delx, dely, delz);
           if (local_j)
             ev_tally(j, j, nlocal, 0, 0.0, 0.0, 0.5 * f_j * vfrac[j], delx, dely, delz);
         }
         if (slot[b] < 0) continue;
+        const int jtype = partner_type[b];
         if (EVFLAG && eflag_either) {
           // deviatoric strain energy density of each half (Silling et al. 2007, Eq. 95)
           const double *cj = coef + 4 * j;

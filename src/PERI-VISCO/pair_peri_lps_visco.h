@@ -88,6 +88,9 @@ class PairPeriLPSVisco : public Pair {
   double **horizon_pair;    // horizon of bonds between the types, 0: no bonds
   double **cut;
   PeriVisco::TensionCompressionFailure **failure;
+  // per atom type i: the smallest 0.999 s0t and 0.999 s0c of its bonds (the thresholds of
+  // TensionCompressionFailure::check(e, r0)), to tell the bonds that cannot break this step
+  std::vector<double> failure_screen_tension, failure_screen_compression;
   PeriVisco::ShortRangeContact **contact;
 
   // per-type relaxation steps for the current dt
@@ -102,6 +105,9 @@ class PairPeriLPSVisco : public Pair {
   char *fix_family_id;
   // dilatation of each local particle (extract "theta")
   double *theta;
+  // per local particle, from the dilatation pass: 1 where one of its pair-list bonds may break
+  // or has a contact this step (the force pass then takes the loop with those tests)
+  std::vector<char> bonds_near_limit;
   // per particle, local and ghost (forward communicated): theta / 3, 1 / m (0: no bonds),
   // 3 p / m (the bulk term) and 15 G / m (instantaneous deviatoric stiffness): what a bond
   // needs of its two ends, in one cache line for two particles
@@ -114,7 +120,9 @@ class PairPeriLPSVisco : public Pair {
   // pass, reused by the force pass, with its inverse)
   struct BondList {
     std::vector<int> start, partner, slot, partner_type;
-    std::vector<double> length0, weight, weight_partner, length, inverse_length;
+    // per step: the deformed length r (the list from both ends) or the extension e = r - r0
+    // (the pair list, whose force pass needs r only where a bond may break or touch), and 1 / r
+    std::vector<double> length0, weight, weight_partner, length, extension, inverse_length;
     void resize(int nlocal, size_t count, bool pairs);
   };
   // kernel fast: every bond in pair_bonds, each pair once: from the lower local index when
