@@ -7,6 +7,7 @@
 #define PERI_TESTING_H
 
 #include "atom.h"
+#include "fix_peri_neigh.h"
 #include "exceptions.h"
 #include "input.h"
 #include "lammps.h"
@@ -18,6 +19,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -52,6 +54,15 @@ class Instance {
       start = end + 1;
     }
   }
+  // The same for an instance of LAMMPS's own peri/lps or peri/ves as a reference. Their
+  // PERI_NEIGH builds the bond family in its setup(), after the first force call of the first
+  // run, which reads the family's fresh arrays (bond counts) before they are set and leaves
+  // each particle's critical stretch s0 at what the pair style's scratch array held (valgrind).
+  // In a process that ran other instances, that memory is not zero and bonds break at random
+  // (the results changed from run to run on 2 ranks). Before the block's first run: the
+  // family fix created with no bonds, a run of no steps (which builds the family), s0 back to
+  // create_atoms' "no limit", as in a fresh process.
+  void commands_lammps_peri(const std::string &block);
   // message of the LAMMPS error that the block raises, "" if none
   std::string error_of(const std::string &block)
   {
@@ -101,6 +112,36 @@ class Instance {
 
   LAMMPS_NS::LAMMPS *lmp;
 };
+
+// the bond counts of LAMMPS's PERI_NEIGH (protected there)
+struct PeriNeighAccess : LAMMPS_NS::FixPeriNeigh {
+  static auto bond_counts() -> int *LAMMPS_NS::FixPeriNeigh::* { return &PeriNeighAccess::npartner; }
+};
+
+inline void Instance::commands_lammps_peri(const std::string &block)
+{
+  bool settled = false;
+  size_t start = 0;
+  while (start <= block.size()) {
+    size_t end = block.find('\n', start);
+    if (end == std::string::npos) end = block.size();
+    std::string line = block.substr(start, end - start);
+    if (!settled && line.rfind("run ", 0) == 0) {
+      settled = true;
+      lmp->init();
+      const int ifix = lmp->modify->find_fix_by_style("^PERI_NEIGH$");
+      if (ifix >= 0) {
+        auto *family = dynamic_cast<LAMMPS_NS::FixPeriNeigh *>(lmp->modify->fix[ifix]);
+        int *counts = family->*PeriNeighAccess::bond_counts();
+        for (int i = 0; i < lmp->atom->nmax; i++) counts[i] = 0;
+        command("run 0");
+        for (int i = 0; i < lmp->atom->nmax; i++) lmp->atom->s0[i] = DBL_MAX;
+      }
+    }
+    if (line.find_first_not_of(" \t") != std::string::npos) command(line);
+    start = end + 1;
+  }
+}
 
 // the deck with 'kernel generic' on its first pair_style line: every bond from both ends, each
 // particle summing its bonds in the family's order (the same bits on any decomposition)

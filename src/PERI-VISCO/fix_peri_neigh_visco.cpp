@@ -33,7 +33,8 @@ using namespace PeriVisco;
 FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
     FixPeriNeigh(lmp, narg, arg), pair(nullptr), history_per_bond(0), history_per_atom(0),
     atom_history(nullptr), breaks(nullptr), history_step(-1), partner_local(nullptr),
-    partner_local_valid(false), partner_local_generation(0), neighbor_refreshes(0)
+    partner_local_valid(false), partner_local_generation(0), neighbor_refreshes(0),
+    local_count(-1)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix PERI_NEIGH/VISCO command: it takes no arguments");
   pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);
@@ -77,9 +78,12 @@ int FixPeriNeighVisco::setmask()
 {
   // PRE_FORCE for setup_pre_force: the family is built before the first force call, so that
   // step 0 already has bond forces (LAMMPS's PERI_NEIGH builds it after);
-  // POST_NEIGHBOR: local indices of partners change only when lists are rebuilt
-  // PRE_EXCHANGE: the pair style keeps the history of its bond list and stores it back here
-  return PRE_FORCE | POST_NEIGHBOR | MIN_POST_NEIGHBOR | PRE_EXCHANGE | MIN_PRE_EXCHANGE;
+  // POST_NEIGHBOR: local indices of partners change only when lists are rebuilt.
+  // The pair style keeps the history of its bond list and stores it back here only when it is
+  // read: by the first copy_arrays(), pack_exchange() or pack_restart() (before any atom has
+  // moved) and before the pair style rebuilds its lists; not at every reneighbouring, where
+  // in a serial run no atom moves
+  return PRE_FORCE | POST_NEIGHBOR | MIN_POST_NEIGHBOR;
 }
 
 void FixPeriNeighVisco::store_pair_history()
@@ -233,6 +237,7 @@ void FixPeriNeighVisco::build_family()
 void FixPeriNeighVisco::break_bond(int i, int jj, int kind, double partner_volume)
 {
   partner[i][jj] = 0;
+  partner_local[i][jj] = -1;
   double *rec = breaks[i];
   rec[BROKEN_COUNT] += 1.0;
   rec[kind == 2 ? BROKEN_VOLUME_COMPRESSION : BROKEN_VOLUME_TENSION] += partner_volume;
@@ -263,11 +268,19 @@ int FixPeriNeighVisco::refresh_partner_local()
   // hold may have changed: a run's setup (types, volumes, the family itself), another atom at
   // a local index (exchange, sorting), another local index of a partner (ghosts), a lost bond.
   // A serial run, or particles that stay on their process, rebuild them on few reneighbourings
-  bool changed = update->setupflag || nlocal != (int) local_tag.size();
-  local_tag.resize(nlocal);
+  bool changed = update->setupflag || nlocal != local_count;
+  for (int i = 0; !changed && i < nlocal; i++) changed = index_tag[i] != tag[i];
+  // the same atoms at the same local and ghost indices as at the last refresh, none with a
+  // second image here: every partner keeps its local index (a serial run without periodic
+  // images, between sortings), nothing to look up
+  const int nall = nlocal + atom->nghost;
+  bool same_atoms = !changed && nall == (int) index_tag.size();
+  for (int k = nlocal; same_atoms && k < nall; k++) same_atoms = index_tag[k] == tag[k];
+  for (int k = 0; same_atoms && k < nall; k++) same_atoms = sametag[k] < 0;
+  if (same_atoms) return 0;
+  local_count = nlocal;
+  index_tag.assign(tag, tag + nall);
   for (int i = 0; i < nlocal; i++) {
-    changed = changed || local_tag[i] != tag[i];
-    local_tag[i] = tag[i];
     for (int jj = 0; jj < npartner[i]; jj++) {
       const int before = partner_local[i][jj];
       partner_local[i][jj] = -1;

@@ -26,8 +26,8 @@ class PairPeriLPSVisco;
 // sum its bonds in an order independent of the domain decomposition (kernel generic), computes
 // the weighted volume with the pair style's influence function, and carries the per-bond
 // viscoelastic history (both halves of each bond, see PairPeriLPSVisco) with the atoms, through
-// bond compaction and in restart files; the pair style's pair kernel keeps its own copy between
-// reneighbourings and stores it back before atoms move (PRE_EXCHANGE) or are written. Created
+// bond compaction and in restart files; the pair style's pair kernel keeps its own copy and
+// stores it back when atoms are about to move (exchange, sorting) or be written. Created
 // by the pair style; not meant to be given in an input script.
 
 class FixPeriNeighVisco : public FixPeriNeigh {
@@ -39,10 +39,6 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   void init() override;
   int setmask() override;
   void setup_pre_force(int) override;
-  // the pair style's copy of the viscoelastic history back into the family before atoms move
-  void setup_pre_exchange() override { store_pair_history(); }
-  void pre_exchange() override { store_pair_history(); }
-  void min_pre_exchange() override { store_pair_history(); }
   void setup_post_neighbor() override { partner_local_valid = false; }
   void post_neighbor() override { partner_local_valid = false; }
   void min_post_neighbor() override { partner_local_valid = false; }
@@ -100,9 +96,12 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   // counts the refreshes that changed a local index (or lost a bond, or began a run), for the
   // bond lists of the pair style; neighbor_refreshes counts all (one per neighbor list build)
   bigint partner_local_generation, neighbor_refreshes;
-  std::vector<tagint> local_tag;    // the atom at each local index when last refreshed
+  // the atom at each local and ghost index when last refreshed, the number of local ones
+  std::vector<tagint> index_tag;
+  int local_count;
 
   int refresh_partner_local();    // returns the number of partners lost (bonds broken)
+  // the pair style's copy of the viscoelastic history back into the family (when it is read)
   void store_pair_history();
   void check_history_layout();
   void build_family();

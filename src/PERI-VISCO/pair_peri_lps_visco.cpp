@@ -2118,7 +2118,8 @@ double PairPeriLPSVisco::memory_usage()
     bytes += (l->start.capacity() + l->partner.capacity() + l->slot.capacity() +
               l->partner_type.capacity()) * sizeof(int) +
         (l->length0.capacity() + l->weight.capacity() + l->weight_partner.capacity() +
-         l->length.capacity() + l->inverse_length.capacity()) * sizeof(double);
+         l->length.capacity() + l->extension.capacity() + l->inverse_length.capacity()) *
+            sizeof(double);
   return bytes;
 }
 
