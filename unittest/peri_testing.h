@@ -115,7 +115,10 @@ class Instance {
 
 // the bond counts of LAMMPS's PERI_NEIGH (protected there)
 struct PeriNeighAccess : LAMMPS_NS::FixPeriNeigh {
-  static auto bond_counts() -> int *LAMMPS_NS::FixPeriNeigh::* { return &PeriNeighAccess::npartner; }
+  static auto bond_counts() -> int *LAMMPS_NS::FixPeriNeigh::*
+  {
+    return &PeriNeighAccess::npartner;
+  }
 };
 
 inline void Instance::commands_lammps_peri(const std::string &block)

@@ -50,8 +50,9 @@ TEST(PairPeriLPSTC, AgreesWithLammpsPeriLPS)
   const double s0 = 2.0e-3;
   Instance ours, lammps;
   ours.commands(pulled_bar(lps_tc_coeff(s0)));
-  lammps.commands_lammps_peri(pulled_bar(fmt::format("pair_style peri/lps\npair_coeff * * {} {} {} {} 0.0\n",
-                                         K_GLASS, G_GLASS, HORIZON, s0)));
+  lammps.commands_lammps_peri(
+      pulled_bar(fmt::format("pair_style peri/lps\npair_coeff * * {} {} {} {} 0.0\n", K_GLASS,
+                             G_GLASS, HORIZON, s0)));
   for (int stage = 0; stage < 3; stage++) {
     ours.command("run 100");
     lammps.command("run 100");
@@ -98,8 +99,9 @@ TEST(PairPeriLPSTC, ContactOfSeparateBodiesAgreesWithLammpsPeriLPS)
   Instance ours, lammps;
   ours.commands(deck(fmt::format("pair_style peri/lps-tc\npair_coeff * * bulk {} shear {} "
                                  "horizon {}\n", K_GLASS, G_GLASS, HORIZON)));
-  lammps.commands_lammps_peri(deck(fmt::format("pair_style peri/lps\npair_coeff * * {} {} {} 1.0 0.0\n",
-                                   K_GLASS, G_GLASS, HORIZON)));
+  lammps.commands_lammps_peri(
+      deck(fmt::format("pair_style peri/lps\npair_coeff * * {} {} {} 1.0 0.0\n", K_GLASS,
+                       G_GLASS, HORIZON)));
   for (int stage = 0; stage < 6; stage++) {
     ours.command("run 100");
     lammps.command("run 100");
@@ -137,8 +139,9 @@ TEST(PairPeriLPSTC, BondedContactAgreesWithLammpsPeriLPS)
   };
   Instance ours, lammps;
   ours.commands(deck(lps_tc_coeff(1.0)));
-  lammps.commands_lammps_peri(deck(fmt::format("pair_style peri/lps\npair_coeff * * {} {} {} 1.0 0.0\n",
-                                   K_GLASS, G_GLASS, HORIZON)));
+  lammps.commands_lammps_peri(
+      deck(fmt::format("pair_style peri/lps\npair_coeff * * {} {} {} 1.0 0.0\n", K_GLASS,
+                       G_GLASS, HORIZON)));
   double closest = LC;
   for (int stage = 0; stage < 4; stage++) {
     ours.command("run 50");

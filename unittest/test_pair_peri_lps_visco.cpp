@@ -254,8 +254,9 @@ TEST(PairPeriLPSVisco, EqualsPeriVesUnderUniformDilatation)
   Instance ours, ves;
   ours.commands(deck(fmt::format("pair_style peri/lps-visco\npair_coeff * * bulk {} shear {} "
                                  "horizon 3.0e-3 lambda {} tau {}\n", K_PVB, G_PVB, lambda, tau)));
-  ves.commands_lammps_peri(deck(fmt::format("pair_style peri/ves\npair_coeff * * {} {} 3.0e-3 1.0 0.0 {} {}\n",
-                                K_PVB, G_PVB, lambda, tau)));
+  ves.commands_lammps_peri(
+      deck(fmt::format("pair_style peri/ves\npair_coeff * * {} {} 3.0e-3 1.0 0.0 {} {}\n",
+                       K_PVB, G_PVB, lambda, tau)));
   // one run: LAMMPS's peri/ves advances its history once more at the setup of every run
   ours.command("run 1000");
   ves.command("run 1000");

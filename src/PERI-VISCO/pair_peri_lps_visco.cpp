@@ -97,7 +97,8 @@ static int lengths_and_terms(int count, const double *_noalias squared_length,
 }
 
 /* ----------------------------------------------------------------------
-   the scalar force states t_i, t_j of both halves of 'count' pair bonds of particle i (ci: its
+   the bond forces of 'count' pair bonds of particle i with their scalar force states t_i, t_j
+   of both halves (ci: its
    coefficients a = 3 p / m at ci[2], b = 15 G / m at ci[3]; the partners' gathered from coef),
    t = a r0 + b ed - 15 / m G_1 eb with ed = e - theta r0 / 3 (Silling et al. 2007, Eq. 96,
    with the Prony split of Mitchell 2011), for bonds with a history of at most one deviatoric
@@ -105,19 +106,21 @@ static int lengths_and_terms(int count, const double *_noalias squared_length,
    j's per bond: each half's back extension advanced when ADVANCE
    (DeviatoricHalf::advanced_term), its term - 15 / m G_1 eb taken off t and its dashpot's
    work stored in work_i / work_j for the caller to add in bond order; j's work counts only where
-   partner_slot >= 0 (j local). A broken bond (slot < 0) keeps its history; its force states
-   are those of the unchanged history and act on nothing (its weights are 0, so are its work
-   and force).
+   partner_slot >= 0 (j local). The force coefficients of both ends, f_i = -(t_i + t_j) w_i / r
+   and f_j = -(t_i + t_j) w_j / r (as compute_pair_bonds() forms them for the other bonds), go to
+   force_i / force_j. A broken bond (slot < 0) keeps its history; its force states are those of
+   the unchanged history and act on nothing (its weights are 0, so are its work and force).
 ------------------------------------------------------------------------- */
 
 template <bool ADVANCE>
 static PERI_VISCO_INLINE_BODY void single_term_states(
     int count, const int *_noalias partner, const int *_noalias partner_type,
     const int *_noalias slot, const int *_noalias partner_slot, const double *_noalias extension,
-    const double *_noalias length0, const double *_noalias weight,
-    const double *_noalias weight_partner, const double *_noalias coef, const double *ci,
-    const DeviatoricHalf &half_i, SingleTermTable table, double *_noalias history,
-    double *_noalias t_i, double *_noalias t_j, double *_noalias work_i, double *_noalias work_j)
+    const double *_noalias inverse_length, const double *_noalias length0,
+    const double *_noalias weight, const double *_noalias weight_partner,
+    const double *_noalias coef, const double *ci, const DeviatoricHalf &half_i,
+    SingleTermTable table, double *_noalias history, double *_noalias force_i,
+    double *_noalias force_j, double *_noalias work_i, double *_noalias work_j)
 {
   const double theta3_i = ci[0], inv_m_i = ci[1], a_i = ci[2], b_i = ci[3];
   const RelaxationStep step_i = half_i.single_step;
@@ -142,7 +145,7 @@ static PERI_VISCO_INLINE_BODY void single_term_states(
     work_i[k] = dashpot_i;
     hs[0] = intact ? ed_i : ed_old_i;
     hs[1] = intact ? eb_new_i : eb_i;
-    t_i[k] = a_i * bond0 + b_i * ed_i - 15.0 * inv_m_i * (modulus_i * eb_new_i);
+    const double t_i = a_i * bond0 + b_i * ed_i - 15.0 * inv_m_i * (modulus_i * eb_new_i);
 
     RelaxationStep step_j;
     step_j.relaxed = table.relaxed[jtype];
@@ -159,8 +162,11 @@ static PERI_VISCO_INLINE_BODY void single_term_states(
     work_j[k] = dashpot_j;
     hs[2] = intact ? ed_j : ed_old_j;
     hs[3] = intact ? eb_new_j : eb_j;
-    t_j[k] = coef[cj + 2] * bond0 + coef[cj + 3] * ed_j -
+    const double t_j = coef[cj + 2] * bond0 + coef[cj + 3] * ed_j -
         15.0 * coef[cj + 1] * (modulus_j * eb_new_j);
+    const double s = -(t_i + t_j) * inverse_length[k];
+    force_i[k] = s * weight[k];
+    force_j[k] = s * weight_partner[k];
   }
 }
 
@@ -168,22 +174,23 @@ static PERI_VISCO_INLINE_BODY void single_term_states(
 #define SINGLE_TERM_ARGUMENTS                                                                    \
   int count, const int *_noalias partner, const int *_noalias partner_type,                     \
       const int *_noalias slot, const int *_noalias partner_slot,                               \
-      const double *_noalias extension, const double *_noalias length0,                         \
-      const double *_noalias weight, const double *_noalias weight_partner,                     \
-      const double *_noalias coef, const double *ci, const DeviatoricHalf &half_i,              \
-      SingleTermTable table, double *_noalias history, double *_noalias t_i,                    \
-      double *_noalias t_j, double *_noalias work_i, double *_noalias work_j
+      const double *_noalias extension, const double *_noalias inverse_length,                  \
+      const double *_noalias length0, const double *_noalias weight,                            \
+      const double *_noalias weight_partner, const double *_noalias coef, const double *ci,     \
+      const DeviatoricHalf &half_i, SingleTermTable table, double *_noalias history,            \
+      double *_noalias force_i, double *_noalias force_j, double *_noalias work_i,              \
+      double *_noalias work_j
 PERI_VISCO_SIMD_CLONES static void single_term_states_advanced(SINGLE_TERM_ARGUMENTS)
 {
-  single_term_states<true>(count, partner, partner_type, slot, partner_slot, extension, length0,
-                           weight, weight_partner, coef, ci, half_i, table, history, t_i, t_j,
-                           work_i, work_j);
+  single_term_states<true>(count, partner, partner_type, slot, partner_slot, extension,
+                           inverse_length, length0, weight, weight_partner, coef, ci, half_i,
+                           table, history, force_i, force_j, work_i, work_j);
 }
 PERI_VISCO_SIMD_CLONES static void single_term_states_held(SINGLE_TERM_ARGUMENTS)
 {
-  single_term_states<false>(count, partner, partner_type, slot, partner_slot, extension, length0,
-                            weight, weight_partner, coef, ci, half_i, table, history, t_i, t_j,
-                            work_i, work_j);
+  single_term_states<false>(count, partner, partner_type, slot, partner_slot, extension,
+                            inverse_length, length0, weight, weight_partner, coef, ci, half_i,
+                            table, history, force_i, force_j, work_i, work_j);
 }
 #undef SINGLE_TERM_ARGUMENTS
 
@@ -598,7 +605,8 @@ double PairPeriLPSVisco::init_one(int i, int j)
   failure[i][j] = failure[j][i] = rule;
   for (const int t : {i, j}) {
     // the products of TensionCompressionFailure::check(e, r0), rounded the same way
-    failure_screen_tension[t] = MIN(failure_screen_tension[t], 0.999 * rule.critical_stretch_tension);
+    failure_screen_tension[t] =
+        MIN(failure_screen_tension[t], 0.999 * rule.critical_stretch_tension);
     failure_screen_compression[t] =
         MIN(failure_screen_compression[t], 0.999 * rule.critical_stretch_compression);
   }
@@ -1731,9 +1739,9 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
   const bigint history_step = fix_family->history_step;
   const bool advance = VISCO && history_step >= 0 && update->ntimestep != history_step;
   double dissipated = 0.0;
-  // per chunk of a particle's bonds with one-term histories, from the SIMD loop: both
-  // halves' scalar force states and the dashpots' work
-  double state_i[TERM_CHUNK], state_j[TERM_CHUNK], work_i[TERM_CHUNK], work_j[TERM_CHUNK];
+  // per chunk of a particle's bonds with one-term histories, from the SIMD loop: the force
+  // coefficients of both ends and the dashpots' work
+  double force_i[TERM_CHUNK], force_j[TERM_CHUNK], work_i[TERM_CHUNK], work_j[TERM_CHUNK];
 
   for (int i = ilo; i < ihi; i++) {
     if (start[i] == start[i + 1]) continue;
@@ -1755,9 +1763,10 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
       if (VISCO == 1 && with_history)
         (advance ? single_term_states_advanced : single_term_states_held)(
             with_history, partner_index + first, partner_type + first, slot + first,
-            history_partner + history_offset, extension + first, length0 + first, weight + first,
-            weight_partner + first, coef, ci, half[itype], single_table,
-            history + (size_t) history_offset * 4, state_i, state_j, work_i, work_j);
+            history_partner + history_offset, extension + first, inverse_length + first,
+            length0 + first, weight + first, weight_partner + first, coef, ci, half[itype],
+            single_table, history + (size_t) history_offset * 4, force_i, force_j, work_i,
+            work_j);
 
       for (int b = first; b < last; b++) {
         const int k = b - first;
@@ -1767,41 +1776,40 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
         const double delz = zi - xp[3 * j + 2];
         const double bond0 = length0[b];
         const double e = extension[b];
-        double t_i, t_j;
+        const bool local_j = j < nlocal;
+        double *h = (VISCO && k < with_history && slot[b] >= 0)
+            ? history + (size_t) (history_offset + k) * 2 * stride_half
+            : nullptr;
+        double f_i, f_j;
         if (VISCO == 1 && k < with_history) {
           // from the SIMD loop, with its dashpots' work added in bond order
-          t_i = state_i[k];
-          t_j = state_j[k];
+          f_i = force_i[k];
+          f_j = force_j[k];
           dissipated += work_i[k];
           dissipated += work_j[k];
         } else {
           // elastic halves (and the series' elastic part) inline: a SIMD loop of them measured
           // no faster
           const double *cj = coef + 4 * j;
-          t_i = ci[2] * bond0 + ci[3] * (e - ci[0] * bond0);
-          t_j = cj[2] * bond0 + cj[3] * (e - cj[0] * bond0);
+          double t_i = ci[2] * bond0 + ci[3] * (e - ci[0] * bond0);
+          double t_j = cj[2] * bond0 + cj[3] * (e - cj[0] * bond0);
+          if (VISCO == 2 && h) {
+            // the general series, [i's half, j's half]; the dissipation of j's half here too
+            // when j is local
+            const int jtype = partner_type[b];
+            const double scale_i = 15.0 * ci[1] * weight[b];
+            const double scale_j =
+                history_partner[history_offset + k] >= 0 ? 15.0 * cj[1] * weight_partner[b] : 0.0;
+            t_i -= 15.0 * ci[1] *
+                half[itype].advance(h, e - ci[0] * bond0, advance, scale_i, dissipated);
+            t_j -= 15.0 * cj[1] *
+                half[jtype].advance(h + stride_half, e - cj[0] * bond0, advance, scale_j,
+                                    dissipated);
+          }
+          const double s = -(t_i + t_j) * inverse_length[b];
+          f_i = s * weight[b];
+          f_j = s * weight_partner[b];
         }
-        const bool local_j = j < nlocal;
-        double *h = (VISCO && k < with_history && slot[b] >= 0)
-            ? history + (size_t) (history_offset + k) * 2 * stride_half
-            : nullptr;
-        if (VISCO == 2 && h) {
-          // the general series, [i's half, j's half]; the dissipation of j's half here too
-          // when j is local
-          const int jtype = partner_type[b];
-          const double *cj = coef + 4 * j;
-          const double scale_i = 15.0 * ci[1] * weight[b];
-          const double scale_j =
-              history_partner[history_offset + k] >= 0 ? 15.0 * cj[1] * weight_partner[b] : 0.0;
-          t_i -= 15.0 * ci[1] *
-              half[itype].advance(h, e - ci[0] * bond0, advance, scale_i, dissipated);
-          t_j -= 15.0 * cj[1] *
-              half[jtype].advance(h + stride_half, e - cj[0] * bond0, advance, scale_j,
-                                  dissipated);
-        }
-
-        const double s = -(t_i + t_j) * inverse_length[b];
-        double f_i = s * weight[b], f_j = s * weight_partner[b];
         if (near_limit_i) {
           // the deformed length as the dilatation pass computed it (the same bits)
           const double r = sqrt(delx * delx + dely * dely + delz * delz);
