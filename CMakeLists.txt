@@ -71,8 +71,9 @@ target_compile_definitions(lammps PRIVATE PERI_VISCO_LAMMPS_VERSION=${PERI_VISCO
 add_custom_target(peri-visco-lmp ALL DEPENDS lmp lammps)
 
 # the bond loops' square roots and divisions as SIMD loops: math functions need not set errno,
-# and selects on floating-point compares may be evaluated on both sides (no trap handlers).
-# Neither changes a result (no reassociation, no fast-math); applied to these sources only.
+# and selects on floating-point compares may be evaluated on both sides (no trap handlers);
+# no multiply-add contracted to FMA (the SIMD clones for AVX-512 and the baseline must give the
+# same bits). None changes a result (no reassociation, no fast-math); these sources only.
 set(PERI_VISCO_MATH_OPTIONS "")
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set(PERI_VISCO_MATH_OPTIONS -fno-math-errno -fno-trapping-math -ffp-contract=off)

@@ -44,10 +44,11 @@ static const char FAMILY_FIX_ID[] = "PERI_NEIGH_VISCO";
 // (stack buffers)
 static constexpr int TERM_CHUNK = 64;
 
-// The SIMD loops below are compiled twice where the compiler can pick at run time (GCC on
-// x86-64 Linux, an ifunc): for AVX2 (four bonds at a time, gathers) and for the baseline
-// (SSE2, two). No FMA in either, so both give the same bits: IEEE add, multiply, divide and
-// square root are exact roundings, and the loops reorder no sums.
+// The SIMD loops below are compiled three times where the compiler can pick at run time (GCC
+// on x86-64 Linux, an ifunc): for AVX-512 (eight bonds at a time), AVX2 (four, gathers) and
+// the baseline (SSE2, two). No FMA in any (-ffp-contract=off: GCC would contract with
+// AVX-512F), so all give the same bits: IEEE add, multiply, divide and square root are exact
+// roundings, and the loops reorder no sums.
 #if defined(__GNUC__) && !defined(__clang__) && !defined(__INTEL_COMPILER) && \
     defined(__x86_64__) && defined(__linux__)
 #define PERI_VISCO_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
