@@ -7,8 +7,8 @@
 #define PERI_TESTING_H
 
 #include "atom.h"
-#include "fix_peri_neigh.h"
 #include "exceptions.h"
+#include "fix_peri_neigh.h"
 #include "input.h"
 #include "lammps.h"
 #include "library.h"
@@ -45,14 +45,21 @@ class Instance {
   void command(const std::string &line) { lmp->input->one(line); }
   void commands(const std::string &block)
   {
+    for (const auto &line : lines(block)) command(line);
+  }
+  // the block's lines that are not blank
+  static std::vector<std::string> lines(const std::string &block)
+  {
+    std::vector<std::string> out;
     size_t start = 0;
     while (start <= block.size()) {
       size_t end = block.find('\n', start);
       if (end == std::string::npos) end = block.size();
       std::string line = block.substr(start, end - start);
-      if (line.find_first_not_of(" \t") != std::string::npos) command(line);
+      if (line.find_first_not_of(" \t") != std::string::npos) out.push_back(line);
       start = end + 1;
     }
+    return out;
   }
   // The same for an instance of LAMMPS's own peri/lps or peri/ves as a reference. Their
   // PERI_NEIGH builds the bond family in its setup(), after the first force call of the first
@@ -124,11 +131,7 @@ struct PeriNeighAccess : LAMMPS_NS::FixPeriNeigh {
 inline void Instance::commands_lammps_peri(const std::string &block)
 {
   bool settled = false;
-  size_t start = 0;
-  while (start <= block.size()) {
-    size_t end = block.find('\n', start);
-    if (end == std::string::npos) end = block.size();
-    std::string line = block.substr(start, end - start);
+  for (const auto &line : lines(block)) {
     if (!settled && line.rfind("run ", 0) == 0) {
       settled = true;
       lmp->init();
@@ -141,8 +144,7 @@ inline void Instance::commands_lammps_peri(const std::string &block)
         for (int i = 0; i < lmp->atom->nmax; i++) lmp->atom->s0[i] = DBL_MAX;
       }
     }
-    if (line.find_first_not_of(" \t") != std::string::npos) command(line);
-    start = end + 1;
+    command(line);
   }
 }
 
