@@ -319,6 +319,66 @@ TEST(PairPeriLPSVisco, EnergyBalances)
   EXPECT_GT(last, 0.05 * e0);
 }
 
+// family of the instance's pair style
+LAMMPS_NS::FixPeriNeighVisco *family(Instance &lmp)
+{
+  auto *modify = lmp.lmp->modify;
+  return dynamic_cast<LAMMPS_NS::FixPeriNeighVisco *>(modify->fix[modify->find_fix("PERI_NEIGH_VISCO")]);
+}
+
+// One Prony term keeps the split history (a bond's back extension and each particle's back
+// dilatation); the same material written as two equal terms of half the fraction keeps both
+// halves of every bond, term by term. Same motion, damage and dissipated energy to round-off
+// while bonds break, and the strain energy of both agrees
+TEST(PairPeriLPSVisco, SplitHistoryEqualsBothHalves)
+{
+  auto run = [](const std::string &prony, int per_bond) {
+    Instance lmp;
+    lmp.commands(pulled_bar(visco_coeff(prony, 2.0e-3), 40.0) + "run 300\n");
+    EXPECT_EQ(family(lmp)->history_values_per_bond(), per_bond) << prony;
+    return std::make_tuple(lmp.gather("x", 3), lmp.gather("c_d", 1), lmp.equal("c_p[4]"),
+                           lmp.equal("pe"), lmp.equal("c_p[1]"));
+  };
+  const auto split = run("prony 0.5 2.0e-7", 2);
+  const auto halves = run("prony 0.25 2.0e-7 prony 0.25 2.0e-7", 2 * (1 + 2));
+  EXPECT_GT(std::get<4>(split), 10.0) << "bonds should have broken";
+  EXPECT_LT(max_abs_diff(std::get<0>(split), std::get<0>(halves)), 1.0e-12 * LC);
+  EXPECT_EQ(max_abs_diff(std::get<1>(split), std::get<1>(halves)), 0.0);
+  EXPECT_GT(std::get<2>(split), 0.0);
+  EXPECT_NEAR(std::get<2>(split), std::get<2>(halves), 1.0e-10 * std::get<2>(halves));
+  EXPECT_NEAR(std::get<3>(split), std::get<3>(halves), 1.0e-10 * std::fabs(std::get<3>(halves)));
+}
+
+// Two viscoelastic materials with different relaxation times cannot share a bond's back
+// extension: both halves are kept; the pair kernel agrees with kernel generic (every bond
+// from both ends) to round-off, across the bonded interface
+TEST(PairPeriLPSVisco, DifferentRelaxationTimesKeepBothHalves)
+{
+  auto run = [](bool generic) {
+    const std::string pair =
+        fmt::format("pair_style peri/lps-visco\n"
+                    "pair_coeff 1 1 bulk {0} shear {1} horizon {2} lambda 0.5 tau 2.0e-7 s0t 2.0e-3\n"
+                    "pair_coeff 2 2 bulk {0} shear {1} horizon {2} lambda 0.3 tau 5.0e-7 s0t 2.0e-3\n"
+                    "pair_coeff 1 2 bonded\n", K_PVB, G_PVB, HORIZON);
+    std::string deck = pulled_bar(pair, 40.0);
+    // two types: the right half of the bar is the second material
+    deck.replace(deck.find("create_box 1"), 12, "create_box 2");
+    deck.insert(deck.find("pair_style"), "region second block 8 INF INF INF INF INF\n"
+                                         "set region second type 2\n");
+    Instance lmp;
+    lmp.commands(generic ? generic_kernel(deck) : deck);
+    lmp.command("run 300");
+    EXPECT_EQ(family(lmp)->history_values_per_bond(), 2 * (1 + 1));
+    return std::make_tuple(lmp.gather("x", 3), lmp.gather("c_d", 1), lmp.equal("c_p[4]"));
+  };
+  const auto fast = run(false);
+  const auto generic = run(true);
+  EXPECT_LT(max_abs_diff(std::get<0>(fast), std::get<0>(generic)), 1.0e-12 * LC);
+  EXPECT_EQ(max_abs_diff(std::get<1>(fast), std::get<1>(generic)), 0.0);
+  EXPECT_GT(std::get<2>(fast), 0.0);
+  EXPECT_NEAR(std::get<2>(fast), std::get<2>(generic), 1.0e-10 * std::get<2>(generic));
+}
+
 // the WLF shift scales every tau by a_T, nothing else
 TEST(PairPeriLPSVisco, WLFShiftScalesRelaxationTimes)
 {
@@ -417,7 +477,8 @@ TEST(Laminated, OneStyleHoldsGlassAndPVB)
   auto *fix = dynamic_cast<LAMMPS_NS::FixPeriNeighVisco *>(
       lmp.lmp->modify->fix[lmp.lmp->modify->find_fix("PERI_NEIGH_VISCO")]);
   ASSERT_NE(fix, nullptr);
-  EXPECT_EQ(fix->history_values_per_bond(), 2 * (1 + 1));
+  // PVB's one Prony term: the split history, [e_old, eb] per bond
+  EXPECT_EQ(fix->history_values_per_bond(), 2);
   auto *atom = lmp.lmp->atom;
   int interface_particles = 0;
   for (int i = 0; i < atom->nlocal; i++) {

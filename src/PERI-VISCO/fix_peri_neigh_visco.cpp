@@ -32,6 +32,7 @@ using namespace PeriVisco;
 
 FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
     FixPeriNeigh(lmp, narg, arg), pair(nullptr), history_per_bond(0), history_per_atom(0),
+    history_split_offset(0),
     atom_history(nullptr), breaks(nullptr), history_step(-1), partner_local(nullptr),
     partner_local_valid(false), partner_local_generation(0), neighbor_refreshes(0),
     local_count(-1)
@@ -42,11 +43,8 @@ FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
     error->all(FLERR, "Fix PERI_NEIGH/VISCO is created by pair style peri/lps-visco or "
                "peri/lps-tc; it cannot be used with pair style {}", force->pair_style);
 
-  // both halves of every bond: [ed_old, eb_1 .. eb_n] each; none for purely elastic scenes
-  const int ndev = pair->deviatoric_terms_max();
-  const int nvol = pair->volumetric_terms_max();
-  history_per_bond = ndev > 0 ? 2 * (1 + ndev) : 0;
-  history_per_atom = nvol > 0 ? 1 + nvol : 0;
+  // none for purely elastic scenes (PairPeriLPSVisco::history_layout)
+  pair->history_layout(history_per_bond, history_per_atom, history_split_offset);
 
   // the base constructor allocated its own arrays; add ours at the same size
   grow_arrays(atom->nmax);
@@ -310,10 +308,8 @@ void FixPeriNeighVisco::check_history_layout()
 {
   pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);
   if (pair == nullptr) error->all(FLERR, "Fix PERI_NEIGH/VISCO needs pair style peri/lps-visco");
-  const int ndev = pair->deviatoric_terms_max();
-  const int nvol = pair->volumetric_terms_max();
-  const int per_bond = ndev > 0 ? 2 * (1 + ndev) : 0;
-  const int per_atom = nvol > 0 ? 1 + nvol : 0;
+  int per_bond, per_atom, split_offset;
+  pair->history_layout(per_bond, per_atom, split_offset);
   if (per_bond == history_per_bond && per_atom == history_per_atom) return;
   if (!first)
     error->all(FLERR, "Pair style {}: the materials now need {} history values per bond and {} "
@@ -322,6 +318,7 @@ void FixPeriNeighVisco::check_history_layout()
                history_per_bond, history_per_atom);
   history_per_bond = per_bond;
   history_per_atom = per_atom;
+  history_split_offset = split_offset;
   update_maxexchange();
   memory->destroy(atom_history);
   grow_arrays(atom->nmax);

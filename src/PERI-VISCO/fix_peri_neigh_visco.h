@@ -25,7 +25,7 @@ class PairPeriLPSVisco;
 // an interface declared 'none'), stores partners sorted by bond vector so that a particle can
 // sum its bonds in an order independent of the domain decomposition (kernel generic), computes
 // the weighted volume with the pair style's influence function, and carries the per-bond
-// viscoelastic history (both halves of each bond, see PairPeriLPSVisco) with the atoms, through
+// viscoelastic history (see PairPeriLPSVisco::history_layout) with the atoms, through
 // bond compaction and in restart files; the pair style's pair kernel keeps its own copy and
 // stores it back when atoms are about to move (exchange, sorting) or be written. Created
 // by the pair style; not meant to be given in an input script.
@@ -80,8 +80,12 @@ class FixPeriNeighVisco : public FixPeriNeigh {
 
  protected:
   PairPeriLPSVisco *pair;
-  int history_per_bond;     // doubles of viscoelastic history per bond (both halves), 0: elastic
-  int history_per_atom;     // doubles of volumetric viscoelastic history per particle
+  // doubles of viscoelastic history per bond (PairPeriLPSVisco::history_layout: the split
+  // history's [e_old, eb], or both halves' [ed_old, eb_1 .. eb_n]), 0: elastic
+  int history_per_bond;
+  // doubles of history per particle: the volumetric terms', then from history_split_offset
+  // the split history's [theta_old / 3, thb]
+  int history_per_atom, history_split_offset;
   // [atom][bond * history_per_bond + k], empty for particles whose bonds are all elastic
   // (glass in a laminated scene carries no viscoelastic history)
   std::vector<std::vector<double>> bond_history;

@@ -97,104 +97,6 @@ static int lengths_and_terms(int count, const double *_noalias squared_length,
   return near_limit;
 }
 
-/* ----------------------------------------------------------------------
-   the bond forces of 'count' pair bonds of particle i with their scalar force states t_i, t_j
-   of both halves (ci: its
-   coefficients a = 3 p / m at ci[2], b = 15 G / m at ci[3]; the partners' gathered from coef),
-   t = a r0 + b ed - 15 / m G_1 eb with ed = e - theta r0 / 3 (Silling et al. 2007, Eq. 96,
-   with the Prony split of Mitchell 2011), for bonds with a history of at most one deviatoric
-   term per half (the paper's standard linear solid), history [ed_old, eb] of i's half then
-   j's per bond: each half's back extension advanced when ADVANCE
-   (DeviatoricHalf::advanced_term), its term - 15 / m G_1 eb taken off t and its dashpot's
-   work stored in work_i / work_j for the caller to add in bond order; j's work counts only where
-   partner_slot >= 0 (j local). The force coefficients of both ends, f_i = -(t_i + t_j) w_i / r
-   and f_j = -(t_i + t_j) w_j / r (as compute_pair_bonds() forms them for the other bonds), go to
-   force_i / force_j. A broken bond (slot < 0) keeps its history; its force states are those of
-   the unchanged history and act on nothing (its weights are 0, so are its work and force).
-------------------------------------------------------------------------- */
-
-template <bool ADVANCE>
-static PERI_VISCO_INLINE_BODY void single_term_states(
-    int count, const int *_noalias partner, const int *_noalias partner_type,
-    const int *_noalias slot, const int *_noalias partner_slot, const double *_noalias extension,
-    const double *_noalias inverse_length, const double *_noalias length0,
-    const double *_noalias weight, const double *_noalias weight_partner,
-    const double *_noalias coef, const double *ci, const DeviatoricHalf &half_i,
-    SingleTermTable table, double *_noalias history, double *_noalias force_i,
-    double *_noalias force_j, double *_noalias work_i, double *_noalias work_j)
-{
-  const double theta3_i = ci[0], inv_m_i = ci[1], a_i = ci[2], b_i = ci[3];
-  const RelaxationStep step_i = half_i.single_step;
-  const double modulus_i = half_i.single_modulus;
-  // selects only, no branch (and ADVANCE a template parameter, not a flag), so that GCC
-  // makes it a SIMD loop
-  for (int k = 0; k < count; k++) {
-    const int cj = 4 * partner[k], jtype = partner_type[k];
-    const double bond0 = length0[k];
-    const double e = extension[k];
-    const double ed_i = e - theta3_i * bond0;
-    const double ed_j = e - coef[cj] * bond0;
-    const bool intact = slot[k] >= 0;
-    double *hs = history + 4 * k;
-
-    const double ed_old_i = hs[0], eb_i = hs[1];
-    double dashpot_i = 0.0;
-    const double eb_new_i = ADVANCE
-        ? DeviatoricHalf::advanced_term(step_i, modulus_i, ed_old_i, ed_i, eb_i,
-                                        15.0 * inv_m_i * weight[k], dashpot_i)
-        : eb_i;
-    work_i[k] = dashpot_i;
-    hs[0] = intact ? ed_i : ed_old_i;
-    hs[1] = intact ? eb_new_i : eb_i;
-    const double t_i = a_i * bond0 + b_i * ed_i - 15.0 * inv_m_i * (modulus_i * eb_new_i);
-
-    RelaxationStep step_j;
-    step_j.relaxed = table.relaxed[jtype];
-    step_j.beta = table.beta[jtype];
-    const double modulus_j = table.modulus[jtype];
-    const double ed_old_j = hs[2], eb_j = hs[3];
-    const double scale_j_local = 15.0 * coef[cj + 1] * weight_partner[k];
-    const double scale_j = partner_slot[k] >= 0 ? scale_j_local : 0.0;
-    double dashpot_j = 0.0;
-    const double eb_new_j = ADVANCE
-        ? DeviatoricHalf::advanced_term(step_j, modulus_j, ed_old_j, ed_j, eb_j, scale_j,
-                                        dashpot_j)
-        : eb_j;
-    work_j[k] = dashpot_j;
-    hs[2] = intact ? ed_j : ed_old_j;
-    hs[3] = intact ? eb_new_j : eb_j;
-    const double t_j = coef[cj + 2] * bond0 + coef[cj + 3] * ed_j -
-        15.0 * coef[cj + 1] * (modulus_j * eb_new_j);
-    const double s = -(t_i + t_j) * inverse_length[k];
-    force_i[k] = s * weight[k];
-    force_j[k] = s * weight_partner[k];
-  }
-}
-
-// the step's update, and the force states of a second force call on the same step
-#define SINGLE_TERM_ARGUMENTS                                                                    \
-  int count, const int *_noalias partner, const int *_noalias partner_type,                     \
-      const int *_noalias slot, const int *_noalias partner_slot,                               \
-      const double *_noalias extension, const double *_noalias inverse_length,                  \
-      const double *_noalias length0, const double *_noalias weight,                            \
-      const double *_noalias weight_partner, const double *_noalias coef, const double *ci,     \
-      const DeviatoricHalf &half_i, SingleTermTable table, double *_noalias history,            \
-      double *_noalias force_i, double *_noalias force_j, double *_noalias work_i,              \
-      double *_noalias work_j
-PERI_VISCO_SIMD_CLONES static void single_term_states_advanced(SINGLE_TERM_ARGUMENTS)
-{
-  single_term_states<true>(count, partner, partner_type, slot, partner_slot, extension,
-                           inverse_length, length0, weight, weight_partner, coef, ci, half_i,
-                           table, history, force_i, force_j, work_i, work_j);
-}
-PERI_VISCO_SIMD_CLONES static void single_term_states_held(SINGLE_TERM_ARGUMENTS)
-{
-  single_term_states<false>(count, partner, partner_type, slot, partner_slot, extension,
-                            inverse_length, length0, weight, weight_partner, coef, ci, half_i,
-                            table, history, force_i, force_j, work_i, work_j);
-}
-#undef SINGLE_TERM_ARGUMENTS
-
 // the calling thread's number in a parallel region of the /omp styles, 0 without OpenMP
 static inline int thread_number()
 {
@@ -239,6 +141,8 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   fix_family_id = nullptr;
   theta = nullptr;
   particle_coef = nullptr;
+  dashpot_coef = nullptr;
+  split_history = false;
   generic_kernel = false;
   nmax = 0;
 
@@ -247,8 +151,8 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   pvector = new double[nextra];
   for (int i = 0; i < nextra; i++) pvector[i] = 0.0;
 
-  // dilatation, inverse weighted volume and bulk term of each ghost
-  comm_forward = 4;
+  // what a bond needs of each ghost: particle_coef[0 .. THETA3_BACK]
+  comm_forward = THETA3_BACK + 1;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -276,6 +180,7 @@ PairPeriLPSVisco::~PairPeriLPSVisco()
   }
   memory->destroy(theta);
   memory->destroy(particle_coef);
+  memory->destroy(dashpot_coef);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -638,6 +543,36 @@ int PairPeriLPSVisco::volumetric_terms_max() const
   return (int) n;
 }
 
+/* ----------------------------------------------------------------------
+   one deviatoric term per viscoelastic material, the same relaxation time for all (bitwise:
+   the same relaxation step): the history splits into a bond's and a particle's part
+------------------------------------------------------------------------- */
+
+bool PairPeriLPSVisco::history_splits() const
+{
+  double tau = -1.0;
+  for (const auto &m : materials) {
+    if (m.deviatoric_prony.empty()) continue;
+    if (m.deviatoric_prony.size() > 1) return false;
+    const double tau_m = m.deviatoric_prony[0].tau * m.wlf.shift_factor();
+    if (tau >= 0.0 && tau_m != tau) return false;
+    tau = tau_m;
+  }
+  return tau >= 0.0;
+}
+
+void PairPeriLPSVisco::history_layout(int &per_bond, int &per_atom, int &split_offset) const
+{
+  const int ndev = deviatoric_terms_max();
+  const int nvol = volumetric_terms_max();
+  const bool split = history_splits();
+  // split: [e_old, eb] per bond; else both halves' [ed_old, eb_1 .. eb_n]
+  per_bond = split ? 2 : ndev > 0 ? 2 * (1 + ndev) : 0;
+  // [theta_old, theta_b,1 .. theta_b,n] (volumetric terms), then [theta_old / 3, thb]
+  split_offset = nvol > 0 ? 1 + nvol : 0;
+  per_atom = split_offset + (split ? 2 : 0);
+}
+
 /* ---------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::init_style()
@@ -699,6 +634,7 @@ void PairPeriLPSVisco::init_style()
                force->pair_style);
   fix_family = static_cast<FixPeriNeighVisco *>(existing);
   fix_family->check_history_layout();
+  split_history = history_splits();
 
   relaxation_dt = -1.0;
   threads_wanted = use_threads ? MAX(comm->nthreads, 1) : 1;
@@ -761,19 +697,12 @@ void PairPeriLPSVisco::update_relaxation_steps()
     half.step = deviatoric_step[k].data();
     half.modulus = deviatoric_modulus[k].data();
     half.long_term_shear = materials[k].long_term_shear();
-    if (half.n == 1) {
-      half.single_step = half.step[0];
-      half.single_modulus = half.modulus[0];
-    }
+    if (half.n == 1) half.single_modulus = half.modulus[0];
   }
-  single_term_relaxed.assign(atom->ntypes + 1, 0.0);
-  single_term_beta.assign(atom->ntypes + 1, 0.0);
-  single_term_modulus.assign(atom->ntypes + 1, 0.0);
-  for (int t = 1; t <= atom->ntypes; t++) {
-    single_term_relaxed[t] = deviatoric_half[t].single_step.relaxed;
-    single_term_beta[t] = deviatoric_half[t].single_step.beta;
-    single_term_modulus[t] = deviatoric_half[t].single_modulus;
-  }
+  // the term all viscoelastic materials share when the history splits
+  split_step = RelaxationStep();
+  for (size_t k = 0; k < materials.size(); k++)
+    if (!deviatoric_step[k].empty()) split_step = deviatoric_step[k][0];
 }
 
 /* ---------------------------------------------------------------------- */
@@ -785,9 +714,11 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   if (atom->nmax > nmax) {
     memory->destroy(theta);
     memory->destroy(particle_coef);
+  memory->destroy(dashpot_coef);
     nmax = atom->nmax;
     memory->create(theta, nmax, "pair:theta");
-    memory->create(particle_coef, nmax, 4, "pair:particle_coef");
+    memory->create(particle_coef, nmax, END_COEFFICIENTS, "pair:particle_coef");
+    memory->create(dashpot_coef, nmax, DASHPOT_COEFFICIENTS, "pair:dashpot_coef");
   }
 
   // before the family exists (the setup of the first run), contact over the whole list
@@ -1243,11 +1174,9 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
 {
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
-  // 0: no history, 1: at most one Prony term per material (its history [ed_old, eb] per
-  // half, 4 values per bond; the SIMD loop without the terms' loop), 2: the general series
-  const int visco = pair_history.empty()                 ? 0
-      : (fix_family->history_per_bond == 4) ? 1
-                                            : 2;
+  // 0: no history, 1: the split history (one shared Prony term: [e_old, eb] per bond, no loop
+  // over terms), 2: the general series (both halves' history)
+  const int visco = pair_history.empty() ? 0 : split_history ? 1 : 2;
   const bool ev = eflag || vflag_either;
   if (threads == 1) {
     compute_contact_unbonded(0, nlocal, 0, nall, nullptr, eflag);
@@ -1415,7 +1344,7 @@ template <typename F> void PairPeriLPSVisco::for_each_history_bond(F f) const
 
 /* ----------------------------------------------------------------------
    the pair list's history back into the family: i's copy as it is, j's (when local) with the
-   halves swapped
+   halves swapped (the split history has no halves: the same values)
 ------------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::store_bond_history()
@@ -1432,8 +1361,13 @@ void PairPeriLPSVisco::store_bond_history()
     if (history_partner_slot[n] < 0) return;
     double *hj = fix_family->bond_history[l.partner[b]].data() +
         (size_t) history_partner_slot[n] * per_bond;
-    std::copy(h + half_size, h + per_bond, hj);
-    std::copy(h, h + half_size, hj + half_size);
+    if (split_history) {
+      // the bond's [e_old, eb] is the same from both ends
+      std::copy(h, h + per_bond, hj);
+    } else {
+      std::copy(h + half_size, h + per_bond, hj);
+      std::copy(h, h + half_size, hj + half_size);
+    }
   });
 }
 
@@ -1630,10 +1564,30 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       h[0] = th;
     }
     double *c = particle_coef[i];
-    c[0] = theta3;
-    c[1] = inv_m;
-    c[2] = 3.0 * p * inv_m;
-    c[3] = 15.0 * m.shear * inv_m;
+    c[THETA3] = theta3;
+    c[INV_M] = inv_m;
+    c[BULK_TERM] = 3.0 * p * inv_m;
+    c[SHEAR_TERM] = 15.0 * m.shear * inv_m;
+    double back = 0.0;
+    c[BACK_TERM] = c[THETA3_BACK] = 0.0;
+    if (split_history) {
+      // the particle's part of the split history [theta_old / 3, thb]: the same update as a
+      // bond's back extension (an elastic type's step moves nothing, its thb stays 0)
+      double *hs = fix_family->atom_history[i] + fix_family->history_split_offset;
+      const double modulus = deviatoric_half[itype].single_modulus;
+      const RelaxationStep step = modulus > 0.0 ? split_step : RelaxationStep();
+      const double theta3_old = hs[0], back_old = hs[1];
+      back = advance ? step.advance(theta3_old, theta3, back_old) : back_old;
+      double *d = dashpot_coef[i];
+      d[DASHPOT_X] = (theta3_old - back_old) + (theta3 - back);
+      d[DASHPOT_Y] = back - back_old;
+      d[DASHPOT_K] = 7.5 * modulus * inv_m;
+      hs[0] = theta3;
+      hs[1] = back;
+      c[BACK_TERM] = 15.0 * modulus * inv_m;
+      c[THETA3_BACK] = back;
+    }
+    c[SUM_TERM] = c[BULK_TERM] - c[SHEAR_TERM] * theta3 + c[BACK_TERM] * back;
   }
 }
 
@@ -1701,11 +1655,13 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
    the bonds of the pair list: the same force state as the general loop below, computed once
    for both ends,
      f_i += -(t_ij + t_ji) w_i / r (x_i - x_j),  f_j -= -(t_ij + t_ji) w_j / r (x_i - x_j),
-   w_i = omega beta V_j, w_j = omega beta V_i; both halves of a viscoelastic history advanced
-   once and kept in both ends' copies; energy and virial of each end's half as there
+   w_i = omega beta V_j, w_j = omega beta V_i, with t_ij + t_ji = PeriVisco::bond_force_state
+   (VISCO 1: with the split history's eb advanced once per bond; VISCO 2: both halves of the
+   general series advanced once and kept in both ends' copies); energy and virial of each
+   end's half as there
 ------------------------------------------------------------------------- */
 
-template <int VISCO, int EVFLAG>
+template <int VISCO, int EVFLAG> PERI_VISCO_SIMD_CLONES
 double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
 {
   // _noalias (LAMMPS's restrict): the force and history stores do not alias what the loop
@@ -1717,6 +1673,7 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
   const int *type = atom->type;
   const int nlocal = atom->nlocal;
   const double *_noalias coef = particle_coef[0];
+  const double *_noalias dashpot = VISCO == 1 ? dashpot_coef[0] : nullptr;
   const int *_noalias start = pair_bonds.start.data();
   const int *_noalias partner_index = pair_bonds.partner.data();
   const int *_noalias slot = pair_bonds.slot.data();
@@ -1733,144 +1690,147 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
   const double *_noalias inverse_length = pair_bonds.inverse_length.data();
   const double contact_max = 1.35 * lattice_spacing;
   const DeviatoricHalf *half = deviatoric_half.data();
-  const SingleTermTable single_table = {single_term_relaxed.data(), single_term_beta.data(),
-                                        single_term_modulus.data()};
+  const RelaxationStep step = split_step;
 
-  const int stride_half = fix_family->history_per_bond / 2;
+  const int per_bond = fix_family->history_per_bond;
+  const int stride_half = per_bond / 2;
   const bigint history_step = fix_family->history_step;
   const bool advance = VISCO && history_step >= 0 && update->ntimestep != history_step;
   double dissipated = 0.0;
-  // per chunk of a particle's bonds with one-term histories, from the SIMD loop: the force
-  // coefficients of both ends and the dashpots' work
-  double force_i[TERM_CHUNK], force_j[TERM_CHUNK], work_i[TERM_CHUNK], work_j[TERM_CHUNK];
 
   for (int i = ilo; i < ihi; i++) {
     if (start[i] == start[i + 1]) continue;
-    const double *ci = coef + 4 * i;
+    const double *ci = coef + END_COEFFICIENTS * i;
+    const double *di = VISCO == 1 ? dashpot + DASHPOT_COEFFICIENTS * i : nullptr;
     const int itype = type[i];
     const TensionCompressionFailure *failure_i = failure[itype];
     // the bond loop's failure and contact tests where the dilatation pass found them needed
     // for a bond of i this step; energy and virial are tallied with them
     const bool near_limit_i = EVFLAG || near_limit[i];
-    double fx = 0.0, fy = 0.0, fz = 0.0, energy_i = 0.0;
+    double fx = 0.0, fy = 0.0, fz = 0.0, energy_i = 0.0, dissipated_i = 0.0;
     const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
     // the bonds of i with history come first in its list (refresh_bond_cache): bond
     // start[i] + k has history first_history[i] + k
-    const int history_end = VISCO ? start[i] + first_history[i + 1] - first_history[i] : 0;
-    for (int first = start[i]; first < start[i + 1]; first += TERM_CHUNK) {
-      const int last = MIN(first + TERM_CHUNK, start[i + 1]);
-      const int with_history = VISCO ? MAX(0, MIN(history_end, last) - first) : 0;
-      const int history_offset = VISCO ? first_history[i] + first - start[i] : 0;
-      if (VISCO == 1 && with_history)
-        (advance ? single_term_states_advanced : single_term_states_held)(
-            with_history, partner_index + first, partner_type + first, slot + first,
-            history_partner + history_offset, extension + first, inverse_length + first,
-            length0 + first, weight + first, weight_partner + first, coef, ci, half[itype],
-            single_table, history + (size_t) history_offset * 4, force_i, force_j, work_i,
-            work_j);
+    const int with_history = VISCO ? first_history[i + 1] - first_history[i] : 0;
+    const int history_end = start[i] + with_history;
+    double *_noalias history_i = VISCO ? history + (size_t) first_history[i] * per_bond : nullptr;
 
-      for (int b = first; b < last; b++) {
-        const int k = b - first;
-        const int j = partner_index[b];
-        const double delx = xi - xp[3 * j];
-        const double dely = yi - xp[3 * j + 1];
-        const double delz = zi - xp[3 * j + 2];
-        const double bond0 = length0[b];
-        const double e = extension[b];
-        const bool local_j = j < nlocal;
-        double *h = (VISCO && k < with_history && slot[b] >= 0)
-            ? history + (size_t) (history_offset + k) * 2 * stride_half
-            : nullptr;
-        double f_i, f_j;
-        if (VISCO == 1 && k < with_history) {
-          // from the SIMD loop, with its dashpots' work added in bond order
-          f_i = force_i[k];
-          f_j = force_j[k];
-          dissipated += work_i[k];
-          dissipated += work_j[k];
-        } else {
-          // elastic halves (and the series' elastic part) inline: a SIMD loop of them measured
-          // no faster
-          const double *cj = coef + 4 * j;
-          double t_i = ci[2] * bond0 + ci[3] * (e - ci[0] * bond0);
-          double t_j = cj[2] * bond0 + cj[3] * (e - cj[0] * bond0);
-          if (VISCO == 2 && h) {
-            // the general series, [i's half, j's half]; the dissipation of j's half here too
-            // when j is local
-            const int jtype = partner_type[b];
-            const double scale_i = 15.0 * ci[1] * weight[b];
-            const double scale_j =
-                history_partner[history_offset + k] >= 0 ? 15.0 * cj[1] * weight_partner[b] : 0.0;
-            t_i -= 15.0 * ci[1] *
-                half[itype].advance(h, e - ci[0] * bond0, advance, scale_i, dissipated);
-            t_j -= 15.0 * cj[1] *
-                half[jtype].advance(h + stride_half, e - cj[0] * bond0, advance, scale_j,
-                                    dissipated);
-          }
-          const double s = -(t_i + t_j) * inverse_length[b];
-          f_i = s * weight[b];
-          f_j = s * weight_partner[b];
+    for (int b = start[i]; b < start[i + 1]; b++) {
+      const int j = partner_index[b];
+      const double *cj = coef + END_COEFFICIENTS * j;
+      const double delx = xi - xp[3 * j];
+      const double dely = yi - xp[3 * j + 1];
+      const double delz = zi - xp[3 * j + 2];
+      const double bond0 = length0[b];
+      const double e = extension[b];
+      const bool local_j = j < nlocal;
+      const bool with_history_b = VISCO && b < history_end;
+      double *h = with_history_b ? history_i + (size_t) (b - start[i]) * per_bond : nullptr;
+      double t;
+      if (VISCO == 1 && with_history_b) {
+        // the split history: the bond's back extension, both ends' dashpots' work
+        const double e_old = h[0], eb_old = h[1];
+        const double eb = advance ? step.advance(e_old, e, eb_old) : eb_old;
+        if (slot[b] >= 0) {
+          h[0] = e;
+          h[1] = eb;
         }
-        if (near_limit_i) {
-          // the deformed length as the dilatation pass computed it (the same bits)
-          const double r = sqrt(delx * delx + dely * dely + delz * delz);
-          if (r < contact_max && r < 0.9 * bond0) {
-            // a bonded pair pressed together also gets the short-range contact force (as any
-            // two particles do), along the bond like its own; its energy here, its virial with
-            // the bond's
-            double energy;
-            const double c = contact_coefficient(itype, partner_type[b], r, bond0, energy);
-            f_i += c * vfrac[j];
-            f_j += c * vfrac[i];
-            if (EVFLAG && eflag_either)
-              ev_tally(i, j, nlocal, 0, energy * vfrac[j], 0.0, 0.0, delx, dely, delz);
-          }
-        }
-        fx += delx * f_i;
-        fy += dely * f_i;
-        fz += delz * f_i;
-        if (local_j) {
-          // j > i: a later particle of this share, one beyond it (another thread's)
-          double *f_partner = (j < ihi) ? fp + 3 * j : f_other + 3 * j;
-          f_partner[0] -= delx * f_j;
-          f_partner[1] -= dely * f_j;
-          f_partner[2] -= delz * f_j;
-        }
-        // the failure test (and energy) only where the dilatation pass found a bond of i near
-        // its threshold (or in contact) this step
-        if (!near_limit_i) continue;
-        if (EVFLAG && vflag_either) {
-          ev_tally(i, i, nlocal, 0, 0.0, 0.0, 0.5 * f_i * vfrac[i], delx, dely, delz);
+        t = bond_force_state(bond0, e, eb, ci, cj);
+        if (advance) {
+          const double x = (e_old - eb_old) + (e - eb), y = eb - eb_old;
+          double work = dashpot_work(bond0, x, y, weight[b], di);
           if (local_j)
-            ev_tally(j, j, nlocal, 0, 0.0, 0.0, 0.5 * f_j * vfrac[j], delx, dely, delz);
+            work += dashpot_work(bond0, x, y, weight_partner[b],
+                                 dashpot + DASHPOT_COEFFICIENTS * j);
+          dissipated_i += work;
         }
-        if (slot[b] < 0) continue;
+      } else if (VISCO == 2 && with_history_b && slot[b] >= 0) {
+        // the general series, [i's half, j's half]; the dissipation of j's half here too
+        // when j is local
         const int jtype = partner_type[b];
-        if (EVFLAG && eflag_either) {
-          // deviatoric strain energy density of each half (Silling et al. 2007, Eq. 95)
-          const double *cj = coef + 4 * j;
-          energy_i += 7.5 * ci[1] * half[itype].energy(h, e - ci[0] * bond0) * weight[b];
-          if (local_j) {
-            const double energy_j = 7.5 * cj[1] *
-                half[jtype].energy(h ? h + stride_half : nullptr, e - cj[0] * bond0) *
-                weight_partner[b];
-            if (eflag_global) eng_vdwl += energy_j;
-            if (eflag_atom) eatom[j] += energy_j;
-          }
+        const double scale_i = 15.0 * ci[INV_M] * weight[b];
+        const int n = first_history[i] + b - start[i];
+        const double scale_j = history_partner[n] >= 0 ? 15.0 * cj[INV_M] * weight_partner[b] : 0.0;
+        double t_i = ci[BULK_TERM] * bond0 + ci[SHEAR_TERM] * (e - ci[THETA3] * bond0);
+        double t_j = cj[BULK_TERM] * bond0 + cj[SHEAR_TERM] * (e - cj[THETA3] * bond0);
+        t_i -= 15.0 * ci[INV_M] *
+            half[itype].advance(h, e - ci[THETA3] * bond0, advance, scale_i, dissipated_i);
+        t_j -= 15.0 * cj[INV_M] *
+            half[jtype].advance(h + stride_half, e - cj[THETA3] * bond0, advance, scale_j,
+                                dissipated_i);
+        t = t_i + t_j;
+      } else {
+        t = bond_force_state(bond0, e, ci, cj);
+      }
+      const double s = -t * inverse_length[b];
+      double f_i = s * weight[b];
+      double f_j = s * weight_partner[b];
+      if (near_limit_i) {
+        // the deformed length as the dilatation pass computed it (the same bits)
+        const double r = sqrt(delx * delx + dely * dely + delz * delz);
+        if (r < contact_max && r < 0.9 * bond0) {
+          // a bonded pair pressed together also gets the short-range contact force (as any
+          // two particles do), along the bond like its own; its energy here, its virial with
+          // the bond's
+          double energy;
+          const double c = contact_coefficient(itype, partner_type[b], r, bond0, energy);
+          f_i += c * vfrac[j];
+          f_j += c * vfrac[i];
+          if (EVFLAG && eflag_either)
+            ev_tally(i, j, nlocal, 0, energy * vfrac[j], 0.0, 0.0, delx, dely, delz);
         }
-        const int broken = failure_i[jtype].check(e, bond0);
-        if (broken) {
-          // rare, and it writes both ends' family records
+      }
+      fx += delx * f_i;
+      fy += dely * f_i;
+      fz += delz * f_i;
+      if (local_j) {
+        // j > i: a later particle of this share, one beyond it (another thread's)
+        double *f_partner = (j < ihi) ? fp + 3 * j : f_other + 3 * j;
+        f_partner[0] -= delx * f_j;
+        f_partner[1] -= dely * f_j;
+        f_partner[2] -= delz * f_j;
+      }
+      // the failure test (and energy) only where the dilatation pass found a bond of i near
+      // its threshold (or in contact) this step
+      if (!near_limit_i) continue;
+      if (EVFLAG && vflag_either) {
+        ev_tally(i, i, nlocal, 0, 0.0, 0.0, 0.5 * f_i * vfrac[i], delx, dely, delz);
+        if (local_j)
+          ev_tally(j, j, nlocal, 0, 0.0, 0.0, 0.5 * f_j * vfrac[j], delx, dely, delz);
+      }
+      if (slot[b] < 0) continue;
+      const int jtype = partner_type[b];
+      if (EVFLAG && eflag_either) {
+        // deviatoric strain energy density of each half (Silling et al. 2007, Eq. 95)
+        const double ed_i = e - ci[THETA3] * bond0, ed_j = e - cj[THETA3] * bond0;
+        double w_i, w_j;
+        if (VISCO == 1 && h) {
+          w_i = half[itype].energy_one_term(ed_i, h[1] - bond0 * ci[THETA3_BACK]);
+          w_j = half[jtype].energy_one_term(ed_j, h[1] - bond0 * cj[THETA3_BACK]);
+        } else {
+          w_i = half[itype].energy(h, ed_i);
+          w_j = half[jtype].energy(h ? h + stride_half : nullptr, ed_j);
+        }
+        energy_i += 7.5 * ci[INV_M] * w_i * weight[b];
+        if (local_j) {
+          const double energy_j = 7.5 * cj[INV_M] * w_j * weight_partner[b];
+          if (eflag_global) eng_vdwl += energy_j;
+          if (eflag_atom) eatom[j] += energy_j;
+        }
+      }
+      const int broken = failure_i[jtype].check(e, bond0);
+      if (broken) {
+        // rare, and it writes both ends' family records
 #if defined(_OPENMP)
 #pragma omp critical(peri_visco_break_bond)
 #endif
-          break_pair_bond(i, b, broken);
-        }
+        break_pair_bond(i, b, broken);
       }
     }
     fp[3 * i] += fx;
     fp[3 * i + 1] += fy;
     fp[3 * i + 2] += fz;
+    dissipated += dissipated_i;
     if (EVFLAG && eflag_either) {
       if (eflag_global) eng_vdwl += energy_i;
       if (eflag_atom) eatom[i] += energy_i;
@@ -1910,7 +1870,8 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
   const double contact_max = 1.35 * lattice_spacing;
   const DeviatoricHalf *half = deviatoric_half.data();
   const bool bond_visco = VISCO && fix_family->history_per_bond > 0;
-  const int stride_half = fix_family->history_per_bond / 2;
+  const int per_bond = fix_family->history_per_bond;
+  const int stride_half = per_bond / 2;
   const bigint history_step = fix_family->history_step;
   const bool advance = VISCO && history_step >= 0 && update->ntimestep != history_step;
   double dissipated = 0.0;
@@ -1944,21 +1905,35 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
       const double e = bond_extension(r, bond0);
       const double w = weight[b];
 
-      const double ed_i = e - ci[0] * bond0;
-      const double ed_j = e - cj[0] * bond0;
-      double t_i = ci[2] * bond0 + ci[3] * ed_i;
-      double t_j = cj[2] * bond0 + cj[3] * ed_j;
-
+      const double ed_i = e - ci[THETA3] * bond0;
+      const double ed_j = e - cj[THETA3] * bond0;
+      double t;
       double *h = nullptr;
-      if (bond_visco_i && slot[b] >= 0) {
+      if (bond_visco_i && slot[b] >= 0) h = fix_family->bond_history[i].data() + jj * per_bond;
+      if (h && split_history) {
+        // the split history [e_old, eb] (i's copy); the dissipation of i's own half only
+        const double e_old = h[0], eb_old = h[1];
+        const double eb = advance ? split_step.advance(e_old, e, eb_old) : eb_old;
+        if (advance)
+          dissipated += dashpot_work(bond0, (e_old - eb_old) + (e - eb), eb - eb_old, w,
+                                     dashpot_coef[i]);
+        h[0] = e;
+        h[1] = eb;
+        t = bond_force_state(bond0, e, eb, ci, cj);
+      } else if (h) {
         // h[0..stride_half): i's half [ed_old, eb_1..], then j's half; the dissipation of
         // i's own half only
-        h = fix_family->bond_history[i].data() + jj * 2 * stride_half;
-        t_i -= 15.0 * ci[1] * half[itype].advance(h, ed_i, advance, 15.0 * ci[1] * w, dissipated);
-        t_j -= 15.0 * cj[1] * half[jtype].advance(h + stride_half, ed_j, advance, 0.0, dissipated);
+        double t_i = ci[BULK_TERM] * bond0 + ci[SHEAR_TERM] * ed_i;
+        double t_j = cj[BULK_TERM] * bond0 + cj[SHEAR_TERM] * ed_j;
+        t_i -= 15.0 * ci[INV_M] *
+            half[itype].advance(h, ed_i, advance, 15.0 * ci[INV_M] * w, dissipated);
+        t_j -= 15.0 * cj[INV_M] * half[jtype].advance(h + stride_half, ed_j, advance, 0.0, dissipated);
+        t = t_i + t_j;
+      } else {
+        t = bond_force_state(bond0, e, ci, cj);
       }
 
-      double fbond = -(t_i + t_j) * w * inverse_length[b];
+      double fbond = -t * w * inverse_length[b];
       if (r < contact_max && r < 0.9 * bond0) {
         // contact of a bonded pair pressed together, i's side (j takes its own), along the bond
         double energy;
@@ -1970,7 +1945,12 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
       fz += delz * fbond;
 
       // deviatoric strain energy density of i's half (Silling et al. 2007, Eq. 95)
-      if (EFLAG && slot[b] >= 0) energy_dev += 7.5 * ci[1] * half[itype].energy(h, ed_i) * w;
+      if (EFLAG && slot[b] >= 0) {
+        const double w_i = (h && split_history)
+            ? half[itype].energy_one_term(ed_i, h[1] - bond0 * ci[THETA3_BACK])
+            : half[itype].energy(h, ed_i);
+        energy_dev += 7.5 * ci[INV_M] * w_i * w;
+      }
       if (vflag_either) ev_tally(i, i, nlocal, 0, 0.0, 0.0, 0.5 * fbond * vfrac[i], delx, dely, delz);
 
       if (slot[b] < 0) continue;
@@ -2008,10 +1988,7 @@ int PairPeriLPSVisco::pack_forward_comm(int n, int *list, double *buf, int /*pbc
   int m = 0;
   for (int i = 0; i < n; i++) {
     const int j = list[i];
-    buf[m++] = particle_coef[j][0];
-    buf[m++] = particle_coef[j][1];
-    buf[m++] = particle_coef[j][2];
-    buf[m++] = particle_coef[j][3];
+    for (int k = 0; k <= THETA3_BACK; k++) buf[m++] = particle_coef[j][k];
   }
   return m;
 }
@@ -2023,10 +2000,7 @@ void PairPeriLPSVisco::unpack_forward_comm(int n, int first, double *buf)
   int m = 0;
   const int last = first + n;
   for (int i = first; i < last; i++) {
-    particle_coef[i][0] = buf[m++];
-    particle_coef[i][1] = buf[m++];
-    particle_coef[i][2] = buf[m++];
-    particle_coef[i][3] = buf[m++];
+    for (int k = 0; k <= THETA3_BACK; k++) particle_coef[i][k] = buf[m++];
   }
 }
 
@@ -2116,7 +2090,8 @@ void PairPeriLPSVisco::read_restart(FILE *fp)
 
 double PairPeriLPSVisco::memory_usage()
 {
-  double bytes = 5.0 * nmax * sizeof(double);    // theta, particle_coef
+  // theta, particle_coef, dashpot_coef
+  double bytes = (1.0 + END_COEFFICIENTS + DASHPOT_COEFFICIENTS) * nmax * sizeof(double);
   for (const auto &v : thread_force) bytes += v.capacity() * sizeof(double);
   for (const auto &v : thread_theta) bytes += v.capacity() * sizeof(double);
   bytes += pair_history.capacity() * sizeof(double) +

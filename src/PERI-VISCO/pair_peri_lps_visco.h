@@ -55,6 +55,10 @@ class PairPeriLPSVisco : public Pair {
   double bond_horizon(int itype, int jtype) const { return horizon_pair[itype][jtype]; }
   int deviatoric_terms_max() const;
   int volumetric_terms_max() const;
+  // the history the materials need: values per bond and per particle, and where the split
+  // history's [theta_old / 3, thb] begins in a particle's (after the volumetric terms)
+  bool history_splits() const;
+  void history_layout(int &per_bond, int &per_atom, int &split_offset) const;
   double lattice_half_spacing() const;
   // smallest stable time step over the particles (Silling & Askari 2005) and over the
   // materials (dilatational wave, paper Eq. 27), from the last report; 0 before the first
@@ -97,8 +101,11 @@ class PairPeriLPSVisco : public Pair {
   std::vector<std::vector<PeriVisco::RelaxationStep>> deviatoric_step, volumetric_step;
   std::vector<std::vector<double>> deviatoric_modulus;    // G_k of each material's terms
   std::vector<PeriVisco::DeviatoricHalf> deviatoric_half;  // per atom type, into the above
-  // per atom type, its one-term half (0 for elastic or several terms): PeriVisco::SingleTermTable
-  std::vector<double> single_term_relaxed, single_term_beta, single_term_modulus;
+  // every viscoelastic material has one deviatoric Prony term, all with the same relaxation
+  // time: the history splits into [e_old, eb] per bond and [theta_old / 3, thb] per particle
+  // (PeriVisco::bond_force_state); split_step is that term's relaxation step
+  bool split_history;
+  PeriVisco::RelaxationStep split_step;
   double relaxation_dt;
 
   class FixPeriNeighVisco *fix_family;
@@ -108,10 +115,14 @@ class PairPeriLPSVisco : public Pair {
   // per local particle, from the dilatation pass: 1 where one of its pair-list bonds may break
   // or has a contact this step (the force pass then takes the loop with those tests)
   std::vector<char> bonds_near_limit;
-  // per particle, local and ghost (forward communicated): theta / 3, 1 / m (0: no bonds),
-  // 3 p / m (the bulk term) and 15 G / m (instantaneous deviatoric stiffness): what a bond
-  // needs of its two ends, in one cache line for two particles
+  // per particle, local and ghost (forward communicated), PeriVisco::BondEndCoefficient:
+  // theta / 3, 1 / m (0: no bonds), 3 p / m (the bulk term), b = 15 G / m (instantaneous
+  // deviatoric stiffness), A = 3 p / m - b theta / 3 + g thb, g = 15 G_1 / m and thb (the split
+  // history's, 0 without it): what a bond needs of its two ends, in one cache line
   double **particle_coef;
+  // per local particle with the split history, PeriVisco::DashpotCoefficient: its part of the
+  // dashpots' work over the step
+  double **dashpot_coef;
   // A compact list of the intact bonds of the local particles (CSR: the bonds of i are
   // start[i] .. start[i + 1]), rebuilt when the local partner indices change (reneighbouring):
   // partner's local index, its slot jj in i's family (-1 - jj once broken), partner type,

@@ -161,10 +161,8 @@ namespace PeriVisco {
       dissipated += modulus * scale * 0.5 * ((ed_old - eb) + (ed - eb_new)) * (eb_new - eb);
       return eb_new;
     }
-    // The term of a series of at most one term (the standard linear solid of the paper), for
-    // the SIMD loop of such bonds (tables by type, no pointers): zero for an elastic half
-    // (its eb stays 0 and adds nothing)
-    RelaxationStep single_step;    // decay 1, relaxed 0, beta 0: nothing moves
+    // the modulus G_1 of a series of one term (the standard linear solid of the paper), 0 for
+    // an elastic half or a longer series
     double single_modulus = 0.0;
     // deviatoric strain energy of the half per 7.5 w / m (Silling et al. 2007, Eq. 95):
     // G_inf ed^2 + sum_k G_k (ed - eb_k)^2; hs = nullptr: no history (elastic)
@@ -174,14 +172,45 @@ namespace PeriVisco {
       for (int k = 0; hs && k < n; k++) energy += modulus[k] * (ed - hs[1 + k]) * (ed - hs[1 + k]);
       return energy;
     }
+    // the same for a series of at most one term with back extension eb
+    double energy_one_term(double ed, double eb) const
+    {
+      return long_term_shear * ed * ed + single_modulus * (ed - eb) * (ed - eb);
+    }
   };
 
-  // The one-term halves of all atom types as flat tables (index: type), so that a SIMD loop
-  // over a particle's bonds can gather its partners' without the series' pointers; an
-  // elastic type has relaxed = beta = modulus = 0 (nothing moves, nothing adds)
-  struct SingleTermTable {
-    const double *relaxed, *beta, *modulus;
-  };
+  // One Prony term whose relaxation time all viscoelastic materials share (the paper's PVB,
+  // next to elastic glass): the update of RelaxationStep is linear in the deviatoric extension,
+  // so the back extension of a half, with ed = e - theta_i r0 / 3, splits exactly into one of the
+  // bond and one of the particle,
+  //   eb_i = eb(e) - r0 thb_i,  eb(e) = the back extension the bond's extension e would have,
+  //   thb_i = the back value of theta_i / 3 (the same update, per particle),
+  // and the two halves' force states t_i + t_j (Silling et al. 2007, Eq. 96 with the Prony
+  // split of Mitchell 2011) become one expression in per-particle coefficients:
+  //   t_i + t_j = r0 (A_i + A_j) + (b_i + b_j) e - (g_i + g_j) eb,
+  //   A = 3 p / m - b theta / 3 + g thb,  b = 15 G / m,  g = 15 G_1 / m  (g = 0: elastic).
+  // A bond keeps [e_old, eb] (the same at both ends) instead of both halves' [ed_old, eb_i],
+  // and a bond without history (g = 0, thb = 0) uses the same expression without eb.
+  enum BondEndCoefficient { THETA3 = 0, INV_M, BULK_TERM, SHEAR_TERM, SUM_TERM, BACK_TERM,
+                            THETA3_BACK, END_COEFFICIENTS = 8 };
+  inline double bond_force_state(double r0, double e, const double *ci, const double *cj)
+  {
+    return r0 * (ci[SUM_TERM] + cj[SUM_TERM]) + (ci[SHEAR_TERM] + cj[SHEAR_TERM]) * e;
+  }
+  inline double bond_force_state(double r0, double e, double eb, const double *ci,
+                                 const double *cj)
+  {
+    return bond_force_state(r0, e, ci, cj) - (ci[BACK_TERM] + cj[BACK_TERM]) * eb;
+  }
+  // The dashpot's work of one half over the step (DeviatoricHalf::advanced_term's trapezoid,
+  // 7.5 G_1 w / m [(ed_old - eb_old) + (ed - eb)] (eb - eb_old)), in the same split: per bond
+  // X = (e_old - eb_old) + (e - eb), Y = eb - eb_old; per particle Xp and Yp of theta / 3 and
+  // thb, and K = 7.5 G_1 / m
+  enum DashpotCoefficient { DASHPOT_X = 0, DASHPOT_Y, DASHPOT_K, DASHPOT_COEFFICIENTS = 4 };
+  inline double dashpot_work(double r0, double x, double y, double weight, const double *d)
+  {
+    return d[DASHPOT_K] * weight * (x - r0 * d[DASHPOT_X]) * (y - r0 * d[DASHPOT_Y]);
+  }
 
 }    // namespace PeriVisco
 }    // namespace LAMMPS_NS
