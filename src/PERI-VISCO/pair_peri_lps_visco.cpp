@@ -97,6 +97,48 @@ static int lengths_and_terms(int count, const double *_noalias squared_length,
   return near_limit;
 }
 
+/* ----------------------------------------------------------------------
+   the split history of 'count' pair bonds of one particle (PeriVisco::bond_force_state)
+   advanced over the step in the dilatation pass, where their extensions e are formed:
+   [e_old, eb] -> [e, RelaxationStep::advance(e_old, e, eb)] with the step 'step' (relaxed =
+   beta = 0 holds eb: a second force call on the same step). With TALLY, each bond's X and Y
+   of PeriVisco::dashpot_work go to dashpot_x / dashpot_y for the force pass.
+------------------------------------------------------------------------- */
+
+template <bool TALLY>
+static PERI_VISCO_INLINE_BODY void split_history_steps(int count,
+                                                       const double *_noalias extension,
+                                                       RelaxationStep step,
+                                                       double *_noalias history,
+                                                       double *_noalias dashpot_x,
+                                                       double *_noalias dashpot_y)
+{
+  for (int k = 0; k < count; k++) {
+    const double e = extension[k];
+    const double e_old = history[2 * k], eb_old = history[2 * k + 1];
+    const double eb = step.advance(e_old, e, eb_old);
+    history[2 * k] = e;
+    history[2 * k + 1] = eb;
+    if (TALLY) {
+      dashpot_x[k] = (e_old - eb_old) + (e - eb);
+      dashpot_y[k] = eb - eb_old;
+    }
+  }
+}
+
+#define SPLIT_HISTORY_ARGUMENTS                                                                  \
+  int count, const double *_noalias extension, RelaxationStep step, double *_noalias history,   \
+      double *_noalias dashpot_x, double *_noalias dashpot_y
+PERI_VISCO_SIMD_CLONES static void split_history_tallied(SPLIT_HISTORY_ARGUMENTS)
+{
+  split_history_steps<true>(count, extension, step, history, dashpot_x, dashpot_y);
+}
+PERI_VISCO_SIMD_CLONES static void split_history_untallied(SPLIT_HISTORY_ARGUMENTS)
+{
+  split_history_steps<false>(count, extension, step, history, dashpot_x, dashpot_y);
+}
+#undef SPLIT_HISTORY_ARGUMENTS
+
 // the calling thread's number in a parallel region of the /omp styles, 0 without OpenMP
 static inline int thread_number()
 {
@@ -143,6 +185,8 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   particle_coef = nullptr;
   dashpot_coef = nullptr;
   split_history = false;
+  history_advances = false;
+  tally_dissipation = true;
   generic_kernel = false;
   nmax = 0;
 
@@ -229,10 +273,12 @@ void PairPeriLPSVisco::allocate()
 
 void PairPeriLPSVisco::settings(int narg, char **arg)
 {
-  // pair_style peri/lps-visco [horizon delta] [kernel fast|generic]: the horizon of materials
-  // that do not give one; the loop elastic bonds take (generic: the general one, for checking)
+  // pair_style peri/lps-visco [horizon delta] [kernel fast|generic] [dissipation yes|no]: the
+  // horizon of materials that do not give one; the loop elastic bonds take (generic: the
+  // general one, for checking); whether the dashpots' work is tallied (compute pair, [4])
   default_horizon = 0.0;
   generic_kernel = false;
+  tally_dissipation = true;
   int iarg = 0;
   while (iarg < narg) {
     if (strcmp(arg[iarg], "horizon") == 0) {
@@ -252,6 +298,16 @@ void PairPeriLPSVisco::settings(int narg, char **arg)
       else
         error->all(FLERR, "Illegal pair_style {} command: kernel must be fast or generic, got '{}'",
                    force->pair_style, arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "dissipation") == 0) {
+      if (iarg + 1 >= narg)
+        error->all(FLERR, "Illegal pair_style {} command: 'dissipation' needs yes or no",
+                   force->pair_style);
+      if (strcmp(arg[iarg + 1], "yes") == 0) tally_dissipation = true;
+      else if (strcmp(arg[iarg + 1], "no") == 0) tally_dissipation = false;
+      else
+        error->all(FLERR, "Illegal pair_style {} command: dissipation must be yes or no, got "
+                   "'{}'", force->pair_style, arg[iarg + 1]);
       iarg += 2;
     } else {
       error->all(FLERR, "Illegal pair_style {} command: unexpected argument '{}'",
@@ -1181,13 +1237,11 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
   if (threads == 1) {
     compute_contact_unbonded(0, nlocal, 0, nall, nullptr, eflag);
     double dissipated;
-    if (visco == 1) dissipated = ev ? compute_pair_bonds<1, 1>(0, nlocal, nullptr)
-                                    : compute_pair_bonds<1, 0>(0, nlocal, nullptr);
-    else if (visco == 2) dissipated = ev ? compute_pair_bonds<2, 1>(0, nlocal, nullptr)
-                                         : compute_pair_bonds<2, 0>(0, nlocal, nullptr);
-    else dissipated = ev ? compute_pair_bonds<0, 1>(0, nlocal, nullptr)
-                         : compute_pair_bonds<0, 0>(0, nlocal, nullptr);
-    energy_dissipated += dissipated;
+    if (!ev) dissipated = pair_bond_steps(visco, 0, nlocal, nullptr);
+    else if (visco == 1) dissipated = compute_pair_bonds<1, 1>(0, nlocal, nullptr);
+    else if (visco == 2) dissipated = compute_pair_bonds<2, 1>(0, nlocal, nullptr);
+    else dissipated = compute_pair_bonds<0, 1>(0, nlocal, nullptr);
+    if (tally_dissipation) energy_dissipated += dissipated;
     return;
   }
   double dissipated_all = 0.0;
@@ -1200,9 +1254,7 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
     double *own = thread_force[t].data();
     std::fill(own, own + 3 * nall, 0.0);
     compute_contact_unbonded(ilo, ihi, ilo, ihi, own, 0);
-    if (visco == 1) dissipated_all += compute_pair_bonds<1, 0>(ilo, ihi, own);
-    else if (visco == 2) dissipated_all += compute_pair_bonds<2, 0>(ilo, ihi, own);
-    else dissipated_all += compute_pair_bonds<0, 0>(ilo, ihi, own);
+    dissipated_all += pair_bond_steps(visco, ilo, ihi, own);
 #if defined(_OPENMP)
 #pragma omp barrier
 #endif
@@ -1213,7 +1265,7 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
       for (int k = 3 * klo; k < 3 * khi; k++) fp[k] += other[k];
     }
   }
-  energy_dissipated += dissipated_all;
+  if (tally_dissipation) energy_dissipated += dissipated_all;
 }
 
 /* ----------------------------------------------------------------------
@@ -1435,6 +1487,16 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
   double *_noalias dilatation_other = theta_beyond;
   char *near_limit = bonds_near_limit.data();
   const double contact_max = 1.35 * lattice_spacing;
+  // the split history advances here, with the extensions (history_advance: relaxed = beta = 0
+  // on a second force call of the step); the dashpots' X and Y for the force pass's tally
+  const bool split = split_history && !pair_history.empty();
+  const int *_noalias first_history = split ? history_first.data() : nullptr;
+  double *_noalias history = split ? pair_history.data() : nullptr;
+  if (split) pair_history_unstored = true;
+  const bool tally = split && tally_dissipation && history_advances;
+  double *_noalias dashpot_x = tally ? split_dashpot_x.data() : nullptr;
+  double *_noalias dashpot_y = tally ? split_dashpot_y.data() : nullptr;
+  const RelaxationStep step = history_advances ? split_step : RelaxationStep();
   // three loops per particle: the gather of the squared lengths, then their square roots and
   // inverses (no gather, no scatter: the compiler's SIMD loop), then the sums; the same
   // operations in the same order as one loop
@@ -1444,6 +1506,8 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
     const int itype = type[i];
     double sum = 0.0;
     int near_limit_i = 0;
+    // i's bonds with history come first in its list (refresh_bond_cache)
+    const int history_end = split ? start[i] + first_history[i + 1] - first_history[i] : 0;
     for (int first = start[i]; first < start[i + 1]; first += TERM_CHUNK) {
       const int last = MIN(first + TERM_CHUNK, start[i + 1]);
       for (int b = first; b < last; b++) {
@@ -1457,6 +1521,13 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
                                         slot + first, failure_screen_tension[itype],
                                         failure_screen_compression[itype], contact_max,
                                         extension + first, inverse_length + first, term);
+      const int with_history = split ? MAX(0, MIN(history_end, last) - first) : 0;
+      if (with_history) {
+        const size_t n = (size_t) first_history[i] + first - start[i];
+        (tally ? split_history_tallied : split_history_untallied)(
+            with_history, extension + first, step, history + 2 * n,
+            tally ? dashpot_x + n : nullptr, tally ? dashpot_y + n : nullptr);
+      }
       for (int b = first; b < last; b++) {
         const int j = partner_index[b];
         sum += weight[b] * term[b - first];
@@ -1479,6 +1550,15 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
 
   for (int i = 0; i < nlocal; i++) theta[i] = 0.0;
   if ((int) bonds_near_limit.size() < nlocal) bonds_near_limit.resize(nmax);
+  // the history advances once per timestep; a second force call on the same step (the setup
+  // of a new run, a restart) leaves it where it is
+  const bigint history_step = fix_family->history_step;
+  history_advances = history_step >= 0 && update->ntimestep != history_step;
+  const bool advance = history_advances;
+  if (split_history && tally_dissipation && history_advances) {
+    split_dashpot_x.resize(pair_history.size() / 2);
+    split_dashpot_y.resize(pair_history.size() / 2);
+  }
 
   // pairs: one length per bond, its term to both ends
   if (threads == 1) {
@@ -1530,11 +1610,6 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
     }
   }
 
-  // the history advances once per timestep; a second force call on the same step (the setup
-  // of a new run, a restart) leaves it where it is
-  const bigint history_step = fix_family->history_step;
-  const bool advance = history_step >= 0 && update->ntimestep != history_step;
-
   for (int i = 0; i < nlocal; i++) {
     const int itype = type[i];
     // 0 marks a particle without bonds
@@ -1554,7 +1629,8 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
         if (advance) {
           const double thb_new = steps[k].advance(h[0], th, thb);
           const double kk = m.volumetric_prony[k].fraction * m.bulk;
-          energy_dissipated += kk * 0.5 * ((h[0] - thb) + (th - thb_new)) * (thb_new - thb);
+          if (tally_dissipation)
+            energy_dissipated += kk * 0.5 * ((h[0] - thb) + (th - thb_new)) * (thb_new - thb);
           thb = thb_new;
         }
         p -= m.volumetric_prony[k].fraction * m.bulk * thb;
@@ -1661,8 +1737,9 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
    end's half as there
 ------------------------------------------------------------------------- */
 
-template <int VISCO, int EVFLAG> PERI_VISCO_SIMD_CLONES
-double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
+template <int VISCO, int EVFLAG>
+PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi,
+                                                                    double *f_beyond)
 {
   // _noalias (LAMMPS's restrict): the force and history stores do not alias what the loop
   // reads, so that the compiler keeps the particle's coefficients and positions in registers
@@ -1690,7 +1767,9 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
   const double *_noalias inverse_length = pair_bonds.inverse_length.data();
   const double contact_max = 1.35 * lattice_spacing;
   const DeviatoricHalf *half = deviatoric_half.data();
-  const RelaxationStep step = split_step;
+  const bool tally = VISCO == 1 && tally_dissipation && history_advances;
+  const double *_noalias dashpot_x = tally ? split_dashpot_x.data() : nullptr;
+  const double *_noalias dashpot_y = tally ? split_dashpot_y.data() : nullptr;
 
   const int per_bond = fix_family->history_per_bond;
   const int stride_half = per_bond / 2;
@@ -1728,16 +1807,12 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
       double *h = with_history_b ? history_i + (size_t) (b - start[i]) * per_bond : nullptr;
       double t;
       if (VISCO == 1 && with_history_b) {
-        // the split history: the bond's back extension, both ends' dashpots' work
-        const double e_old = h[0], eb_old = h[1];
-        const double eb = advance ? step.advance(e_old, e, eb_old) : eb_old;
-        if (slot[b] >= 0) {
-          h[0] = e;
-          h[1] = eb;
-        }
-        t = bond_force_state(bond0, e, eb, ci, cj);
-        if (advance) {
-          const double x = (e_old - eb_old) + (e - eb), y = eb - eb_old;
+        // the split history, advanced by the dilatation pass (a broken bond's too: nothing
+        // reads it, its weights are 0): the bond's back extension; both ends' dashpots' work
+        t = bond_force_state(bond0, e, h[1], ci, cj);
+        if (tally) {
+          const size_t n = (size_t) first_history[i] + b - start[i];
+          const double x = dashpot_x[n], y = dashpot_y[n];
           double work = dashpot_work(bond0, x, y, weight[b], di);
           if (local_j)
             work += dashpot_work(bond0, x, y, weight_partner[b],
@@ -1839,6 +1914,17 @@ double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi, double *f_beyond)
   return dissipated;
 }
 
+// the steps without energy or virial, the bond loop compiled for each ISA of the SIMD clones:
+// the scalar loop gains from AVX's three-operand forms and AVX-512's 32 registers (fewer
+// copies and spills), and the clones give the same bits (no FMA, see above)
+PERI_VISCO_SIMD_CLONES double PairPeriLPSVisco::pair_bond_steps(int visco, int ilo, int ihi,
+                                                                double *f_beyond)
+{
+  if (visco == 1) return compute_pair_bonds<1, 0>(ilo, ihi, f_beyond);
+  if (visco == 2) return compute_pair_bonds<2, 0>(ilo, ihi, f_beyond);
+  return compute_pair_bonds<0, 0>(ilo, ihi, f_beyond);
+}
+
 /* ----------------------------------------------------------------------
    bond forces, viscoelastic history and failure. Scalar force state of one half:
      t_ij = omega / m_i [3 p_i r0 + 15 (G_i ed_i - sum_k G_ik eb_ik)],  ed_i = e - theta_i r0 / 3
@@ -1914,7 +2000,7 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
         // the split history [e_old, eb] (i's copy); the dissipation of i's own half only
         const double e_old = h[0], eb_old = h[1];
         const double eb = advance ? split_step.advance(e_old, e, eb_old) : eb_old;
-        if (advance)
+        if (advance && tally_dissipation)
           dissipated += dashpot_work(bond0, (e_old - eb_old) + (e - eb), eb - eb_old, w,
                                      dashpot_coef[i]);
         h[0] = e;
@@ -1977,7 +2063,7 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
       if (eflag_atom) eatom[i] += w;
     }
   }
-  energy_dissipated += dissipated;
+  if (tally_dissipation) energy_dissipated += dissipated;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -2040,6 +2126,7 @@ void PairPeriLPSVisco::write_restart(FILE *fp)
   }
   // after the types: read back by files of this version, absent from older ones
   out << "kernel " << (generic_kernel ? "generic" : "fast") << "\n";
+  out << "dissipation " << (tally_dissipation ? "yes" : "no") << "\n";
   const std::string text = out.str();
   const int length = (int) text.size();
   fwrite(&length, sizeof(int), 1, fp);
@@ -2084,6 +2171,8 @@ void PairPeriLPSVisco::read_restart(FILE *fp)
   }
   std::string word, kernel;
   if (in >> word >> kernel && word == "kernel") generic_kernel = (kernel == "generic");
+  std::string tally;
+  if (in >> word >> tally && word == "dissipation") tally_dissipation = (tally == "yes");
 }
 
 /* ---------------------------------------------------------------------- */

@@ -106,6 +106,11 @@ class PairPeriLPSVisco : public Pair {
   // (PeriVisco::bond_force_state); split_step is that term's relaxation step
   bool split_history;
   PeriVisco::RelaxationStep split_step;
+  // the dilatation pass advances it; per bond (history order) the dashpots' X and Y of
+  // PeriVisco::dashpot_work, for the force pass's tally
+  std::vector<double> split_dashpot_x, split_dashpot_y;
+  bool history_advances;     // this force call advances the history (not a second one)
+  bool tally_dissipation;    // pair_style ... dissipation yes|no: the dashpots' work tallied
   double relaxation_dt;
 
   class FixPeriNeighVisco *fix_family;
@@ -200,6 +205,7 @@ class PairPeriLPSVisco : public Pair {
   void compute_dilatation(int threads);
   template <int VISCO, int EFLAG> void compute_directed_bonds();
   template <int VISCO, int EVFLAG> double compute_pair_bonds(int ilo, int ihi, double *f_beyond);
+  double pair_bond_steps(int visco, int ilo, int ihi, double *f_beyond);
   void find_partner_slots();
   void report_materials();
   void report_stable_timestep();
