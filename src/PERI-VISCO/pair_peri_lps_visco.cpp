@@ -70,22 +70,51 @@ static constexpr int TERM_CHUNK = 64;
    (e beyond the particle type's smallest thresholds 'screen_tension' r0, -'screen_compression'
    r0) or a bond is pressed into contact (r < contact_max and r < 0.9 r0): only then does the
    force pass need the failure and contact tests (TensionCompressionFailure::check, the bond
-   loop's contact) for this particle
+   loop's contact) for this particle.
+   HISTORY: bonds with the split history (PeriVisco::bond_force_state), whose back extension
+   eb advances here, where e is formed: eb = RelaxationStep::advance(e_old, e, eb) with the
+   step 'step' (relaxed = beta = 0 holds eb: a second force call on the same step). The
+   bond's e_old is the extension the list kept from the last pass, which for these bonds is
+   e - fold eb: where both ends have g = fold b (the same G_1 / G) the force state is then that
+   of an elastic bond, r0 (A_i + A_j) + (b_i + b_j) e (fold = 0: e itself, the bond loop takes
+   eb). So a bond's history is one value, eb. With TALLY, each bond's X and Y of
+   PeriVisco::dashpot_work go to dashpot_x / dashpot_y for the force pass.
 ------------------------------------------------------------------------- */
 
-PERI_VISCO_SIMD_CLONES
-static int lengths_and_terms(int count, const double *_noalias squared_length,
-                             const double *_noalias length0, const int *_noalias slot,
-                             double screen_tension, double screen_compression,
-                             double contact_max, double *_noalias extension,
-                             double *_noalias inverse_length, double *_noalias term)
+struct SplitHistoryChunk {
+  RelaxationStep step;
+  double fold;
+  double *back_extension, *dashpot_x, *dashpot_y;
+};
+
+template <bool HISTORY, bool TALLY>
+static PERI_VISCO_INLINE_BODY int lengths_and_terms_body(
+    int count, const double *_noalias squared_length, const double *_noalias length0,
+    const int *_noalias slot, double screen_tension, double screen_compression,
+    double contact_max, double *_noalias extension, double *_noalias inverse_length,
+    double *_noalias term, SplitHistoryChunk split)
 {
+  double *_noalias back_extension = split.back_extension;
+  double *_noalias dashpot_x = split.dashpot_x;
+  double *_noalias dashpot_y = split.dashpot_y;
   int near_limit = 0;
   for (int k = 0; k < count; k++) {
     const double r = sqrt(squared_length[k]);
     const double bond0 = length0[k];
     const double e = bond_extension(r, bond0);
-    extension[k] = e;
+    if (HISTORY) {
+      const double eb_old = back_extension[k];
+      const double e_old = extension[k] + split.fold * eb_old;
+      const double eb = split.step.advance(e_old, e, eb_old);
+      back_extension[k] = eb;
+      extension[k] = e - split.fold * eb;
+      if (TALLY) {
+        dashpot_x[k] = (e_old - eb_old) + (e - eb);
+        dashpot_y[k] = eb - eb_old;
+      }
+    } else {
+      extension[k] = e;
+    }
     // the force pass multiplies by it: a division there would sit on its critical path
     inverse_length[k] = inverse_or_zero(r);
     term[k] = bond0 * e;
@@ -97,47 +126,28 @@ static int lengths_and_terms(int count, const double *_noalias squared_length,
   return near_limit;
 }
 
-/* ----------------------------------------------------------------------
-   the split history of 'count' pair bonds of one particle (PeriVisco::bond_force_state)
-   advanced over the step in the dilatation pass, where their extensions e are formed:
-   [e_old, eb] -> [e, RelaxationStep::advance(e_old, e, eb)] with the step 'step' (relaxed =
-   beta = 0 holds eb: a second force call on the same step). With TALLY, each bond's X and Y
-   of PeriVisco::dashpot_work go to dashpot_x / dashpot_y for the force pass.
-------------------------------------------------------------------------- */
-
-template <bool TALLY>
-static PERI_VISCO_INLINE_BODY void split_history_steps(int count,
-                                                       const double *_noalias extension,
-                                                       RelaxationStep step,
-                                                       double *_noalias history,
-                                                       double *_noalias dashpot_x,
-                                                       double *_noalias dashpot_y)
+#define LENGTHS_AND_TERMS_ARGUMENTS                                                              \
+  int count, const double *_noalias squared_length, const double *_noalias length0,             \
+      const int *_noalias slot, double screen_tension, double screen_compression,               \
+      double contact_max, double *_noalias extension, double *_noalias inverse_length,          \
+      double *_noalias term, SplitHistoryChunk split
+#define LENGTHS_AND_TERMS_CALL                                                                   \
+  (count, squared_length, length0, slot, screen_tension, screen_compression, contact_max,        \
+   extension, inverse_length, term, split)
+PERI_VISCO_SIMD_CLONES static int lengths_and_terms(LENGTHS_AND_TERMS_ARGUMENTS)
 {
-  for (int k = 0; k < count; k++) {
-    const double e = extension[k];
-    const double e_old = history[2 * k], eb_old = history[2 * k + 1];
-    const double eb = step.advance(e_old, e, eb_old);
-    history[2 * k] = e;
-    history[2 * k + 1] = eb;
-    if (TALLY) {
-      dashpot_x[k] = (e_old - eb_old) + (e - eb);
-      dashpot_y[k] = eb - eb_old;
-    }
-  }
+  return lengths_and_terms_body<false, false> LENGTHS_AND_TERMS_CALL;
 }
-
-#define SPLIT_HISTORY_ARGUMENTS                                                                  \
-  int count, const double *_noalias extension, RelaxationStep step, double *_noalias history,   \
-      double *_noalias dashpot_x, double *_noalias dashpot_y
-PERI_VISCO_SIMD_CLONES static void split_history_tallied(SPLIT_HISTORY_ARGUMENTS)
+PERI_VISCO_SIMD_CLONES static int lengths_and_terms_history(LENGTHS_AND_TERMS_ARGUMENTS)
 {
-  split_history_steps<true>(count, extension, step, history, dashpot_x, dashpot_y);
+  return lengths_and_terms_body<true, false> LENGTHS_AND_TERMS_CALL;
 }
-PERI_VISCO_SIMD_CLONES static void split_history_untallied(SPLIT_HISTORY_ARGUMENTS)
+PERI_VISCO_SIMD_CLONES static int lengths_and_terms_history_tallied(LENGTHS_AND_TERMS_ARGUMENTS)
 {
-  split_history_steps<false>(count, extension, step, history, dashpot_x, dashpot_y);
+  return lengths_and_terms_body<true, true> LENGTHS_AND_TERMS_CALL;
 }
-#undef SPLIT_HISTORY_ARGUMENTS
+#undef LENGTHS_AND_TERMS_ARGUMENTS
+#undef LENGTHS_AND_TERMS_CALL
 
 // the calling thread's number in a parallel region of the /omp styles, 0 without OpenMP
 static inline int thread_number()
@@ -176,6 +186,7 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   bonds_broken_in_lists = 0;
   broken_bonds_unhanded = false;
   pair_history_unstored = false;
+  pair_history_split = false;
   threads_wanted = 1;
   use_threads = false;
 
@@ -186,6 +197,7 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   dashpot_coef = nullptr;
   split_history = false;
   history_advances = false;
+  fold_back_extension = false;
   tally_dissipation = true;
   generic_kernel = false;
   nmax = 0;
@@ -759,6 +771,19 @@ void PairPeriLPSVisco::update_relaxation_steps()
   split_step = RelaxationStep();
   for (size_t k = 0; k < materials.size(); k++)
     if (!deviatoric_step[k].empty()) split_step = deviatoric_step[k][0];
+  // G_1 / G of each type; the back extension folds into the extension (split_history_steps)
+  // when every bonded pair of types with a viscoelastic end has the same on both ends
+  back_fraction.assign(atom->ntypes + 1, 0.0);
+  for (int t = 1; t <= atom->ntypes; t++) {
+    const double shear = materials[type_material[t]].shear;
+    back_fraction[t] = shear > 0.0 ? deviatoric_half[t].single_modulus / shear : 0.0;
+  }
+  fold_back_extension = split_history;
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++)
+      if (horizon_pair[i][j] > 0.0 && !deviatoric_half_empty(i, j) &&
+          back_fraction[i] != back_fraction[j])
+        fold_back_extension = false;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -785,6 +810,8 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
     return;
   }
 
+  // the relaxation steps and folds before the bond lists (their history) are built
+  update_relaxation_steps();
   bonds_lost += 0.5 * fix_family->refresh_partner_local();
   // the contact list follows the neighbor list, the bond lists a change of local indices, or
   // (on a reneighbouring) 1/32 of their bonds broken since they were built: a broken bond
@@ -802,7 +829,6 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
     refresh_near_pairs();
   }
   if (update->setupflag) check_densities();
-  update_relaxation_steps();
   const bool ev = eflag || vflag_either;
   // threads (the /omp styles) on steps without energy or virial, whose tallies are serial
   const int threads = (threads_wanted > 1 && !ev && !generic_kernel) ? threads_wanted : 1;
@@ -1232,7 +1258,7 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
   const int nall = nlocal + atom->nghost;
   // 0: no history, 1: the split history (one shared Prony term: [e_old, eb] per bond, no loop
   // over terms), 2: the general series (both halves' history)
-  const int visco = pair_history.empty() ? 0 : split_history ? 1 : 2;
+  const int visco = pair_history.empty() ? 0 : pair_history_split ? 1 : 2;
   const bool ev = eflag || vflag_either;
   if (threads == 1) {
     compute_contact_unbonded(0, nlocal, 0, nall, nullptr, eflag);
@@ -1369,10 +1395,21 @@ void PairPeriLPSVisco::load_bond_history()
         if (!deviatoric_half_empty(type[i], l.partner_type[b])) count++;
     history_first[i + 1] = history_first[i] + count;
   }
-  pair_history.resize((size_t) history_first[nlocal] * per_bond);
+  // the split history keeps eb here and e_old - fold eb as the bond's extension (see
+  // lengths_and_terms_body), with the fold of the lists' build
+  pair_history_split = split_history;
+  history_fold.assign(atom->ntypes + 1, 0.0);
+  if (pair_history_split && fold_back_extension) history_fold = back_fraction;
+  const int stride = pair_history_split ? 1 : per_bond;
+  pair_history.resize((size_t) history_first[nlocal] * stride);
   for_each_history_bond([&](int i, int b, int n) {
     const double *h = fix_family->bond_history[i].data() + (size_t) l.slot[b] * per_bond;
-    std::copy(h, h + per_bond, pair_history.data() + (size_t) n * per_bond);
+    if (pair_history_split) {
+      pair_history[n] = h[1];
+      l.extension[b] = h[0] - history_fold[type[i]] * h[1];
+    } else {
+      std::copy(h, h + per_bond, pair_history.data() + (size_t) n * per_bond);
+    }
   });
   find_partner_slots();
 }
@@ -1396,7 +1433,7 @@ template <typename F> void PairPeriLPSVisco::for_each_history_bond(F f) const
 
 /* ----------------------------------------------------------------------
    the pair list's history back into the family: i's copy as it is, j's (when local) with the
-   halves swapped (the split history has no halves: the same values)
+   halves swapped (the split history, [e_old, eb], has no halves: the same values)
 ------------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::store_bond_history()
@@ -1404,17 +1441,24 @@ void PairPeriLPSVisco::store_bond_history()
   if (!pair_history_unstored) return;
   pair_history_unstored = false;
   const BondList &l = pair_bonds;
+  const int *type = atom->type;
   const int per_bond = fix_family->history_per_bond;
   const int half_size = per_bond / 2;
   for_each_history_bond([&](int i, int b, int n) {
+    double split[2];
     const double *h = pair_history.data() + (size_t) n * per_bond;
+    if (pair_history_split) {
+      // [e_old, eb], the same from both ends
+      split[0] = l.extension[b] + history_fold[type[i]] * pair_history[n];
+      split[1] = pair_history[n];
+      h = split;
+    }
     const int slot_i = l.slot[b] >= 0 ? l.slot[b] : -1 - l.slot[b];
     std::copy(h, h + per_bond, fix_family->bond_history[i].data() + (size_t) slot_i * per_bond);
     if (history_partner_slot[n] < 0) return;
     double *hj = fix_family->bond_history[l.partner[b]].data() +
         (size_t) history_partner_slot[n] * per_bond;
-    if (split_history) {
-      // the bond's [e_old, eb] is the same from both ends
+    if (pair_history_split) {
       std::copy(h, h + per_bond, hj);
     } else {
       std::copy(h + half_size, h + per_bond, hj);
@@ -1487,9 +1531,9 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
   double *_noalias dilatation_other = theta_beyond;
   char *near_limit = bonds_near_limit.data();
   const double contact_max = 1.35 * lattice_spacing;
-  // the split history advances here, with the extensions (history_advance: relaxed = beta = 0
-  // on a second force call of the step); the dashpots' X and Y for the force pass's tally
-  const bool split = split_history && !pair_history.empty();
+  // the split history advances here, with the extensions (relaxed = beta = 0 on a second
+  // force call of the step); the dashpots' X and Y for the force pass's tally
+  const bool split = pair_history_split && !pair_history.empty();
   const int *_noalias first_history = split ? history_first.data() : nullptr;
   double *_noalias history = split ? pair_history.data() : nullptr;
   if (split) pair_history_unstored = true;
@@ -1508,6 +1552,7 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
     int near_limit_i = 0;
     // i's bonds with history come first in its list (refresh_bond_cache)
     const int history_end = split ? start[i] + first_history[i + 1] - first_history[i] : 0;
+    const double fold_i = split ? history_fold[itype] : 0.0;
     for (int first = start[i]; first < start[i + 1]; first += TERM_CHUNK) {
       const int last = MIN(first + TERM_CHUNK, start[i + 1]);
       for (int b = first; b < last; b++) {
@@ -1517,16 +1562,24 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
         const double delz = zi - xp[3 * j + 2];
         squared_length[b - first] = delx * delx + dely * dely + delz * delz;
       }
-      near_limit_i |= lengths_and_terms(last - first, squared_length, length0 + first,
-                                        slot + first, failure_screen_tension[itype],
-                                        failure_screen_compression[itype], contact_max,
-                                        extension + first, inverse_length + first, term);
+      // the chunk's bonds with the split history (first in i's list), then the others
       const int with_history = split ? MAX(0, MIN(history_end, last) - first) : 0;
       if (with_history) {
         const size_t n = (size_t) first_history[i] + first - start[i];
-        (tally ? split_history_tallied : split_history_untallied)(
-            with_history, extension + first, step, history + 2 * n,
-            tally ? dashpot_x + n : nullptr, tally ? dashpot_y + n : nullptr);
+        const SplitHistoryChunk chunk = {step, fold_i, history + n,
+                                         tally ? dashpot_x + n : nullptr,
+                                         tally ? dashpot_y + n : nullptr};
+        near_limit_i |= (tally ? lengths_and_terms_history_tallied : lengths_and_terms_history)(
+            with_history, squared_length, length0 + first, slot + first,
+            failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
+            extension + first, inverse_length + first, term, chunk);
+      }
+      if (first + with_history < last) {
+        const int k = with_history;
+        near_limit_i |= lengths_and_terms(
+            last - first - k, squared_length + k, length0 + first + k, slot + first + k,
+            failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
+            extension + first + k, inverse_length + first + k, term + k, SplitHistoryChunk());
       }
       for (int b = first; b < last; b++) {
         const int j = partner_index[b];
@@ -1556,8 +1609,8 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
   history_advances = history_step >= 0 && update->ntimestep != history_step;
   const bool advance = history_advances;
   if (split_history && tally_dissipation && history_advances) {
-    split_dashpot_x.resize(pair_history.size() / 2);
-    split_dashpot_y.resize(pair_history.size() / 2);
+    split_dashpot_x.resize(pair_history.size());
+    split_dashpot_y.resize(pair_history.size());
   }
 
   // pairs: one length per bond, its term to both ends
@@ -1768,6 +1821,9 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   const double contact_max = 1.35 * lattice_spacing;
   const DeviatoricHalf *half = deviatoric_half.data();
   const bool tally = VISCO == 1 && tally_dissipation && history_advances;
+  // the history bonds' e is e - fold eb (split_history_steps): the failure test and the
+  // energy take e from r
+  const bool fold = VISCO == 1 && fold_back_extension;
   const double *_noalias dashpot_x = tally ? split_dashpot_x.data() : nullptr;
   const double *_noalias dashpot_y = tally ? split_dashpot_y.data() : nullptr;
 
@@ -1792,7 +1848,9 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
     // start[i] + k has history first_history[i] + k
     const int with_history = VISCO ? first_history[i + 1] - first_history[i] : 0;
     const int history_end = start[i] + with_history;
-    double *_noalias history_i = VISCO ? history + (size_t) first_history[i] * per_bond : nullptr;
+    // the split history: eb per bond; the general one: both halves per bond
+    const int stride = VISCO == 1 ? 1 : per_bond;
+    double *_noalias history_i = VISCO ? history + (size_t) first_history[i] * stride : nullptr;
 
     for (int b = start[i]; b < start[i + 1]; b++) {
       const int j = partner_index[b];
@@ -1804,21 +1862,13 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       const double e = extension[b];
       const bool local_j = j < nlocal;
       const bool with_history_b = VISCO && b < history_end;
-      double *h = with_history_b ? history_i + (size_t) (b - start[i]) * per_bond : nullptr;
+      double *h = with_history_b ? history_i + (size_t) (b - start[i]) * stride : nullptr;
       double t;
-      if (VISCO == 1 && with_history_b) {
+      if (VISCO == 1 && with_history_b && !fold) {
         // the split history, advanced by the dilatation pass (a broken bond's too: nothing
-        // reads it, its weights are 0): the bond's back extension; both ends' dashpots' work
-        t = bond_force_state(bond0, e, h[1], ci, cj);
-        if (tally) {
-          const size_t n = (size_t) first_history[i] + b - start[i];
-          const double x = dashpot_x[n], y = dashpot_y[n];
-          double work = dashpot_work(bond0, x, y, weight[b], di);
-          if (local_j)
-            work += dashpot_work(bond0, x, y, weight_partner[b],
-                                 dashpot + DASHPOT_COEFFICIENTS * j);
-          dissipated_i += work;
-        }
+        // reads it, its weights are 0): the bond's back extension (folded into e there when
+        // both ends have the same G_1 / G: the elastic expression below)
+        t = bond_force_state(bond0, e, h[0], ci, cj);
       } else if (VISCO == 2 && with_history_b && slot[b] >= 0) {
         // the general series, [i's half, j's half]; the dissipation of j's half here too
         // when j is local
@@ -1837,12 +1887,23 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       } else {
         t = bond_force_state(bond0, e, ci, cj);
       }
+      if (VISCO == 1 && tally && with_history_b) {
+        // both ends' dashpots' work over the step
+        const size_t n = (size_t) first_history[i] + b - start[i];
+        const double x = dashpot_x[n], y = dashpot_y[n];
+        double work = dashpot_work(bond0, x, y, weight[b], di);
+        if (local_j)
+          work += dashpot_work(bond0, x, y, weight_partner[b], dashpot + DASHPOT_COEFFICIENTS * j);
+        dissipated_i += work;
+      }
       const double s = -t * inverse_length[b];
       double f_i = s * weight[b];
       double f_j = s * weight_partner[b];
+      double e_bond = e;
       if (near_limit_i) {
         // the deformed length as the dilatation pass computed it (the same bits)
         const double r = sqrt(delx * delx + dely * dely + delz * delz);
+        if (fold && with_history_b) e_bond = bond_extension(r, bond0);
         if (r < contact_max && r < 0.9 * bond0) {
           // a bonded pair pressed together also gets the short-range contact force (as any
           // two particles do), along the bond like its own; its energy here, its virial with
@@ -1877,11 +1938,11 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       const int jtype = partner_type[b];
       if (EVFLAG && eflag_either) {
         // deviatoric strain energy density of each half (Silling et al. 2007, Eq. 95)
-        const double ed_i = e - ci[THETA3] * bond0, ed_j = e - cj[THETA3] * bond0;
+        const double ed_i = e_bond - ci[THETA3] * bond0, ed_j = e_bond - cj[THETA3] * bond0;
         double w_i, w_j;
         if (VISCO == 1 && h) {
-          w_i = half[itype].energy_one_term(ed_i, h[1] - bond0 * ci[THETA3_BACK]);
-          w_j = half[jtype].energy_one_term(ed_j, h[1] - bond0 * cj[THETA3_BACK]);
+          w_i = half[itype].energy_one_term(ed_i, h[0] - bond0 * ci[THETA3_BACK]);
+          w_j = half[jtype].energy_one_term(ed_j, h[0] - bond0 * cj[THETA3_BACK]);
         } else {
           w_i = half[itype].energy(h, ed_i);
           w_j = half[jtype].energy(h ? h + stride_half : nullptr, ed_j);
@@ -1893,7 +1954,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
           if (eflag_atom) eatom[j] += energy_j;
         }
       }
-      const int broken = failure_i[jtype].check(e, bond0);
+      const int broken = failure_i[jtype].check(e_bond, bond0);
       if (broken) {
         // rare, and it writes both ends' family records
 #if defined(_OPENMP)

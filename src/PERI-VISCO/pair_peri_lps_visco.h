@@ -110,6 +110,14 @@ class PairPeriLPSVisco : public Pair {
   // PeriVisco::dashpot_work, for the force pass's tally
   std::vector<double> split_dashpot_x, split_dashpot_y;
   bool history_advances;     // this force call advances the history (not a second one)
+  // per type G_1 / G; true when every bond with a viscoelastic end has the same at both ends:
+  // the dilatation pass folds eb into the extension (e - G_1 / G eb), the bond loop's force
+  // state is then that of an elastic bond
+  std::vector<double> back_fraction;
+  bool fold_back_extension;
+  // the pair list's copy of the history is split (eb per bond), with these folds per type
+  bool pair_history_split;
+  std::vector<double> history_fold;
   bool tally_dissipation;    // pair_style ... dissipation yes|no: the dashpots' work tallied
   double relaxation_dt;
 
