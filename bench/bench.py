@@ -78,7 +78,19 @@ cyl_cases = [
     ("peri/ves", f"{K} {G} {DELTA} {S0} 0.0 0.5 0.001", None),
     ("peri/lps-visco", f"bulk {K} shear {G} horizon {DELTA} s0t {S0} lambda 0.5 tau 0.001",
      "peri/ves"),
+    # the same dynamics (bit for bit) without the tally of the dashpots' work, which peri/ves
+    # does not make either
+    ("peri/lps-visco dissipation no",
+     f"bulk {K} shear {G} horizon {DELTA} s0t {S0} lambda 0.5 tau 0.001", "peri/ves"),
 ]
+
+
+def omp_style(style):
+    """the /omp variant of a pair_style line's style, its keywords kept"""
+    name, _, keywords = style.partition(" ")
+    return name + "/omp" + (" " + keywords if keywords else "")
+
+
 def keep_fastest(table, key, r):
     if key not in table or r["loop"] < table[key]["loop"]:
         table[key] = r
@@ -98,7 +110,7 @@ for rep in range(repeats):
                          run("in.cylinder", dict(pairstyle=style, paircoeff=coeff, steps=steps),
                              ranks=2))
             keep_fastest(cyl, style + " 2 threads",
-                         run("in.cylinder", dict(pairstyle=style + "/omp", paircoeff=coeff,
+                         run("in.cylinder", dict(pairstyle=omp_style(style), paircoeff=coeff,
                                                  steps=steps), threads=2, suffix_omp=True))
 
 lines = ["| style | wall s | ns per bond-step | speed-up vs LAMMPS | bytes/bond (whole process) | "
@@ -134,6 +146,10 @@ block_styles = [
     ("peri/lps-visco", dict(glass=f"bulk {KG} shear {GG} horizon {D} s0t 1e-4 density 2500",
                             pvb=f"bulk {KP} shear {GP} horizon {D} lambda 0.5 tau 2e-4 "
                                 "density 1000", interface="bonded"), "peri/ves"),
+    ("peri/lps-visco dissipation no",
+     dict(glass=f"bulk {KG} shear {GG} horizon {D} s0t 1e-4 density 2500",
+          pvb=f"bulk {KP} shear {GP} horizon {D} lambda 0.5 tau 2e-4 density 1000",
+          interface="bonded"), "peri/ves"),
 ]
 sizes = [("small", dict(nx=50, ny=25, nz=20, steps=200)),
          ("large", dict(nx=100, ny=50, nz=40, steps=50))]
@@ -148,7 +164,7 @@ for rep in range(2):
                 keep_fastest(block, (size, style, "2 ranks"),
                              run("in.block", dict(dims, pairstyle=style, **coeffs), ranks=2))
                 keep_fastest(block, (size, style, "2 threads"),
-                             run("in.block", dict(dims, pairstyle=style + "/omp", **coeffs),
+                             run("in.block", dict(dims, pairstyle=omp_style(style), **coeffs),
                                  threads=2, suffix_omp=True))
 
 lines = ["| block | particles x bonds | style | steps | wall s | ns per bond-step | "
@@ -244,7 +260,10 @@ with open(doc, "w") as fp:
         "alpha = 0), one Prony term lambda 0.5, tau 1 ms. Damage differs between the LAMMPS and "
         "PERI-VISCO columns through round-off amplified by fracture and through peri/ves's "
         "deviatoric term (it uses one end's dilatation); peri/lps/omp's from peri/lps likewise. "
-        f"peri/lps-tc against peri/lps/omp (one thread): **{omp_ratio:.2f}x**.\n\n"
+        f"peri/lps-tc against peri/lps/omp (one thread): **{omp_ratio:.2f}x**. "
+        "peri/lps-visco tallies the work of its dashpots (compute pair, fourth value) by "
+        "default; with `dissipation no` it moves the particles bit for bit the same without "
+        "that tally, which peri/ves does not make either: the like-for-like row.\n\n"
         "## A laminated block\n\nbench/in.block: glass / PVB / glass (the middle fifth PVB), "
         "dx 1 mm, horizon 3 dx, a rigid sphere pressed into the top face at 20 m/s, dt 5e-8 s, "
         "one core. The paper's glass (E 74 GPa, nu 0.2, s0t 1e-4) and PVB (E 15.8 MPa, nu 0.49, "

@@ -349,6 +349,38 @@ TEST(PairPeriLPSVisco, SplitHistoryEqualsBothHalves)
   EXPECT_NEAR(std::get<3>(split), std::get<3>(halves), 1.0e-10 * std::fabs(std::get<3>(halves)));
 }
 
+// 'dissipation no' leaves out the tally of the dashpots' work and nothing else: the same
+// motion bit for bit, no dissipated energy; the setting goes through a restart file
+TEST(PairPeriLPSVisco, DissipationNoMovesTheSame)
+{
+  auto run = [](const std::string &keyword) {
+    std::string deck = pulled_bar(visco_coeff("lambda 0.5 tau 2.0e-7", 2.0e-3), 40.0);
+    deck.insert(deck.find('\n', deck.find("pair_style")), keyword);
+    Instance lmp;
+    lmp.commands(deck + "run 200\n");
+    return std::make_pair(lmp.gather("x", 3), lmp.equal("c_p[4]"));
+  };
+  const auto tallied = run("");
+  const auto untallied = run(" dissipation no");
+  EXPECT_GT(tallied.second, 0.0);
+  EXPECT_EQ(untallied.second, 0.0);
+  EXPECT_EQ(max_abs_diff(tallied.first, untallied.first), 0.0);
+
+  Instance lmp;
+  std::string deck = pulled_bar(visco_coeff("lambda 0.5 tau 2.0e-7", 2.0e-3), 40.0);
+  deck.insert(deck.find('\n', deck.find("pair_style")), " dissipation no");
+  const std::string file = "peri_visco_dissipation_" + std::to_string(world_size()) + ".restart";
+  lmp.commands(deck + "write_restart " + file + "\n");
+  Instance restarted;
+  restarted.commands("read_restart " + file + "\n"
+                     "fix 1 all nve\n"
+                     "compute p all pair peri/lps-visco\n"
+                     "thermo_style custom step c_p[4]\n"
+                     "run 100\n");
+  EXPECT_EQ(restarted.equal("c_p[4]"), 0.0);
+  std::remove(file.c_str());
+}
+
 // Two viscoelastic materials with different relaxation times cannot share a bond's back
 // extension: both halves are kept; the pair kernel agrees with kernel generic (every bond
 // from both ends) to round-off, across the bonded interface

@@ -13,6 +13,7 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "compute.h"
 #include "domain.h"
 #include "error.h"
 #include "fix_peri_neigh_visco.h"
@@ -703,6 +704,14 @@ void PairPeriLPSVisco::init_style()
   fix_family = static_cast<FixPeriNeighVisco *>(existing);
   fix_family->check_history_layout();
   split_history = history_splits();
+  if (!tally_dissipation && viscoelastic_allowed && comm->me == 0)
+    for (int k = 0; k < modify->ncompute; k++)
+      if (strcmp(modify->compute[k]->style, "pair") == 0) {
+        error->warning(FLERR, "Pair style {} dissipation no: the dissipated energy (compute "
+                       "pair, fourth value) is not tallied and stays at {}", force->pair_style,
+                       energy_dissipated);
+        break;
+      }
 
   relaxation_dt = -1.0;
   threads_wanted = use_threads ? MAX(comm->nthreads, 1) : 1;
