@@ -194,7 +194,7 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   fix_family = nullptr;
   fix_family_id = nullptr;
   theta = nullptr;
-  particle_coef = nullptr;
+  particle_coef = bond_end_coef = nullptr;
   dashpot_coef = nullptr;
   split_history = false;
   history_advances = false;
@@ -208,8 +208,8 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   pvector = new double[nextra];
   for (int i = 0; i < nextra; i++) pvector[i] = 0.0;
 
-  // what a bond needs of each ghost: particle_coef[0 .. THETA3_BACK]
-  comm_forward = THETA3_BACK + 1;
+  // what a bond needs of each ghost: particle_coef and bond_end_coef but its padding
+  comm_forward = PARTICLE_COEFFICIENTS + BACK_TERM + 1;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -237,6 +237,7 @@ PairPeriLPSVisco::~PairPeriLPSVisco()
   }
   memory->destroy(theta);
   memory->destroy(particle_coef);
+  memory->destroy(bond_end_coef);
   memory->destroy(dashpot_coef);
 }
 
@@ -780,7 +781,7 @@ void PairPeriLPSVisco::update_relaxation_steps()
   split_step = RelaxationStep();
   for (size_t k = 0; k < materials.size(); k++)
     if (!deviatoric_step[k].empty()) split_step = deviatoric_step[k][0];
-  // G_1 / G of each type; the back extension folds into the extension (split_history_steps)
+  // G_1 / G of each type; the back extension folds into the extension (lengths_and_terms_body)
   // when every bonded pair of types with a viscoelastic end has the same on both ends
   back_fraction.assign(atom->ntypes + 1, 0.0);
   for (int t = 1; t <= atom->ntypes; t++) {
@@ -804,10 +805,12 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   if (atom->nmax > nmax) {
     memory->destroy(theta);
     memory->destroy(particle_coef);
+  memory->destroy(bond_end_coef);
   memory->destroy(dashpot_coef);
     nmax = atom->nmax;
     memory->create(theta, nmax, "pair:theta");
-    memory->create(particle_coef, nmax, END_COEFFICIENTS, "pair:particle_coef");
+    memory->create(particle_coef, nmax, PARTICLE_COEFFICIENTS, "pair:particle_coef");
+    memory->create(bond_end_coef, nmax, BOND_END_COEFFICIENTS, "pair:bond_end_coef");
     memory->create(dashpot_coef, nmax, DASHPOT_COEFFICIENTS, "pair:dashpot_coef");
   }
 
@@ -935,7 +938,7 @@ void PairPeriLPSVisco::report_stable_timestep()
       if (j < 0) continue;
       const Material &mj = materials[type_material[type[j]]];
       const double k = MAX(MAX(9.0 * mi.bulk, 15.0 * mi.shear), MAX(9.0 * mj.bulk, 15.0 * mj.shear));
-      const double c = (particle_coef[i][1] + particle_coef[j][1]) * k;
+      const double c = (particle_coef[i][INV_M] + particle_coef[j][INV_M]) * k;
       sum += vfrac[j] * c / r0[i][jj];
     }
     if (sum > 0.0) silling[type[i]] = MIN(silling[type[i]], sqrt(2.0 * rmass[i] / sum));
@@ -1545,7 +1548,6 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
   const bool split = pair_history_split && !pair_history.empty();
   const int *_noalias first_history = split ? history_first.data() : nullptr;
   double *_noalias history = split ? pair_history.data() : nullptr;
-  if (split) pair_history_unstored = true;
   const bool tally = split && tally_dissipation && history_advances;
   double *_noalias dashpot_x = tally ? split_dashpot_x.data() : nullptr;
   double *_noalias dashpot_y = tally ? split_dashpot_y.data() : nullptr;
@@ -1617,9 +1619,13 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
   const bigint history_step = fix_family->history_step;
   history_advances = history_step >= 0 && update->ntimestep != history_step;
   const bool advance = history_advances;
-  if (split_history && tally_dissipation && history_advances) {
-    split_dashpot_x.resize(pair_history.size());
-    split_dashpot_y.resize(pair_history.size());
+  if (pair_history_split && !pair_history.empty()) {
+    // dilatation_pairs() advances the pair list's copy
+    pair_history_unstored = true;
+    if (tally_dissipation && history_advances) {
+      split_dashpot_x.resize(pair_history.size());
+      split_dashpot_y.resize(pair_history.size());
+    }
   }
 
   // pairs: one length per bond, its term to both ends
@@ -1701,13 +1707,13 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       // dashpots do not move, the elastic part takes it
       h[0] = th;
     }
-    double *c = particle_coef[i];
+    double *c = particle_coef[i], *ce = bond_end_coef[i];
     c[THETA3] = theta3;
     c[INV_M] = inv_m;
     c[BULK_TERM] = 3.0 * p * inv_m;
-    c[SHEAR_TERM] = 15.0 * m.shear * inv_m;
+    ce[SHEAR_TERM] = 15.0 * m.shear * inv_m;
     double back = 0.0;
-    c[BACK_TERM] = c[THETA3_BACK] = 0.0;
+    ce[BACK_TERM] = c[THETA3_BACK] = 0.0;
     if (split_history) {
       // the particle's part of the split history [theta_old / 3, thb]: the same update as a
       // bond's back extension (an elastic type's step moves nothing, its thb stays 0)
@@ -1722,10 +1728,11 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       d[DASHPOT_K] = 7.5 * modulus * inv_m;
       hs[0] = theta3;
       hs[1] = back;
-      c[BACK_TERM] = 15.0 * modulus * inv_m;
+      ce[BACK_TERM] = 15.0 * modulus * inv_m;
       c[THETA3_BACK] = back;
     }
-    c[SUM_TERM] = c[BULK_TERM] - c[SHEAR_TERM] * theta3 + c[BACK_TERM] * back;
+    ce[SUM_TERM] = c[BULK_TERM] - ce[SHEAR_TERM] * theta3 + ce[BACK_TERM] * back;
+    ce[BOND_END_COEFFICIENTS - 1] = 0.0;
   }
 }
 
@@ -1812,6 +1819,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   const int *type = atom->type;
   const int nlocal = atom->nlocal;
   const double *_noalias coef = particle_coef[0];
+  const double *_noalias end_coef = bond_end_coef[0];
   const double *_noalias dashpot = VISCO == 1 ? dashpot_coef[0] : nullptr;
   const int *_noalias start = pair_bonds.start.data();
   const int *_noalias partner_index = pair_bonds.partner.data();
@@ -1830,7 +1838,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   const double contact_max = 1.35 * lattice_spacing;
   const DeviatoricHalf *half = deviatoric_half.data();
   const bool tally = VISCO == 1 && tally_dissipation && history_advances;
-  // the history bonds' e is e - fold eb (split_history_steps): the failure test and the
+  // the history bonds' e is e - fold eb (lengths_and_terms_body): the failure test and the
   // energy take e from r
   const bool fold = VISCO == 1 && fold_back_extension;
   const double *_noalias dashpot_x = tally ? split_dashpot_x.data() : nullptr;
@@ -1844,7 +1852,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
 
   for (int i = ilo; i < ihi; i++) {
     if (start[i] == start[i + 1]) continue;
-    const double *ci = coef + END_COEFFICIENTS * i;
+    const double *ci = coef + PARTICLE_COEFFICIENTS * i;
+    const double *bi = end_coef + BOND_END_COEFFICIENTS * i;
     const double *di = VISCO == 1 ? dashpot + DASHPOT_COEFFICIENTS * i : nullptr;
     const int itype = type[i];
     const TensionCompressionFailure *failure_i = failure[itype];
@@ -1863,7 +1872,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
 
     for (int b = start[i]; b < start[i + 1]; b++) {
       const int j = partner_index[b];
-      const double *cj = coef + END_COEFFICIENTS * j;
+      const double *bj = end_coef + BOND_END_COEFFICIENTS * j;
       const double delx = xi - xp[3 * j];
       const double dely = yi - xp[3 * j + 1];
       const double delz = zi - xp[3 * j + 2];
@@ -1877,16 +1886,17 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
         // the split history, advanced by the dilatation pass (a broken bond's too: nothing
         // reads it, its weights are 0): the bond's back extension (folded into e there when
         // both ends have the same G_1 / G: the elastic expression below)
-        t = bond_force_state(bond0, e, h[0], ci, cj);
+        t = bond_force_state(bond0, e, h[0], bi, bj);
       } else if (VISCO == 2 && with_history_b && slot[b] >= 0) {
         // the general series, [i's half, j's half]; the dissipation of j's half here too
         // when j is local
         const int jtype = partner_type[b];
+        const double *cj = coef + PARTICLE_COEFFICIENTS * j;
         const double scale_i = 15.0 * ci[INV_M] * weight[b];
         const int n = first_history[i] + b - start[i];
         const double scale_j = history_partner[n] >= 0 ? 15.0 * cj[INV_M] * weight_partner[b] : 0.0;
-        double t_i = ci[BULK_TERM] * bond0 + ci[SHEAR_TERM] * (e - ci[THETA3] * bond0);
-        double t_j = cj[BULK_TERM] * bond0 + cj[SHEAR_TERM] * (e - cj[THETA3] * bond0);
+        double t_i = ci[BULK_TERM] * bond0 + bi[SHEAR_TERM] * (e - ci[THETA3] * bond0);
+        double t_j = cj[BULK_TERM] * bond0 + bj[SHEAR_TERM] * (e - cj[THETA3] * bond0);
         t_i -= 15.0 * ci[INV_M] *
             half[itype].advance(h, e - ci[THETA3] * bond0, advance, scale_i, dissipated_i);
         t_j -= 15.0 * cj[INV_M] *
@@ -1894,7 +1904,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
                                 dissipated_i);
         t = t_i + t_j;
       } else {
-        t = bond_force_state(bond0, e, ci, cj);
+        t = bond_force_state(bond0, e, bi, bj);
       }
       if (VISCO == 1 && tally && with_history_b) {
         // both ends' dashpots' work over the step
@@ -1947,6 +1957,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       const int jtype = partner_type[b];
       if (EVFLAG && eflag_either) {
         // deviatoric strain energy density of each half (Silling et al. 2007, Eq. 95)
+        const double *cj = coef + PARTICLE_COEFFICIENTS * j;
         const double ed_i = e_bond - ci[THETA3] * bond0, ed_j = e_bond - cj[THETA3] * bond0;
         double w_i, w_j;
         if (VISCO == 1 && h) {
@@ -2014,6 +2025,7 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
   int *type = atom->type;
   const int nlocal = atom->nlocal;
   double **coef = particle_coef;
+  double **end_coef = bond_end_coef;
   const int *start = directed_bonds.start.data();
   const int *partner_index = directed_bonds.partner.data();
   int *slot = directed_bonds.slot.data();
@@ -2033,8 +2045,8 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
   double dissipated = 0.0;
 
   for (int i = 0; i < nlocal; i++) {
-    const double *ci = coef[i];
-    if (ci[1] == 0.0) continue;
+    const double *ci = coef[i], *bi = end_coef[i];
+    if (ci[INV_M] == 0.0) continue;
     // the volumetric energy below is per particle, also of particles with pair bonds only
     if (!EFLAG && start[i] == start[i + 1]) continue;
     const int itype = type[i];
@@ -2048,8 +2060,8 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
     double energy_dev = 0.0;
     for (int b = start[i]; b < start[i + 1]; b++) {
       const int j = partner_index[b];
-      const double *cj = coef[j];
-      if (cj[1] == 0.0) continue;
+      const double *cj = coef[j], *bj = end_coef[j];
+      if (cj[INV_M] == 0.0) continue;
       const int jj = slot[b] >= 0 ? slot[b] : -1 - slot[b];
       const int jtype = partner_type[b];
 
@@ -2075,18 +2087,18 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
                                      dashpot_coef[i]);
         h[0] = e;
         h[1] = eb;
-        t = bond_force_state(bond0, e, eb, ci, cj);
+        t = bond_force_state(bond0, e, eb, bi, bj);
       } else if (h) {
         // h[0..stride_half): i's half [ed_old, eb_1..], then j's half; the dissipation of
         // i's own half only
-        double t_i = ci[BULK_TERM] * bond0 + ci[SHEAR_TERM] * ed_i;
-        double t_j = cj[BULK_TERM] * bond0 + cj[SHEAR_TERM] * ed_j;
+        double t_i = ci[BULK_TERM] * bond0 + bi[SHEAR_TERM] * ed_i;
+        double t_j = cj[BULK_TERM] * bond0 + bj[SHEAR_TERM] * ed_j;
         t_i -= 15.0 * ci[INV_M] *
             half[itype].advance(h, ed_i, advance, 15.0 * ci[INV_M] * w, dissipated);
         t_j -= 15.0 * cj[INV_M] * half[jtype].advance(h + stride_half, ed_j, advance, 0.0, dissipated);
         t = t_i + t_j;
       } else {
-        t = bond_force_state(bond0, e, ci, cj);
+        t = bond_force_state(bond0, e, bi, bj);
       }
 
       double fbond = -t * w * inverse_length[b];
@@ -2144,7 +2156,8 @@ int PairPeriLPSVisco::pack_forward_comm(int n, int *list, double *buf, int /*pbc
   int m = 0;
   for (int i = 0; i < n; i++) {
     const int j = list[i];
-    for (int k = 0; k <= THETA3_BACK; k++) buf[m++] = particle_coef[j][k];
+    for (int k = 0; k < PARTICLE_COEFFICIENTS; k++) buf[m++] = particle_coef[j][k];
+    for (int k = 0; k <= BACK_TERM; k++) buf[m++] = bond_end_coef[j][k];
   }
   return m;
 }
@@ -2156,7 +2169,8 @@ void PairPeriLPSVisco::unpack_forward_comm(int n, int first, double *buf)
   int m = 0;
   const int last = first + n;
   for (int i = first; i < last; i++) {
-    for (int k = 0; k <= THETA3_BACK; k++) particle_coef[i][k] = buf[m++];
+    for (int k = 0; k < PARTICLE_COEFFICIENTS; k++) particle_coef[i][k] = buf[m++];
+    for (int k = 0; k <= BACK_TERM; k++) bond_end_coef[i][k] = buf[m++];
   }
 }
 
@@ -2249,8 +2263,9 @@ void PairPeriLPSVisco::read_restart(FILE *fp)
 
 double PairPeriLPSVisco::memory_usage()
 {
-  // theta, particle_coef, dashpot_coef
-  double bytes = (1.0 + END_COEFFICIENTS + DASHPOT_COEFFICIENTS) * nmax * sizeof(double);
+  // theta, particle_coef, bond_end_coef, dashpot_coef
+  double bytes = (1.0 + PARTICLE_COEFFICIENTS + BOND_END_COEFFICIENTS + DASHPOT_COEFFICIENTS) *
+      nmax * sizeof(double);
   for (const auto &v : thread_force) bytes += v.capacity() * sizeof(double);
   for (const auto &v : thread_theta) bytes += v.capacity() * sizeof(double);
   bytes += pair_history.capacity() * sizeof(double) +

@@ -128,11 +128,12 @@ class PairPeriLPSVisco : public Pair {
   // per local particle, from the dilatation pass: 1 where one of its pair-list bonds may break
   // or has a contact this step (the force pass then takes the loop with those tests)
   std::vector<char> bonds_near_limit;
-  // per particle, local and ghost (forward communicated), PeriVisco::BondEndCoefficient:
-  // theta / 3, 1 / m (0: no bonds), 3 p / m (the bulk term), b = 15 G / m (instantaneous
-  // deviatoric stiffness), A = 3 p / m - b theta / 3 + g thb, g = 15 G_1 / m and thb (the split
-  // history's, 0 without it): what a bond needs of its two ends, in one cache line
-  double **particle_coef;
+  // per particle, local and ghost (forward communicated): PeriVisco::ParticleCoefficient,
+  // theta / 3, 1 / m (0: no bonds), 3 p / m (the bulk term) and thb (the split history's, 0
+  // without it); PeriVisco::BondEndCoefficient, A = 3 p / m - b theta / 3 + g thb,
+  // b = 15 G / m (instantaneous deviatoric stiffness) and g = 15 G_1 / m: what the force pass
+  // gathers of a bond's ends
+  double **particle_coef, **bond_end_coef;
   // per local particle with the split history, PeriVisco::DashpotCoefficient: its part of the
   // dashpots' work over the step
   double **dashpot_coef;

@@ -191,8 +191,10 @@ namespace PeriVisco {
   //   A = 3 p / m - b theta / 3 + g thb,  b = 15 G / m,  g = 15 G_1 / m  (g = 0: elastic).
   // A bond keeps [e_old, eb] (the same at both ends) instead of both halves' [ed_old, eb_i],
   // and a bond without history (g = 0, thb = 0) uses the same expression without eb.
-  enum BondEndCoefficient { THETA3 = 0, INV_M, BULK_TERM, SHEAR_TERM, SUM_TERM, BACK_TERM,
-                            THETA3_BACK, END_COEFFICIENTS = 8 };
+  // Per particle, what the force pass gathers of a bond's ends (A, b, g: 32 bytes, two particles
+  // per cache line) and the rest (theta / 3, 1 / m, 3 p / m, thb)
+  enum BondEndCoefficient { SUM_TERM = 0, SHEAR_TERM, BACK_TERM, BOND_END_COEFFICIENTS = 4 };
+  enum ParticleCoefficient { THETA3 = 0, INV_M, BULK_TERM, THETA3_BACK, PARTICLE_COEFFICIENTS };
   inline double bond_force_state(double r0, double e, const double *ci, const double *cj)
   {
     return r0 * (ci[SUM_TERM] + cj[SUM_TERM]) + (ci[SHEAR_TERM] + cj[SHEAR_TERM]) * e;
