@@ -1272,10 +1272,14 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
   // over terms), 2: the general series (both halves' history)
   const int visco = pair_history.empty() ? 0 : pair_history_split ? 1 : 2;
   const bool ev = eflag || vflag_either;
+  // the split history folded into the extensions and no tally of the dashpots' work: the
+  // viscoelastic bonds are elastic ones to the bond loop (energy and virial aside)
+  const int visco_steps =
+      (visco == 1 && fold_back_extension && !(tally_dissipation && history_advances)) ? 0 : visco;
   if (threads == 1) {
     compute_contact_unbonded(0, nlocal, 0, nall, nullptr, eflag);
     double dissipated;
-    if (!ev) dissipated = pair_bond_steps(visco, 0, nlocal, nullptr);
+    if (!ev) dissipated = pair_bond_steps(visco_steps, 0, nlocal, nullptr);
     else if (visco == 1) dissipated = compute_pair_bonds<1, 1>(0, nlocal, nullptr);
     else if (visco == 2) dissipated = compute_pair_bonds<2, 1>(0, nlocal, nullptr);
     else dissipated = compute_pair_bonds<0, 1>(0, nlocal, nullptr);
@@ -1292,7 +1296,7 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
     double *own = thread_force[t].data();
     std::fill(own, own + 3 * nall, 0.0);
     compute_contact_unbonded(ilo, ihi, ilo, ihi, own, 0);
-    dissipated_all += pair_bond_steps(visco, ilo, ihi, own);
+    dissipated_all += pair_bond_steps(visco_steps, ilo, ihi, own);
 #if defined(_OPENMP)
 #pragma omp barrier
 #endif
@@ -1838,7 +1842,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   const double contact_max = 1.35 * lattice_spacing;
   const DeviatoricHalf *half = deviatoric_half.data();
   const bool tally = VISCO == 1 && tally_dissipation && history_advances;
-  // the history bonds' e is e - fold eb (lengths_and_terms_body): the failure test and the
+  // the history bonds' e is e - fold eb (lengths_and_terms_body); the failure test and the
   // energy take e from r
   const bool fold = VISCO == 1 && fold_back_extension;
   const double *_noalias dashpot_x = tally ? split_dashpot_x.data() : nullptr;
@@ -1920,9 +1924,10 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       double f_j = s * weight_partner[b];
       double e_bond = e;
       if (near_limit_i) {
-        // the deformed length as the dilatation pass computed it (the same bits)
+        // the deformed length and extension as the dilatation pass computed them (the same
+        // bits; the list's extension of a viscoelastic bond may hold e - fold eb)
         const double r = sqrt(delx * delx + dely * dely + delz * delz);
-        if (fold && with_history_b) e_bond = bond_extension(r, bond0);
+        e_bond = bond_extension(r, bond0);
         if (r < contact_max && r < 0.9 * bond0) {
           // a bonded pair pressed together also gets the short-range contact force (as any
           // two particles do), along the bond like its own; its energy here, its virial with
