@@ -160,12 +160,6 @@ for rep in range(2):
             r = run("in.block", dict(dims, pairstyle=style, **coeffs))
             keep_fastest(block, (size, style), r)
             print(f"block {size} {style}: {r['loop']:.2f} s", flush=True)
-            if ref and size == "large":
-                keep_fastest(block, (size, style, "2 ranks"),
-                             run("in.block", dict(dims, pairstyle=style, **coeffs), ranks=2))
-                keep_fastest(block, (size, style, "2 threads"),
-                             run("in.block", dict(dims, pairstyle=omp_style(style), **coeffs),
-                                 threads=2, suffix_omp=True))
 
 lines = ["| block | particles x bonds | style | steps | wall s | ns per bond-step | "
          "speed-up vs LAMMPS | bytes/bond (whole process) |", "|---|---|---|---|---|---|---|---|"]
@@ -180,17 +174,44 @@ for size, dims in sizes:
 block_table = "\n".join(lines)
 print(block_table)
 
-lines = ["| style (large block) | 1 rank s | 2 MPI ranks s | speed-up | 1 rank x 2 threads s | "
-         "speed-up |", "|---|---|---|---|---|---|"]
+# scaling: our styles only, 1 rank, 2 ranks and 1 rank x 2 threads one after the other, four
+# times; the speed-up of each round (runs a few seconds apart, so in the same spell of the
+# machine) and their median, besides the fastest of each
+dims = dict(sizes[1][1])
+rounds = {}
+for rep in range(4):
+    for style, coeffs, ref in block_styles:
+        if not ref:
+            continue
+        one = run("in.block", dict(dims, pairstyle=style, **coeffs))["loop"]
+        two = run("in.block", dict(dims, pairstyle=style, **coeffs), ranks=2)["loop"]
+        thr = run("in.block", dict(dims, pairstyle=omp_style(style), **coeffs), threads=2,
+                  suffix_omp=True)["loop"]
+        rounds.setdefault(style, []).append((one, two, thr))
+        print(f"scaling {style}: {one:.2f} s, 2 ranks {two:.2f} s, 2 threads {thr:.2f} s",
+              flush=True)
+
+
+def median(values):
+    v = sorted(values)
+    n = len(v)
+    return v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
+
+
+lines = ["| style (large block) | 1 rank s | 2 MPI ranks s | speed-up (median of rounds) | "
+         "1 rank x 2 threads s | speed-up (median of rounds) |", "|---|---|---|---|---|---|"]
 for style, coeffs, ref in block_styles:
     if not ref:
         continue
-    one = block[("large", style)]["loop"]
-    two = block[("large", style, "2 ranks")]["loop"]
-    thr = block[("large", style, "2 threads")]["loop"]
-    lines.append(f"| {style} | {one:.2f} | {two:.2f} | {one / two:.2f}x | {thr:.2f} | "
-                 f"{one / thr:.2f}x |")
-scaling_table = "\n".join(lines)
+    r = rounds[style]
+    one, two, thr = (min(x[k] for x in r) for k in range(3))
+    ranks_up = median([x[0] / x[1] for x in r])
+    threads_up = median([x[0] / x[2] for x in r])
+    lines.append(f"| {style} | {one:.2f} | {two:.2f} | **{ranks_up:.2f}x** | {thr:.2f} | "
+                 f"**{threads_up:.2f}x** |")
+scaling_table = ("\n".join(lines) + "\n\nTimes: the fastest of four rounds; speed-ups: the median "
+                 "of the four rounds' own ratios (each round's runs follow each other within "
+                 "seconds).")
 print(scaling_table)
 
 # ---- 4. the paper's beam ---------------------------------------------------------------------

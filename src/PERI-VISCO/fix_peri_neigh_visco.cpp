@@ -455,8 +455,10 @@ void FixPeriNeighVisco::restart(char *buf)
   update_maxexchange();
   if (per_bond != history_per_bond || per_atom != history_per_atom)
     error->all(FLERR, "Restart file holds {} history values per bond and {} per particle, pair "
-               "style {} needs {} and {}: restart with the same materials", per_bond, per_atom,
-               force->pair_style, history_per_bond, history_per_atom);
+               "style {} needs {} and {}: restart with the same materials (files of versions "
+               "before the split history hold 4 per bond and none per particle for one shared "
+               "Prony term)", per_bond, per_atom, force->pair_style, history_per_bond,
+               history_per_atom);
   if (comm->me == 0) {
     pair->bonds_broken_tension = list[5];
     pair->bonds_broken_compression = list[6];

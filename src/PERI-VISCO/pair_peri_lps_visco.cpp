@@ -293,6 +293,17 @@ void PairPeriLPSVisco::settings(int narg, char **arg)
   default_horizon = 0.0;
   generic_kernel = false;
   tally_dissipation = true;
+  // a keyword that takes one of two words: true for 'second'
+  auto one_of = [&](int iarg, const char *first, const char *second) {
+    if (iarg + 1 >= narg)
+      error->all(FLERR, "Illegal pair_style {} command: '{}' needs {} or {}", force->pair_style,
+                 arg[iarg], first, second);
+    if (strcmp(arg[iarg + 1], first) == 0) return false;
+    if (strcmp(arg[iarg + 1], second) != 0)
+      error->all(FLERR, "Illegal pair_style {} command: {} must be {} or {}, got '{}'",
+                 force->pair_style, arg[iarg], first, second, arg[iarg + 1]);
+    return true;
+  };
   int iarg = 0;
   while (iarg < narg) {
     if (strcmp(arg[iarg], "horizon") == 0) {
@@ -304,24 +315,10 @@ void PairPeriLPSVisco::settings(int narg, char **arg)
                    force->pair_style, default_horizon);
       iarg += 2;
     } else if (strcmp(arg[iarg], "kernel") == 0) {
-      if (iarg + 1 >= narg)
-        error->all(FLERR, "Illegal pair_style {} command: 'kernel' needs fast or generic",
-                   force->pair_style);
-      if (strcmp(arg[iarg + 1], "fast") == 0) generic_kernel = false;
-      else if (strcmp(arg[iarg + 1], "generic") == 0) generic_kernel = true;
-      else
-        error->all(FLERR, "Illegal pair_style {} command: kernel must be fast or generic, got '{}'",
-                   force->pair_style, arg[iarg + 1]);
+      generic_kernel = one_of(iarg, "fast", "generic");
       iarg += 2;
     } else if (strcmp(arg[iarg], "dissipation") == 0) {
-      if (iarg + 1 >= narg)
-        error->all(FLERR, "Illegal pair_style {} command: 'dissipation' needs yes or no",
-                   force->pair_style);
-      if (strcmp(arg[iarg + 1], "yes") == 0) tally_dissipation = true;
-      else if (strcmp(arg[iarg + 1], "no") == 0) tally_dissipation = false;
-      else
-        error->all(FLERR, "Illegal pair_style {} command: dissipation must be yes or no, got "
-                   "'{}'", force->pair_style, arg[iarg + 1]);
+      tally_dissipation = !one_of(iarg, "yes", "no");
       iarg += 2;
     } else {
       error->all(FLERR, "Illegal pair_style {} command: unexpected argument '{}'",
