@@ -68,6 +68,8 @@ std::vector<BadCase> cases()
        "dissipation must be yes or no, got 'maybe'"},
       {"DissipationWithoutValue", "", "pair_style peri/lps-visco dissipation\n",
        "'dissipation' needs yes or no"},
+      {"DissipationOfElasticStyle", "", "pair_style peri/lps-tc dissipation no\n",
+       "'dissipation' is a keyword of peri/lps-visco"},
       {"ViscoInElasticStyle", "", tc + "pair_coeff * * " + GLASS + " lambda 0.5 tau 2e-4\n",
        "is elastic; use peri/lps-visco"},
       {"LambdaWithoutTau", "", visco + "pair_coeff * * " + GLASS + " lambda 0.5\n",

@@ -318,6 +318,9 @@ void PairPeriLPSVisco::settings(int narg, char **arg)
       generic_kernel = one_of(iarg, "fast", "generic");
       iarg += 2;
     } else if (strcmp(arg[iarg], "dissipation") == 0) {
+      if (!viscoelastic_allowed)
+        error->all(FLERR, "Illegal pair_style {} command: 'dissipation' is a keyword of "
+                   "peri/lps-visco (an elastic style dissipates nothing)", force->pair_style);
       tally_dissipation = !one_of(iarg, "yes", "no");
       iarg += 2;
     } else {
