@@ -1623,13 +1623,13 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
   const bigint history_step = fix_family->history_step;
   history_advances = history_step >= 0 && update->ntimestep != history_step;
   const bool advance = history_advances;
-  if (pair_history_split && !pair_history.empty()) {
-    // dilatation_pairs() advances the pair list's copy
-    pair_history_unstored = true;
-    if (tally_dissipation && history_advances) {
-      split_dashpot_x.resize(pair_history.size());
-      split_dashpot_y.resize(pair_history.size());
-    }
+  // the pair list's copy of the history moves on this call (the split one in
+  // dilatation_pairs(), the general one in the bond loop): the family's copies are behind it
+  if (!pair_history.empty()) pair_history_unstored = true;
+  const bool tally_split = split_history && tally_dissipation && history_advances;
+  if (tally_split && pair_history_split) {
+    split_dashpot_x.resize(pair_history.size());
+    split_dashpot_y.resize(pair_history.size());
   }
 
   // pairs: one length per bond, its term to both ends
@@ -1726,17 +1726,19 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       const RelaxationStep step = modulus > 0.0 ? split_step : RelaxationStep();
       const double theta3_old = hs[0], back_old = hs[1];
       back = advance ? step.advance(theta3_old, theta3, back_old) : back_old;
-      double *d = dashpot_coef[i];
-      d[DASHPOT_X] = (theta3_old - back_old) + (theta3 - back);
-      d[DASHPOT_Y] = back - back_old;
-      d[DASHPOT_K] = 7.5 * modulus * inv_m;
+      if (tally_split) {
+        // the particle's part of its dashpots' work over the step (dashpot_work)
+        double *d = dashpot_coef[i];
+        d[DASHPOT_X] = (theta3_old - back_old) + (theta3 - back);
+        d[DASHPOT_Y] = back - back_old;
+        d[DASHPOT_K] = 7.5 * modulus * inv_m;
+      }
       hs[0] = theta3;
       hs[1] = back;
       ce[BACK_TERM] = 15.0 * modulus * inv_m;
       c[THETA3_BACK] = back;
     }
     ce[SUM_TERM] = c[BULK_TERM] - ce[SHEAR_TERM] * theta3 + ce[BACK_TERM] * back;
-    ce[BOND_END_COEFFICIENTS - 1] = 0.0;
   }
 }
 
@@ -1831,7 +1833,6 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   const int *_noalias history_partner = history_partner_slot.data();
   const int *_noalias first_history = history_first.data();
   double *_noalias history = pair_history.data();
-  if (VISCO) pair_history_unstored = true;
   const int *_noalias partner_type = pair_bonds.partner_type.data();
   const double *_noalias length0 = pair_bonds.length0.data();
   const double *_noalias weight = pair_bonds.weight.data();
@@ -1850,8 +1851,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
 
   const int per_bond = fix_family->history_per_bond;
   const int stride_half = per_bond / 2;
-  const bigint history_step = fix_family->history_step;
-  const bool advance = VISCO && history_step >= 0 && update->ntimestep != history_step;
+  // set by compute_dilatation() for this force call
+  const bool advance = VISCO && history_advances;
   double dissipated = 0.0;
 
   for (int i = ilo; i < ihi; i++) {
@@ -2045,8 +2046,8 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
   const bool bond_visco = VISCO && fix_family->history_per_bond > 0;
   const int per_bond = fix_family->history_per_bond;
   const int stride_half = per_bond / 2;
-  const bigint history_step = fix_family->history_step;
-  const bool advance = VISCO && history_step >= 0 && update->ntimestep != history_step;
+  // set by compute_dilatation() for this force call
+  const bool advance = VISCO && history_advances;
   double dissipated = 0.0;
 
   for (int i = 0; i < nlocal; i++) {
