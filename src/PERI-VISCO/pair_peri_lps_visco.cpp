@@ -79,13 +79,17 @@ static constexpr int TERM_CHUNK = 64;
    e - fold eb: where both ends have g = fold b (the same G_1 / G) the force state is then that
    of an elastic bond, r0 (A_i + A_j) + (b_i + b_j) e (fold = 0: e itself, the bond loop takes
    eb). So a bond's history is one value, eb. With TALLY, each bond's X and Y of
-   PeriVisco::dashpot_work go to dashpot_x / dashpot_y for the force pass.
+   PeriVisco::dashpot_work go to dashpot_x / dashpot_y (the chunk's, for dilatation_pairs to
+   sum to the partners), and their sums with the weights w_i (PeriVisco::add_dashpot) are
+   added to dashpot_sum_i.
 ------------------------------------------------------------------------- */
 
 struct SplitHistoryChunk {
   RelaxationStep step;
   double fold;
   double *back_extension, *dashpot_x, *dashpot_y;
+  const double *weight;
+  double *dashpot_sum_i;
 };
 
 template <bool HISTORY, bool TALLY>
@@ -123,6 +127,27 @@ static PERI_VISCO_INLINE_BODY int lengths_and_terms_body(
         ((e > screen_tension * bond0) | (e < -(screen_compression * bond0)));
     const bool touching = (r < contact_max) & (r < 0.9 * bond0);
     near_limit |= (int) (may_break | touching);
+  }
+  if (TALLY) {
+    // the sums of PeriVisco::add_dashpot in SIMD partial sums: a serial sum would wait on
+    // each add's latency
+    const double *_noalias weight = split.weight;
+    double xy = 0.0, r0y = 0.0, r0x = 0.0, r0r0 = 0.0;
+#if defined(_OPENMP)
+#pragma omp simd reduction(+ : xy, r0y, r0x, r0r0)
+#endif
+    for (int k = 0; k < count; k++) {
+      const double w = weight[k], bond0 = length0[k], x = dashpot_x[k], y = dashpot_y[k];
+      xy += w * (x * y);
+      r0y += w * (bond0 * y);
+      r0x += w * (bond0 * x);
+      r0r0 += w * (bond0 * bond0);
+    }
+    double *sum = split.dashpot_sum_i;
+    sum[SUM_XY] += xy;
+    sum[SUM_R0_Y] += r0y;
+    sum[SUM_R0_X] += r0x;
+    sum[SUM_R0_R0] += r0r0;
   }
   return near_limit;
 }
@@ -196,6 +221,7 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   theta = nullptr;
   particle_coef = bond_end_coef = nullptr;
   dashpot_coef = nullptr;
+  dashpot_sum = nullptr;
   split_history = false;
   history_advances = false;
   fold_back_extension = false;
@@ -239,6 +265,7 @@ PairPeriLPSVisco::~PairPeriLPSVisco()
   memory->destroy(particle_coef);
   memory->destroy(bond_end_coef);
   memory->destroy(dashpot_coef);
+  memory->destroy(dashpot_sum);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -807,11 +834,13 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
     memory->destroy(particle_coef);
   memory->destroy(bond_end_coef);
   memory->destroy(dashpot_coef);
+    memory->destroy(dashpot_sum);
     nmax = atom->nmax;
     memory->create(theta, nmax, "pair:theta");
     memory->create(particle_coef, nmax, PARTICLE_COEFFICIENTS, "pair:particle_coef");
     memory->create(bond_end_coef, nmax, BOND_END_COEFFICIENTS, "pair:bond_end_coef");
     memory->create(dashpot_coef, nmax, DASHPOT_COEFFICIENTS, "pair:dashpot_coef");
+    memory->create(dashpot_sum, nmax, DASHPOT_SUMS, "pair:dashpot_sum");
   }
 
   // before the family exists (the setup of the first run), contact over the whole list
@@ -1252,6 +1281,7 @@ void PairPeriLPSVisco::partition_threads(int threads)
     const int nall = nlocal + atom->nghost;
     thread_force.resize(threads);
     thread_theta.resize(threads);
+    thread_dashpot_sum.resize(threads);
     for (int t = 0; t < threads; t++) {
       if ((int) thread_force[t].size() < 3 * nall) thread_force[t].resize(3 * nmax);
       if ((int) thread_theta[t].size() < nlocal) thread_theta[t].resize(nmax);
@@ -1272,10 +1302,10 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
   // over terms), 2: the general series (both halves' history)
   const int visco = pair_history.empty() ? 0 : pair_history_split ? 1 : 2;
   const bool ev = eflag || vflag_either;
-  // the split history folded into the extensions and no tally of the dashpots' work: the
-  // viscoelastic bonds are elastic ones to the bond loop (energy and virial aside)
-  const int visco_steps =
-      (visco == 1 && fold_back_extension && !(tally_dissipation && history_advances)) ? 0 : visco;
+  // the split history folded into the extensions (its dashpots' work is summed by the
+  // dilatation pass): the viscoelastic bonds are elastic ones to the bond loop (energy and
+  // virial aside)
+  const int visco_steps = (visco == 1 && fold_back_extension) ? 0 : visco;
   if (threads == 1) {
     compute_contact_unbonded(0, nlocal, 0, nall, nullptr, eflag);
     double dissipated;
@@ -1530,7 +1560,8 @@ void PairPeriLPSVisco::find_partner_slots()
    each bond's deformed length is kept for the force pass
 ------------------------------------------------------------------------- */
 
-void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
+void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
+                                        double *sum_beyond)
 {
   const double *_noalias xp = atom->x[0];
   const int *type = atom->type;
@@ -1548,18 +1579,19 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
   char *near_limit = bonds_near_limit.data();
   const double contact_max = 1.35 * lattice_spacing;
   // the split history advances here, with the extensions (relaxed = beta = 0 on a second
-  // force call of the step); the dashpots' X and Y for the force pass's tally
+  // force call of the step); the dashpots' X and Y summed to both ends (add_dashpot)
   const bool split = pair_history_split && !pair_history.empty();
   const int *_noalias first_history = split ? history_first.data() : nullptr;
   double *_noalias history = split ? pair_history.data() : nullptr;
   const bool tally = split && tally_dissipation && history_advances;
-  double *_noalias dashpot_x = tally ? split_dashpot_x.data() : nullptr;
-  double *_noalias dashpot_y = tally ? split_dashpot_y.data() : nullptr;
+  double *_noalias dashpot = tally ? dashpot_sum[0] : nullptr;
+  double *_noalias dashpot_other = sum_beyond;
   const RelaxationStep step = history_advances ? split_step : RelaxationStep();
   // three loops per particle: the gather of the squared lengths, then their square roots and
   // inverses (no gather, no scatter: the compiler's SIMD loop), then the sums; the same
   // operations in the same order as one loop
   double squared_length[TERM_CHUNK], term[TERM_CHUNK];
+  double dashpot_x[TERM_CHUNK], dashpot_y[TERM_CHUNK];
   for (int i = ilo; i < ihi; i++) {
     const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
     const int itype = type[i];
@@ -1581,9 +1613,9 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
       const int with_history = split ? MAX(0, MIN(history_end, last) - first) : 0;
       if (with_history) {
         const size_t n = (size_t) first_history[i] + first - start[i];
-        const SplitHistoryChunk chunk = {step, fold_i, history + n,
-                                         tally ? dashpot_x + n : nullptr,
-                                         tally ? dashpot_y + n : nullptr};
+        const SplitHistoryChunk chunk = {step,      fold_i,        history + n,
+                                         dashpot_x, dashpot_y,     weight + first,
+                                         tally ? dashpot + DASHPOT_SUMS * i : nullptr};
         near_limit_i |= (tally ? lengths_and_terms_history_tallied : lengths_and_terms_history)(
             with_history, squared_length, length0 + first, slot + first,
             failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
@@ -1596,12 +1628,24 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond)
             failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
             extension + first + k, inverse_length + first + k, term + k, SplitHistoryChunk());
       }
+      // the partners' terms, and their sums of the dashpots' work (i's are summed in
+      // lengths_and_terms_body); a broken bond's weights are 0
+      const int tallied = tally ? with_history : 0;
       for (int b = first; b < last; b++) {
-        const int j = partner_index[b];
-        sum += weight[b] * term[b - first];
+        const int j = partner_index[b], k = b - first;
+        sum += weight[b] * term[k];
         // j > i: a later particle, of this share or beyond it
-        if (j < ihi) dilatation[j] += weight_partner[b] * term[b - first];
-        else if (j < nlocal) dilatation_other[j] += weight_partner[b] * term[b - first];
+        if (j < ihi) {
+          dilatation[j] += weight_partner[b] * term[k];
+          if (k < tallied)
+            add_dashpot(dashpot + DASHPOT_SUMS * j, weight_partner[b], length0[b], dashpot_x[k],
+                        dashpot_y[k]);
+        } else if (j < nlocal) {
+          dilatation_other[j] += weight_partner[b] * term[k];
+          if (k < tallied)
+            add_dashpot(dashpot_other + DASHPOT_SUMS * j, weight_partner[b], length0[b],
+                        dashpot_x[k], dashpot_y[k]);
+        }
       }
     }
     dilatation[i] += sum;
@@ -1627,14 +1671,17 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
   // dilatation_pairs(), the general one in the bond loop): the family's copies are behind it
   if (!pair_history.empty()) pair_history_unstored = true;
   const bool tally_split = split_history && tally_dissipation && history_advances;
-  if (tally_split && pair_history_split) {
-    split_dashpot_x.resize(pair_history.size());
-    split_dashpot_y.resize(pair_history.size());
+  // the pair list's dashpots' work is summed per particle (dilatation_pairs)
+  const bool tally_pairs = tally_split && pair_history_split && !pair_history.empty();
+  if (tally_pairs) {
+    std::fill(dashpot_sum[0], dashpot_sum[0] + DASHPOT_SUMS * nlocal, 0.0);
+    for (auto &v : thread_dashpot_sum)
+      if ((int) v.size() < DASHPOT_SUMS * nlocal) v.resize(DASHPOT_SUMS * nmax);
   }
 
   // pairs: one length per bond, its term to both ends
   if (threads == 1) {
-    dilatation_pairs(0, nlocal, nullptr);
+    dilatation_pairs(0, nlocal, nullptr, nullptr);
   } else {
 #if defined(_OPENMP)
 #pragma omp parallel num_threads(threads)
@@ -1643,7 +1690,9 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       const int t = thread_number();
       double *own = thread_theta[t].data();
       std::fill(own, own + nlocal, 0.0);
-      dilatation_pairs(thread_first[t], thread_first[t + 1], own);
+      double *own_sum = tally_pairs ? thread_dashpot_sum[t].data() : nullptr;
+      if (tally_pairs) std::fill(own_sum, own_sum + DASHPOT_SUMS * nlocal, 0.0);
+      dilatation_pairs(thread_first[t], thread_first[t + 1], own, own_sum);
 #if defined(_OPENMP)
 #pragma omp barrier
 #endif
@@ -1652,6 +1701,10 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       for (int s = 0; s < threads; s++) {
         const double *other = thread_theta[s].data();
         for (int k = klo; k < khi; k++) theta[k] += other[k];
+        if (!tally_pairs) continue;
+        const double *other_sum = thread_dashpot_sum[s].data();
+        double *sum = dashpot_sum[0];
+        for (int k = DASHPOT_SUMS * klo; k < DASHPOT_SUMS * khi; k++) sum[k] += other_sum[k];
       }
     }
   }
@@ -1727,11 +1780,13 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       const double theta3_old = hs[0], back_old = hs[1];
       back = advance ? step.advance(theta3_old, theta3, back_old) : back_old;
       if (tally_split) {
-        // the particle's part of its dashpots' work over the step (dashpot_work)
+        // the particle's part of its dashpots' work over the step (dashpot_work): with its
+        // bonds' sums for the pair list, kept for the bonds listed from both ends
         double *d = dashpot_coef[i];
         d[DASHPOT_X] = (theta3_old - back_old) + (theta3 - back);
         d[DASHPOT_Y] = back - back_old;
         d[DASHPOT_K] = 7.5 * modulus * inv_m;
+        if (tally_pairs) energy_dissipated += dashpot_work(dashpot_sum[i], d);
       }
       hs[0] = theta3;
       hs[1] = back;
@@ -1826,7 +1881,6 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   const int nlocal = atom->nlocal;
   const double *_noalias coef = particle_coef[0];
   const double *_noalias end_coef = bond_end_coef[0];
-  const double *_noalias dashpot = VISCO == 1 ? dashpot_coef[0] : nullptr;
   const int *_noalias start = pair_bonds.start.data();
   const int *_noalias partner_index = pair_bonds.partner.data();
   const int *_noalias slot = pair_bonds.slot.data();
@@ -1842,12 +1896,9 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   const double *_noalias inverse_length = pair_bonds.inverse_length.data();
   const double contact_max = 1.35 * lattice_spacing;
   const DeviatoricHalf *half = deviatoric_half.data();
-  const bool tally = VISCO == 1 && tally_dissipation && history_advances;
   // the history bonds' e is e - fold eb (lengths_and_terms_body); the failure test and the
-  // energy take e from r
+  // energy take e from r. The split history's dashpots' work is summed by the dilatation pass
   const bool fold = VISCO == 1 && fold_back_extension;
-  const double *_noalias dashpot_x = tally ? split_dashpot_x.data() : nullptr;
-  const double *_noalias dashpot_y = tally ? split_dashpot_y.data() : nullptr;
 
   const int per_bond = fix_family->history_per_bond;
   const int stride_half = per_bond / 2;
@@ -1859,7 +1910,6 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
     if (start[i] == start[i + 1]) continue;
     const double *ci = coef + PARTICLE_COEFFICIENTS * i;
     const double *bi = end_coef + BOND_END_COEFFICIENTS * i;
-    const double *di = VISCO == 1 ? dashpot + DASHPOT_COEFFICIENTS * i : nullptr;
     const int itype = type[i];
     const TensionCompressionFailure *failure_i = failure[itype];
     // the bond loop's failure and contact tests where the dilatation pass found them needed
@@ -1910,15 +1960,6 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
         t = t_i + t_j;
       } else {
         t = bond_force_state(bond0, e, bi, bj);
-      }
-      if (VISCO == 1 && tally && with_history_b) {
-        // both ends' dashpots' work over the step
-        const size_t n = (size_t) first_history[i] + b - start[i];
-        const double x = dashpot_x[n], y = dashpot_y[n];
-        double work = dashpot_work(bond0, x, y, weight[b], di);
-        if (local_j)
-          work += dashpot_work(bond0, x, y, weight_partner[b], dashpot + DASHPOT_COEFFICIENTS * j);
-        dissipated_i += work;
       }
       const double s = -t * inverse_length[b];
       double f_i = s * weight[b];
@@ -2269,11 +2310,12 @@ void PairPeriLPSVisco::read_restart(FILE *fp)
 
 double PairPeriLPSVisco::memory_usage()
 {
-  // theta, particle_coef, bond_end_coef, dashpot_coef
-  double bytes = (1.0 + PARTICLE_COEFFICIENTS + BOND_END_COEFFICIENTS + DASHPOT_COEFFICIENTS) *
-      nmax * sizeof(double);
+  // theta, particle_coef, bond_end_coef, dashpot_coef, dashpot_sum
+  double bytes = (1.0 + PARTICLE_COEFFICIENTS + BOND_END_COEFFICIENTS + DASHPOT_COEFFICIENTS +
+                  DASHPOT_SUMS) * nmax * sizeof(double);
   for (const auto &v : thread_force) bytes += v.capacity() * sizeof(double);
   for (const auto &v : thread_theta) bytes += v.capacity() * sizeof(double);
+  for (const auto &v : thread_dashpot_sum) bytes += v.capacity() * sizeof(double);
   bytes += pair_history.capacity() * sizeof(double) +
       (history_first.capacity() + history_partner_slot.capacity() + contact_start.capacity() +
        contact_partner.capacity() + contact_mark.capacity() + near_start.capacity() +

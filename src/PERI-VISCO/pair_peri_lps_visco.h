@@ -106,9 +106,11 @@ class PairPeriLPSVisco : public Pair {
   // (PeriVisco::bond_force_state); split_step is that term's relaxation step
   bool split_history;
   PeriVisco::RelaxationStep split_step;
-  // the dilatation pass advances it; per bond (history order) the dashpots' X and Y of
-  // PeriVisco::dashpot_work, for the force pass's tally
-  std::vector<double> split_dashpot_x, split_dashpot_y;
+  // the dilatation pass advances it, and sums each end's PeriVisco::DashpotSum over its bonds
+  // of the pair list (per local particle, a thread's for the particles beyond its share): the
+  // dashpots' work of the step, formed per particle once its theta is known
+  double **dashpot_sum;
+  std::vector<std::vector<double>> thread_dashpot_sum;
   bool history_advances;     // this force call advances the history (not a second one)
   // per type G_1 / G; true when every bond with a viscoelastic end has the same at both ends:
   // the dilatation pass folds eb into the extension (e - G_1 / G eb), the bond loop's force
@@ -208,7 +210,7 @@ class PairPeriLPSVisco : public Pair {
   std::vector<std::vector<double>> thread_force, thread_theta;
   void partition_threads(int threads);
   void compute_pair_forces(int threads, int eflag);
-  void dilatation_pairs(int ilo, int ihi, double *theta_beyond);
+  void dilatation_pairs(int ilo, int ihi, double *theta_beyond, double *sum_beyond);
   void refresh_contact_pairs(bool exclude_bonded);
   double contact_coefficient(int itype, int jtype, double r, double r0_ref, double &energy) const;
   void compute_dilatation(int threads);

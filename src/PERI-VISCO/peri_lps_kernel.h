@@ -213,6 +213,23 @@ namespace PeriVisco {
   {
     return d[DASHPOT_K] * weight * (x - r0 * d[DASHPOT_X]) * (y - r0 * d[DASHPOT_Y]);
   }
+  // The same work summed over a particle's bonds, w (x - r0 Xp) (y - r0 Yp) expanded, so that
+  // the bond's part is summed where x and y are formed (the dilatation pass, before Xp and Yp
+  // are known): sums of w x y, w r0 y, w r0 x and w r0^2 per particle
+  enum DashpotSum { SUM_XY = 0, SUM_R0_Y, SUM_R0_X, SUM_R0_R0, DASHPOT_SUMS };
+  inline void add_dashpot(double *sum, double weight, double r0, double x, double y)
+  {
+    sum[SUM_XY] += weight * (x * y);
+    sum[SUM_R0_Y] += weight * (r0 * y);
+    sum[SUM_R0_X] += weight * (r0 * x);
+    sum[SUM_R0_R0] += weight * (r0 * r0);
+  }
+  inline double dashpot_work(const double *sum, const double *d)
+  {
+    return d[DASHPOT_K] *
+        ((sum[SUM_XY] - d[DASHPOT_X] * sum[SUM_R0_Y]) -
+         d[DASHPOT_Y] * (sum[SUM_R0_X] - d[DASHPOT_X] * sum[SUM_R0_R0]));
+  }
 
 }    // namespace PeriVisco
 }    // namespace LAMMPS_NS
