@@ -12,7 +12,8 @@ in one session of this script:
 
 Prints the tables (ns per bond and step, ratio to LAMMPS, bytes per bond from the largest
 resident set, speed-ups) and writes them to doc/performance.md.
-Each case is run more than once, the styles taking turns, and the fastest kept.
+Each case is run in several rounds, the styles taking turns: times are the fastest of the
+rounds, speed-ups the median of the rounds' own ratios.
 Usage: bench/bench.py [--quick]   (--quick: the cylinder only, fewer steps; nothing written)"""
 import json
 import os
@@ -96,34 +97,55 @@ def keep_fastest(table, key, r):
         table[key] = r
 
 
+def median(values):
+    v = sorted(values)
+    n = len(v)
+    return v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
+
+
+def round_ratio(rounds, slower, faster):
+    """the median over the rounds of each round's own time ratio: the runs of one round follow
+    each other within seconds, in the same spell of the machine, whose speed drifts over minutes
+    (the fastest of each style, compared, may come from different spells)"""
+    return median([r[slower] / r[faster] for r in rounds])
+
+
 # the styles take turns, so that a slow spell of the machine falls on all of them
-cyl, nbonds = {}, None
+cyl, nbonds, cyl_rounds = {}, None, []
 for rep in range(repeats):
+    times = {}
     for style, coeff, ref in cyl_cases:
         r = run("in.cylinder", dict(pairstyle=style, paircoeff=coeff, steps=steps),
                 suffix_omp=style.endswith("/omp"))
         keep_fastest(cyl, style, r)
+        times[style] = r["loop"]
         nbonds = r["bonds"] or nbonds
         print(f"cylinder {style}: {r['loop']:.2f} s", flush=True)
         if ref:
-            keep_fastest(cyl, style + " 2 ranks",
-                         run("in.cylinder", dict(pairstyle=style, paircoeff=coeff, steps=steps),
-                             ranks=2))
-            keep_fastest(cyl, style + " 2 threads",
-                         run("in.cylinder", dict(pairstyle=omp_style(style), paircoeff=coeff,
-                                                 steps=steps), threads=2, suffix_omp=True))
+            for label, kw in ((" 2 ranks", dict(ranks=2)),
+                              (" 2 threads", dict(threads=2, suffix_omp=True))):
+                name = style if label == " 2 ranks" else omp_style(style)
+                r2 = run("in.cylinder", dict(pairstyle=name, paircoeff=coeff, steps=steps), **kw)
+                keep_fastest(cyl, style + label, r2)
+                times[style + label] = r2["loop"]
+    cyl_rounds.append(times)
 
-lines = ["| style | wall s | ns per bond-step | speed-up vs LAMMPS | bytes/bond (whole process) | "
-         "2 ranks | 2 threads (/omp) | total damage |", "|---|---|---|---|---|---|---|---|"]
+lines = ["| style | wall s (fastest) | ns per bond-step | speed-up vs LAMMPS (median of rounds) | "
+         "bytes/bond (whole process) | 2 ranks | 2 threads (/omp) | total damage |",
+         "|---|---|---|---|---|---|---|---|"]
 for style, coeff, ref in cyl_cases:
     r = cyl[style]
-    ratio = f"**{cyl[ref]['loop'] / r['loop']:.2f}x** vs {ref}" if ref else "-"
-    two = f"{r['loop'] / cyl[style + ' 2 ranks']['loop']:.2f}x" if ref else "-"
-    thr = f"{r['loop'] / cyl[style + ' 2 threads']['loop']:.2f}x" if ref else "-"
+    ratio = f"**{round_ratio(cyl_rounds, ref, style):.2f}x** vs {ref}" if ref else "-"
+    two = f"{round_ratio(cyl_rounds, style, style + ' 2 ranks'):.2f}x" if ref else "-"
+    thr = f"{round_ratio(cyl_rounds, style, style + ' 2 threads'):.2f}x" if ref else "-"
     lines.append(f"| {style} | {r['loop']:.2f} | {ns_per_bond_step(r, nbonds):.1f} | {ratio} | "
                  f"{r['rss'] / nbonds:.0f} | {two} | {thr} | {r['last']:.2f} |")
 cyl_table = "\n".join(lines)
-omp_ratio = cyl["peri/lps/omp"]["loop"] / cyl["peri/lps-tc"]["loop"]
+for style, coeff, ref in cyl_cases:
+    if ref:
+        print(f"rounds {style} vs {ref}: " +
+              " ".join(f"{t[ref] / t[style]:.2f}x" for t in cyl_rounds))
+omp_ratio = round_ratio(cyl_rounds, "peri/lps/omp", "peri/lps-tc")
 print(cyl_table)
 print(f"peri/lps-tc vs peri/lps/omp (one thread): {omp_ratio:.2f}x")
 if quick:
@@ -153,22 +175,27 @@ block_styles = [
 ]
 sizes = [("small", dict(nx=50, ny=25, nz=20, steps=200)),
          ("large", dict(nx=100, ny=50, nz=40, steps=50))]
-block = {}
-for rep in range(2):
+block, block_rounds = {}, []
+for rep in range(3):
+    times = {}
     for size, dims in sizes:
         for style, coeffs, ref in block_styles:
             r = run("in.block", dict(dims, pairstyle=style, **coeffs))
             keep_fastest(block, (size, style), r)
+            times[(size, style)] = r["loop"]
             print(f"block {size} {style}: {r['loop']:.2f} s", flush=True)
+    block_rounds.append(times)
 
-lines = ["| block | particles x bonds | style | steps | wall s | ns per bond-step | "
-         "speed-up vs LAMMPS | bytes/bond (whole process) |", "|---|---|---|---|---|---|---|---|"]
+lines = ["| block | particles x bonds | style | steps | wall s (fastest) | ns per bond-step | "
+         "speed-up vs LAMMPS (median of rounds) | bytes/bond (whole process) |",
+         "|---|---|---|---|---|---|---|---|"]
 for size, dims in sizes:
     n = (dims["nx"] + 1) * (dims["ny"] + 1) * (dims["nz"] + 1)
     for style, coeffs, ref in block_styles:
         r = block[(size, style)]
         bonds = r["bonds"] or block[(size, "peri/lps-tc")]["bonds"]
-        ratio = f"**{block[(size, ref)]['loop'] / r['loop']:.2f}x** vs {ref}" if ref else "-"
+        ratio = (f"**{round_ratio(block_rounds, (size, ref), (size, style)):.2f}x** vs {ref}"
+                 if ref else "-")
         lines.append(f"| {size} | {n:,} x {bonds:,} | {style} | {r['steps']} | {r['loop']:.2f} | "
                      f"{ns_per_bond_step(r, bonds):.1f} | {ratio} | {r['rss'] / bonds:.0f} |")
 block_table = "\n".join(lines)
@@ -190,12 +217,6 @@ for rep in range(4):
         rounds.setdefault(style, []).append((one, two, thr))
         print(f"scaling {style}: {one:.2f} s, 2 ranks {two:.2f} s, 2 threads {thr:.2f} s",
               flush=True)
-
-
-def median(values):
-    v = sorted(values)
-    n = len(v)
-    return v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
 
 
 lines = ["| style (large block) | 1 rank s | 2 MPI ranks s | speed-up (median of rounds) | "
@@ -268,10 +289,12 @@ with open(doc, "w") as fp:
     fp.write(
         "# Performance\n\nRegenerate with `bench/bench.py` (after `scripts/build.sh`; 25-40 "
         f"minutes). Measured {time.strftime('%Y-%m-%d')} on this project's 2-core machine "
-        "(a virtual machine whose speed varies by up to 30 % from run to run: the styles take turns, "
-        "the cylinder three times and the block twice, and the fastest of each is kept; between "
-        "days it has differed by 2-3x in absolute time: LAMMPS's peri/lps on the cylinder, first "
-        f"table, is the yardstick of this run, {cyl['peri/lps']['loop']:.1f} s). "
+        "(a virtual machine whose speed drifts by up to 30 % over minutes, and differs between "
+        "its two cores: the styles take turns in rounds, the cylinder and the block three "
+        "rounds each; wall times are the fastest of the rounds, speed-ups the median of the "
+        "rounds' own ratios, whose runs follow each other within seconds; between days it has "
+        "differed by 2-3x in absolute time: LAMMPS's peri/lps on the cylinder, first table, is "
+        f"the yardstick of this run, {cyl['peri/lps']['loop']:.1f} s). "
         "OMP_NUM_THREADS=1 unless stated. Bytes per "
         "bond: the largest resident set of the whole process (atoms, lists, LAMMPS) over the "
         "bonds.\n\n"
