@@ -563,22 +563,32 @@ TEST(Laminated, PairKernelEqualsGenericKernel)
                  "timestep 1.0e-8\n"
                  "fix 1 all nve\n"
                  "compute d all damage/atom\n"
+                 "compute p all pair " + style + "\n"
+                 "thermo_style custom step c_p[4]\n"
                  "thermo 50\n" +
                  pulled_apart());
-    return std::make_pair(lmp.gather_by_position("x", 3), lmp.gather_by_position("c_d", 1));
+    return std::make_tuple(lmp.gather_by_position("x", 3), lmp.gather_by_position("c_d", 1),
+                           lmp.equal("c_p[4]"));
   };
   const auto fast = run("");
   const auto generic = run("kernel generic");
   double damage = 0.0;
-  for (double d : fast.second) damage += d;
+  for (double d : std::get<1>(fast)) damage += d;
   EXPECT_GT(damage, 1.0) << "the glass should have broken";
-  EXPECT_LT(max_abs_diff(fast.first, generic.first), 1.0e-12 * LC);
-  EXPECT_EQ(max_abs_diff(fast.second, generic.second), 0.0);
+  EXPECT_LT(max_abs_diff(std::get<0>(fast), std::get<0>(generic)), 1.0e-12 * LC);
+  EXPECT_EQ(max_abs_diff(std::get<1>(fast), std::get<1>(generic)), 0.0);
+  // the dashpots' work: per particle from the dilatation pass's sums (fast) and per bond half
+  // (generic)
+  const double dissipated = std::get<2>(fast);
+  EXPECT_GT(dissipated, 0.0);
+  EXPECT_NEAR(dissipated, std::get<2>(generic), 1.0e-10 * dissipated);
 
-  // the /omp style on 3 threads (shares of different sizes, bonds and contact across them)
+  // the /omp style on 3 threads (shares of different sizes, bonds and contact across them,
+  // the partners' dashpot sums beyond a thread's share)
   const auto threaded = run("", "peri/lps-visco/omp", "package omp 3\n");
-  EXPECT_LT(max_abs_diff(threaded.first, fast.first), 1.0e-12 * LC);
-  EXPECT_EQ(max_abs_diff(threaded.second, fast.second), 0.0);
+  EXPECT_LT(max_abs_diff(std::get<0>(threaded), std::get<0>(fast)), 1.0e-12 * LC);
+  EXPECT_EQ(max_abs_diff(std::get<1>(threaded), std::get<1>(fast)), 0.0);
+  EXPECT_NEAR(std::get<2>(threaded), dissipated, 1.0e-10 * dissipated);
 }
 
 // The bond lists are rebuilt only when a local index changes; sorting the atoms every few
