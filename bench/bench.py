@@ -12,8 +12,9 @@ in one session of this script:
 
 Prints the tables (ns per bond and step, ratio to LAMMPS, bytes per bond from the largest
 resident set, speed-ups) and writes them to doc/performance.md.
-Each case is run in several rounds, the styles taking turns: times are the fastest of the
-rounds, speed-ups the median of the rounds' own ratios.
+Each case is run in several rounds, the styles taking turns, one-core runs pinned to one core:
+times and speed-ups are of the fastest of the rounds, next to each round's own ratio; the
+scaling's speed-ups are the median of the rounds' ratios.
 Usage: bench/bench.py [--quick]   (--quick: the cylinder only, fewer steps; nothing written)"""
 import json
 import os
@@ -45,6 +46,10 @@ def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False, sf=False
         cmd += ["-pk", "omp", str(threads)]
     if ranks > 1:
         cmd = ["mpirun", "-np", str(ranks)] + cmd
+    elif threads == 1:
+        # every one-core run on the same core: the machine's two cores have run at speeds up to
+        # 1.5x apart, and a run left to the scheduler lands on either
+        cmd = ["taskset", "-c", "0"] + cmd
     env = dict(base_env, OMP_NUM_THREADS=str(threads))
     with tempfile.NamedTemporaryFile("r", suffix=".time") as tf:
         cmd = ["/usr/bin/time", "-f", "%M", "-o", tf.name] + cmd
@@ -104,10 +109,14 @@ def median(values):
 
 
 def round_ratio(rounds, slower, faster):
-    """the median over the rounds of each round's own time ratio: the runs of one round follow
-    each other within seconds, in the same spell of the machine, whose speed drifts over minutes
-    (the fastest of each style, compared, may come from different spells)"""
+    """the median over the rounds of each round's own time ratio (the runs of one round follow
+    each other within seconds)"""
     return median([r[slower] / r[faster] for r in rounds])
+
+
+def round_ratios(rounds, slower, faster):
+    """each round's own ratio, lowest to highest: the spread that the machine's drifts give"""
+    return " - ".join(f"{x:.1f}" for x in sorted(r[slower] / r[faster] for r in rounds))
 
 
 # the styles take turns, so that a slow spell of the machine falls on all of them
@@ -130,22 +139,23 @@ for rep in range(repeats):
                 times[style + label] = r2["loop"]
     cyl_rounds.append(times)
 
-lines = ["| style | wall s (fastest) | ns per bond-step | speed-up vs LAMMPS (median of rounds) | "
-         "bytes/bond (whole process) | 2 ranks | 2 threads (/omp) | total damage |",
-         "|---|---|---|---|---|---|---|---|"]
+lines = ["| style | wall s (fastest) | ns per bond-step | speed-up vs LAMMPS (fastest of each) | "
+         "each round's | bytes/bond (whole process) | 2 ranks | 2 threads (/omp) | "
+         "total damage |", "|---|---|---|---|---|---|---|---|---|"]
 for style, coeff, ref in cyl_cases:
     r = cyl[style]
-    ratio = f"**{round_ratio(cyl_rounds, ref, style):.2f}x** vs {ref}" if ref else "-"
+    ratio = f"**{cyl[ref]['loop'] / r['loop']:.2f}x** vs {ref}" if ref else "-"
+    spread = round_ratios(cyl_rounds, ref, style) if ref else "-"
     two = f"{round_ratio(cyl_rounds, style, style + ' 2 ranks'):.2f}x" if ref else "-"
     thr = f"{round_ratio(cyl_rounds, style, style + ' 2 threads'):.2f}x" if ref else "-"
     lines.append(f"| {style} | {r['loop']:.2f} | {ns_per_bond_step(r, nbonds):.1f} | {ratio} | "
-                 f"{r['rss'] / nbonds:.0f} | {two} | {thr} | {r['last']:.2f} |")
+                 f"{spread} | {r['rss'] / nbonds:.0f} | {two} | {thr} | {r['last']:.2f} |")
 cyl_table = "\n".join(lines)
 for style, coeff, ref in cyl_cases:
     if ref:
         print(f"rounds {style} vs {ref}: " +
               " ".join(f"{t[ref] / t[style]:.2f}x" for t in cyl_rounds))
-omp_ratio = round_ratio(cyl_rounds, "peri/lps/omp", "peri/lps-tc")
+omp_ratio = cyl["peri/lps/omp"]["loop"] / cyl["peri/lps-tc"]["loop"]
 print(cyl_table)
 print(f"peri/lps-tc vs peri/lps/omp (one thread): {omp_ratio:.2f}x")
 if quick:
@@ -187,17 +197,18 @@ for rep in range(3):
     block_rounds.append(times)
 
 lines = ["| block | particles x bonds | style | steps | wall s (fastest) | ns per bond-step | "
-         "speed-up vs LAMMPS (median of rounds) | bytes/bond (whole process) |",
-         "|---|---|---|---|---|---|---|---|"]
+         "speed-up vs LAMMPS (fastest of each) | each round's | bytes/bond (whole process) |",
+         "|---|---|---|---|---|---|---|---|---|"]
 for size, dims in sizes:
     n = (dims["nx"] + 1) * (dims["ny"] + 1) * (dims["nz"] + 1)
     for style, coeffs, ref in block_styles:
         r = block[(size, style)]
         bonds = r["bonds"] or block[(size, "peri/lps-tc")]["bonds"]
-        ratio = (f"**{round_ratio(block_rounds, (size, ref), (size, style)):.2f}x** vs {ref}"
-                 if ref else "-")
+        ratio = f"**{block[(size, ref)]['loop'] / r['loop']:.2f}x** vs {ref}" if ref else "-"
+        spread = round_ratios(block_rounds, (size, ref), (size, style)) if ref else "-"
         lines.append(f"| {size} | {n:,} x {bonds:,} | {style} | {r['steps']} | {r['loop']:.2f} | "
-                     f"{ns_per_bond_step(r, bonds):.1f} | {ratio} | {r['rss'] / bonds:.0f} |")
+                     f"{ns_per_bond_step(r, bonds):.1f} | {ratio} | {spread} | "
+                     f"{r['rss'] / bonds:.0f} |")
 block_table = "\n".join(lines)
 print(block_table)
 
@@ -290,9 +301,10 @@ with open(doc, "w") as fp:
         "# Performance\n\nRegenerate with `bench/bench.py` (after `scripts/build.sh`; 25-40 "
         f"minutes). Measured {time.strftime('%Y-%m-%d')} on this project's 2-core machine "
         "(a virtual machine whose speed drifts by up to 30 % over minutes, and differs between "
-        "its two cores: the styles take turns in rounds, the cylinder and the block three "
-        "rounds each; wall times are the fastest of the rounds, speed-ups the median of the "
-        "rounds' own ratios, whose runs follow each other within seconds; between days it has "
+        "its two cores by up to 1.5x: every one-core run is pinned to the same core; the styles "
+        "take turns in rounds, the cylinder and the block three rounds each; wall times and the "
+        "speed-ups against LAMMPS are of the fastest run of each style, and each round's own "
+        "ratio, lowest to highest, shows the spread; between days it has "
         "differed by 2-3x in absolute time: LAMMPS's peri/lps on the cylinder, first table, is "
         f"the yardstick of this run, {cyl['peri/lps']['loop']:.1f} s). "
         "OMP_NUM_THREADS=1 unless stated. Bytes per "

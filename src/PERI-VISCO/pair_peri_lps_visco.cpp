@@ -832,8 +832,8 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   if (atom->nmax > nmax) {
     memory->destroy(theta);
     memory->destroy(particle_coef);
-  memory->destroy(bond_end_coef);
-  memory->destroy(dashpot_coef);
+    memory->destroy(bond_end_coef);
+    memory->destroy(dashpot_coef);
     memory->destroy(dashpot_sum);
     nmax = atom->nmax;
     memory->create(theta, nmax, "pair:theta");
@@ -1858,6 +1858,60 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
 }
 
 /* ----------------------------------------------------------------------
+   the elastic force states of particle i's bonds b0 .. b1 of the pair list where the
+   dilatation pass found none near a threshold or in contact (most particles, most steps): the
+   forces of compute_pair_bonds() and nothing else, the same operations in the same order, i's
+   own force returned in f_i. A loop of its own, so that the registers go to what it reads (in
+   one loop with the failure, contact and history paths the compiler spilled and reloaded its
+   array pointers on every bond)
+------------------------------------------------------------------------- */
+
+struct QuietBonds {
+  const int *partner;
+  const double *length0, *extension, *inverse_length, *weight, *weight_partner;
+};
+
+static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i, int b0, int b1,
+                                                     const double *_noalias end_coef,
+                                                     const double *_noalias xp, int nlocal,
+                                                     int ihi, double *_noalias fp,
+                                                     double *_noalias f_other, double *f_i)
+{
+  const int *_noalias partner_index = l.partner;
+  const double *_noalias length0 = l.length0;
+  const double *_noalias extension = l.extension;
+  const double *_noalias inverse_length = l.inverse_length;
+  const double *_noalias weight = l.weight;
+  const double *_noalias weight_partner = l.weight_partner;
+  const double *bi = end_coef + BOND_END_COEFFICIENTS * i;
+  const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
+  double fx = 0.0, fy = 0.0, fz = 0.0;
+  for (int b = b0; b < b1; b++) {
+    const int j = partner_index[b];
+    const double *bj = end_coef + BOND_END_COEFFICIENTS * j;
+    const double delx = xi - xp[3 * j];
+    const double dely = yi - xp[3 * j + 1];
+    const double delz = zi - xp[3 * j + 2];
+    const double s = -bond_force_state(length0[b], extension[b], bi, bj) * inverse_length[b];
+    const double force_i = s * weight[b];
+    const double force_j = s * weight_partner[b];
+    fx += delx * force_i;
+    fy += dely * force_i;
+    fz += delz * force_i;
+    if (j < nlocal) {
+      // j > i: a later particle of this share, one beyond it (another thread's)
+      double *f_partner = (j < ihi) ? fp + 3 * j : f_other + 3 * j;
+      f_partner[0] -= delx * force_j;
+      f_partner[1] -= dely * force_j;
+      f_partner[2] -= delz * force_j;
+    }
+  }
+  f_i[0] = fx;
+  f_i[1] = fy;
+  f_i[2] = fz;
+}
+
+/* ----------------------------------------------------------------------
    the bonds of the pair list: the same force state as the general loop below, computed once
    for both ends,
      f_i += -(t_ij + t_ji) w_i / r (x_i - x_j),  f_j -= -(t_ij + t_ji) w_j / r (x_i - x_j),
@@ -1899,6 +1953,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   // the history bonds' e is e - fold eb (lengths_and_terms_body); the failure test and the
   // energy take e from r. The split history's dashpots' work is summed by the dilatation pass
   const bool fold = VISCO == 1 && fold_back_extension;
+  const QuietBonds quiet = {partner_index, length0,       extension,
+                            inverse_length, weight,       weight_partner};
 
   const int per_bond = fix_family->history_per_bond;
   const int stride_half = per_bond / 2;
@@ -1925,6 +1981,15 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
     const int stride = VISCO == 1 ? 1 : per_bond;
     double *_noalias history_i = VISCO ? history + (size_t) first_history[i] * stride : nullptr;
 
+    if (VISCO == 0 && !near_limit_i) {
+      double f_i[3];
+      quiet_pair_forces(quiet, i, start[i], start[i + 1], end_coef, xp, nlocal, ihi, fp, f_other,
+                        f_i);
+      fp[3 * i] += f_i[0];
+      fp[3 * i + 1] += f_i[1];
+      fp[3 * i + 2] += f_i[2];
+      continue;
+    }
     for (int b = start[i]; b < start[i + 1]; b++) {
       const int j = partner_index[b];
       const double *bj = end_coef + BOND_END_COEFFICIENTS * j;
