@@ -1613,8 +1613,8 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
       const int with_history = split ? MAX(0, MIN(history_end, last) - first) : 0;
       if (with_history) {
         const size_t n = (size_t) first_history[i] + first - start[i];
-        const SplitHistoryChunk chunk = {step,      fold_i,        history + n,
-                                         dashpot_x, dashpot_y,     weight + first,
+        const SplitHistoryChunk chunk = {step, fold_i, history + n, dashpot_x, dashpot_y,
+                                         weight + first,
                                          tally ? dashpot + DASHPOT_SUMS * i : nullptr};
         near_limit_i |= (tally ? lengths_and_terms_history_tallied : lengths_and_terms_history)(
             with_history, squared_length, length0 + first, slot + first,
@@ -1953,8 +1953,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   // the history bonds' e is e - fold eb (lengths_and_terms_body); the failure test and the
   // energy take e from r. The split history's dashpots' work is summed by the dilatation pass
   const bool fold = VISCO == 1 && fold_back_extension;
-  const QuietBonds quiet = {partner_index, length0,       extension,
-                            inverse_length, weight,       weight_partner};
+  const QuietBonds quiet = {partner_index,  length0, extension,
+                            inverse_length, weight,  weight_partner};
 
   const int per_bond = fix_family->history_per_bond;
   const int stride_half = per_bond / 2;
