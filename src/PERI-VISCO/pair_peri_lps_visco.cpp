@@ -49,7 +49,8 @@ static constexpr int TERM_CHUNK = 64;
 // on x86-64 Linux, an ifunc): for AVX-512 (eight bonds at a time), AVX2 (four, gathers) and
 // the baseline (SSE2, two). No FMA in any (-ffp-contract=off: GCC would contract with
 // AVX-512F), so all give the same bits: IEEE add, multiply, divide and square root are exact
-// roundings, and the loops reorder no sums.
+// roundings, and the loops reorder no sums (but for the partial sums of the dashpots' work, a
+// tally that moves nothing, whose last digits depend on the ISA).
 #if defined(__GNUC__) && !defined(__clang__) && !defined(__INTEL_COMPILER) && \
     defined(__x86_64__) && defined(__linux__)
 #define PERI_VISCO_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
