@@ -24,7 +24,8 @@ peri_test_executable(peri_visco_tests
   test_fix_peri_damage.cpp
   test_fix_peri_adhesion.cpp
   test_fix_peri_impactor.cpp
-  test_stability.cpp)
+  test_stability.cpp
+  test_pair_search.cpp)
 
 peri_test_executable(peri_visco_plugin_tests test_plugin.cpp)
 target_compile_definitions(peri_visco_plugin_tests PRIVATE

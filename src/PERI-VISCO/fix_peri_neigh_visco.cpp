@@ -35,7 +35,7 @@ FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
     history_split_offset(0),
     atom_history(nullptr), breaks(nullptr), history_step(-1), partner_local(nullptr),
     partner_local_valid(false), partner_local_generation(0), neighbor_refreshes(0),
-    local_count(-1)
+    atom_index_generation(0),    local_count(-1)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix PERI_NEIGH/VISCO command: it takes no arguments");
   pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);
@@ -276,6 +276,7 @@ int FixPeriNeighVisco::refresh_partner_local()
   for (int k = nlocal; same_atoms && k < nall; k++) same_atoms = index_tag[k] == tag[k];
   for (int k = 0; same_atoms && k < nall; k++) same_atoms = sametag[k] < 0;
   if (same_atoms) return 0;
+  atom_index_generation++;
   local_count = nlocal;
   index_tag.assign(tag, tag + nall);
   for (int i = 0; i < nlocal; i++) {

@@ -98,8 +98,10 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   int **partner_local;
   bool partner_local_valid;
   // counts the refreshes that changed a local index (or lost a bond, or began a run), for the
-  // bond lists of the pair style; neighbor_refreshes counts all (one per neighbor list build)
-  bigint partner_local_generation, neighbor_refreshes;
+  // bond lists of the pair style; neighbor_refreshes counts all (one per neighbor list build),
+  // atom_index_generation those that found other atoms (or images) at the local or ghost
+  // indices, which the pair style's contact pairs follow
+  bigint partner_local_generation, neighbor_refreshes, atom_index_generation;
   // the atom at each local and ghost index when last refreshed, the number of local ones
   std::vector<tagint> index_tag;
   int local_count;

@@ -209,7 +209,8 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   lattice_spacing = 0.0;
   dt_stable_silling = dt_stable_wave = 0.0;
   dt_reported = -1.0;
-  bond_cache_generation = contact_generation = -1;
+  contact_skin = 0.0;
+  bond_cache_generation = contact_generation = lists_reneighbouring = -1;
   bonds_broken_in_lists = 0;
   broken_bonds_unhanded = false;
   pair_history_unstored = false;
@@ -616,8 +617,11 @@ double PairPeriLPSVisco::init_one(int i, int j)
   }
   contact[i][j] = contact[j][i] =
       ShortRangeContact{short_range_stiffness(k_contact, delta_contact), delta_contact};
-  cut[i][j] = cut[j][i] = delta_max;
-  return delta_max;
+  // the ghosts (cutoff + skin) must reach the short-range contact too, which acts below 1.35 lc
+  // (refresh_contact_pairs): for a horizon below that
+  const double reach = MAX(delta_max, 1.35 * lattice_spacing);
+  cut[i][j] = cut[j][i] = reach;
+  return reach;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -713,9 +717,8 @@ void PairPeriLPSVisco::init_style()
                  "spacing {}: no bonds would form", force->pair_style, m.horizon, i, lc);
   }
 
-  // the list serves only the short-range contact, which acts below 1.35 lc: bonds are found
-  // through the family, so the list need not reach the horizon
-  request_half_list(lmp, this, instance_me, 1.35 * lc + neighbor->skin);
+  // no neighbor list: bonds are found through the family, and the short-range contact, which
+  // acts below 1.35 lc, searches its own pairs (refresh_contact_pairs)
 
   // the bond family: created on first init, found again after a restart or a re-init
   if (fix_family_id == nullptr) fix_family_id = utils::strdup(FAMILY_FIX_ID);
@@ -855,21 +858,19 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   // the relaxation steps and folds before the bond lists (their history) are built
   update_relaxation_steps();
   bonds_lost += 0.5 * fix_family->refresh_partner_local();
-  // the contact list follows the neighbor list, the bond lists a change of local indices, or
-  // (on a reneighbouring) 1/32 of their bonds broken since they were built: a broken bond
-  // costs a loop iteration until it leaves them
-  const bool reneighboured = fix_family->neighbor_refreshes != contact_generation;
+  // the bond lists follow a change of local indices, or (on a reneighbouring) 1/32 of their
+  // bonds broken since they were built: a broken bond costs a loop iteration until it leaves
+  // them; the contact pairs follow the bond lists and the particles' motion
+  const bool reneighboured = fix_family->neighbor_refreshes != lists_reneighbouring;
+  lists_reneighbouring = fix_family->neighbor_refreshes;
   const size_t listed = pair_bonds.partner.size() + directed_bonds.partner.size();
+  bool lists_rebuilt = false;
   if (fix_family->partner_local_generation != bond_cache_generation ||
-      (reneighboured && 32 * bonds_broken_in_lists > listed))
+      (reneighboured && 32 * bonds_broken_in_lists > listed)) {
     refresh_bond_cache();
-  if (reneighboured) {
-    contact_generation = fix_family->neighbor_refreshes;
-    refresh_contact_pairs(true);
-    hand_broken_bonds_to_contact();
-  } else if (!near_pairs_current()) {
-    refresh_near_pairs();
+    lists_rebuilt = true;
   }
+  if (lists_rebuilt || !contact_pairs_current()) refresh_contact_pairs(true);
   if (update->setupflag) check_densities();
   const bool ev = eflag || vflag_either;
   // threads (the /omp styles) on steps without energy or virial, whose tallies are serial
@@ -1092,110 +1093,88 @@ double PairPeriLPSVisco::contact_coefficient(int itype, int jtype, double r, dou
 }
 
 /* ----------------------------------------------------------------------
-   the pairs of the neighbor list that may touch without an intact bond between them: a
-   particle's intact partners are marked, the rest of its neighbors kept (all of them when
-   there are no bonds yet: exclude_bonded false)
+   the contact loop's pairs: those closer than the contact distance plus contact_skin without an
+   intact bond between them (all of them when there are no bonds yet: exclude_bonded false),
+   found by the package's own binned search, with the positions they were found at. They stay
+   complete until a particle (local or ghost: the loop sees both) has moved contact_skin / 2
+   from there, or other atoms sit at the indices. In intact material every pair that near is
+   an intact bond, which takes its contact in the bond loops, where its deformed length is
+   known: the contact loop goes through the few pairs at cracks and surfaces. Each pair once: a
+   pair of local particles from the lower index, a pair with a ghost from its local end (on one
+   of the two processes that see it, when Newton's third law is on), as the pair list lists
+   bonds, so that i's intact bonds among them are those of i's own list
 ------------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::refresh_contact_pairs(bool exclude_bonded)
 {
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
-  const int *npartner = fix_family->npartner;
-  tagint **partner = fix_family->partner;
-  int **local = fix_family->partner_local;
-
-  contact_mark.assign(nall, -1);
-  contact_start.assign(nlocal + 1, 0);
-  contact_partner.clear();
-  // the list's cutoff is the contact distance plus the skin (init_style): pairs farther apart
-  // cannot touch before the next reneighbouring, so that the per-step loop does not go
-  // through the shell of neighbours between that and the horizon
-  const int inum = list->inum;
-  const int *ilist = list->ilist;
-  const int *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
-  // the neighbors of i that are not its intact bonds (into out when given), their number;
-  // 'mark' tells this call's bonds of i from those of other calls
-  auto unbonded = [&](int i, int mark, int *out) {
-    for (int jj = 0; exclude_bonded && jj < npartner[i]; jj++)
-      if (partner[i][jj] != 0 && local[i][jj] >= 0) contact_mark[local[i][jj]] = mark;
-    const int *jlist = firstneigh[i];
-    int n = 0;
-    for (int k = 0; k < numneigh[i]; k++) {
-      const int j = jlist[k] & NEIGHMASK;
-      if (contact_mark[j] == mark) continue;
-      if (out) out[n] = j;
-      n++;
-    }
-    return n;
-  };
-  bool in_order = inum == nlocal;
-  for (int ii = 0; in_order && ii < inum; ii++) in_order = ilist[ii] == ii;
-  if (in_order) {
-    // LAMMPS's half lists of local atoms come in local order: one pass
-    for (int i = 0; i < nlocal; i++) {
-      const size_t first = contact_partner.size();
-      contact_partner.resize(first + numneigh[i]);
-      const int n = unbonded(i, i, contact_partner.data() + first);
-      contact_partner.resize(first + n);
-      contact_start[i + 1] = (int) contact_partner.size();
-    }
-  } else {
-    // first the number per particle, then the pairs
-    std::vector<int> count(nlocal, 0);
-    for (int ii = 0; ii < inum; ii++) count[ilist[ii]] = unbonded(ilist[ii], ilist[ii], nullptr);
-    for (int i = 0; i < nlocal; i++) contact_start[i + 1] = contact_start[i] + count[i];
-    contact_partner.resize(contact_start[nlocal]);
-    for (int ii = 0; ii < inum; ii++) {
-      const int i = ilist[ii];
-      unbonded(i, nall + i, contact_partner.data() + contact_start[i]);
-    }
-  }
-  refresh_near_pairs();
-}
-
-/* ----------------------------------------------------------------------
-   the contact loop's pairs: those of the candidates (refresh_contact_pairs, the neighbor
-   list's shell of contact distance + skin) within the contact distance + near_skin now, with
-   the positions they were chosen at. They stay complete until a particle (local or ghost: the
-   loop sees both) has moved near_skin / 2 from there; near_skin is below the neighbor skin, so
-   that the loop goes through the few pairs near contact instead of the whole shell (in intact
-   material every pair that near is an intact bond, which the bond loops take). Kept in the
-   candidates' order: the contact sums are those of the whole list, term for term.
-------------------------------------------------------------------------- */
-
-void PairPeriLPSVisco::refresh_near_pairs()
-{
-  const int nlocal = atom->nlocal;
-  const int nall = nlocal + atom->nghost;
   const double *xp = atom->x[0];
-  near_skin = MIN(neighbor->skin, 0.5 * lattice_spacing);
-  const double reach = 1.35 * lattice_spacing + near_skin;
-  const double reach_sq = reach * reach;
-  near_start.assign(nlocal + 1, 0);
-  near_partner.clear();
-  for (int i = 0; i < nlocal; i++) {
-    for (int k = contact_start[i]; k < contact_start[i + 1]; k++) {
-      const int j = contact_partner[k];
-      const double delx = xp[3 * i] - xp[3 * j];
-      const double dely = xp[3 * i + 1] - xp[3 * j + 1];
-      const double delz = xp[3 * i + 2] - xp[3 * j + 2];
-      if (delx * delx + dely * dely + delz * delz < reach_sq) near_partner.push_back(j);
-    }
-    near_start[i + 1] = (int) near_partner.size();
+  const bool ghost_pairs_once = force->newton_pair;
+  // one lattice spacing (not more than the neighbor skin, which the ghosts reach beyond the
+  // contact distance): the pairs are refreshed once a particle has moved half of it. A wider
+  // skin refreshes less often but searches and loops over more pairs; of 0.5, 1 and 1.5 lc, 1
+  // was the fastest on the LAMMPS cylinder
+  contact_skin = MIN(neighbor->skin, lattice_spacing);
+  contact_generation = fix_family->atom_index_generation;
+
+  const int bad = contact_search.bin(xp, nall, 1.35 * lattice_spacing + contact_skin);
+  if (bad >= 0)
+    error->one(FLERR, "Pair style {}: atom {} has a non-finite position", force->pair_style,
+               atom->tag[bad]);
+  // the pairs near enough, by the particle that takes them: local ones by the lower index
+  contact_found.clear();
+  contact_search.for_each_pair([&](int a, int b) {
+    if (a > b) std::swap(a, b);
+    if (a >= nlocal) return;
+    if (b >= nlocal && ghost_pairs_once && !PeriVisco::ghost_above(xp + 3 * b, xp + 3 * a))
+      return;
+    contact_found.emplace_back(a, b);
+  });
+  contact_start.assign(nlocal + 1, 0);
+  for (const auto &p : contact_found) contact_start[p.first + 1]++;
+  for (int i = 0; i < nlocal; i++) contact_start[i + 1] += contact_start[i];
+  contact_partner.resize(contact_found.size());
+  {
+    std::vector<int> &fill = contact_mark;
+    fill.assign(contact_start.begin(), contact_start.end() - 1);
+    for (const auto &p : contact_found) contact_partner[fill[p.first]++] = p.second;
   }
-  near_reference_x.assign(xp, xp + 3 * nall);
+  // less i's intact bonds, which take their contact in the bond loops: those i lists (a bond
+  // broken since the lists were built has a negative slot)
+  contact_mark.assign(nall, -1);
+  int *mark = contact_mark.data();
+  int *found = contact_partner.data();
+  int kept = 0;
+  for (int i = 0; i < nlocal; i++) {
+    const int first = contact_start[i], last = contact_start[i + 1];
+    contact_start[i] = kept;
+    if (first == last) continue;
+    for (const BondList *l : {&pair_bonds, &directed_bonds}) {
+      if (!exclude_bonded || l->start.empty()) continue;
+      const int *partner = l->partner.data(), *slot = l->slot.data();
+      for (int b = l->start[i]; b < l->start[i + 1]; b++)
+        if (slot[b] >= 0) mark[partner[b]] = i;
+    }
+    for (int k = first; k < last; k++)
+      if (mark[found[k]] != i) found[kept++] = found[k];
+  }
+  contact_start[nlocal] = kept;
+  contact_partner.resize(kept);
+  contact_reference_x.assign(xp, xp + 3 * nall);
+  // the bonds broken since the lists were built are contact pairs now
+  hand_broken_bonds_to_contact();
 }
 
-// false once a particle has moved near_skin / 2 or more since refresh_near_pairs()
-bool PairPeriLPSVisco::near_pairs_current() const
+// false once a particle has moved contact_skin / 2 or more since refresh_contact_pairs()
+bool PairPeriLPSVisco::contact_pairs_current() const
 {
   const int nall = atom->nlocal + atom->nghost;
-  if ((int) near_reference_x.size() != 3 * nall) return false;
+  if (fix_family->atom_index_generation != contact_generation) return false;
+  if ((int) contact_reference_x.size() != 3 * nall) return false;
   const double *xp = atom->x[0];
-  const double *x_ref = near_reference_x.data();
-  const double limit_sq = 0.25 * near_skin * near_skin;
+  const double *x_ref = contact_reference_x.data();
+  const double limit_sq = 0.25 * contact_skin * contact_skin;
   double moved_sq = 0.0;
   for (int k = 0; k < nall; k++) {
     const double dx = xp[3 * k] - x_ref[3 * k];
@@ -1224,8 +1203,8 @@ void PairPeriLPSVisco::compute_contact_unbonded(int ilo, int ihi, int jlo, int j
   const int newton_pair = force->newton_pair;
   const int periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
   const double contact_max = 1.35 * lattice_spacing;
-  const int *start = near_start.data();
-  const int *partner_index = near_partner.data();
+  const int *start = contact_start.data();
+  const int *partner_index = contact_partner.data();
 
   for (int i = ilo; i < ihi; i++) {
     const int itype = type[i];
@@ -2384,8 +2363,9 @@ double PairPeriLPSVisco::memory_usage()
   for (const auto &v : thread_dashpot_sum) bytes += v.capacity() * sizeof(double);
   bytes += pair_history.capacity() * sizeof(double) +
       (history_first.capacity() + history_partner_slot.capacity() + contact_start.capacity() +
-       contact_partner.capacity() + contact_mark.capacity() + near_start.capacity() +
-       near_partner.capacity()) * sizeof(int) + near_reference_x.capacity() * sizeof(double);
+       contact_partner.capacity() + contact_mark.capacity()) * sizeof(int) +
+      contact_reference_x.capacity() * sizeof(double) +
+      contact_search.memory_usage();
   for (const BondList *l : {&pair_bonds, &directed_bonds})
     bytes += (l->start.capacity() + l->partner.capacity() + l->slot.capacity() +
               l->partner_type.capacity()) * sizeof(int) +

@@ -14,6 +14,7 @@ PairStyle(peri/lps-visco,PairPeriLPSVisco);
 #include "pair.h"
 #include "peri_lps_kernel.h"
 #include "peri_material.h"
+#include "peri_pair_search.h"
 
 #include <cstdio>
 #include <string>
@@ -173,17 +174,18 @@ class PairPeriLPSVisco : public Pair {
     return materials[type_material[itype]].deviatoric_prony.empty() &&
         materials[type_material[jtype]].deviatoric_prony.empty();
   }
-  // the short-range contact pairs of the neighbor list that are not intact bonds, rebuilt with
-  // the bond lists (CSR over the local particles); intact bonds take their contact in the bond
-  // loops, where the deformed length is known, so that intact material is not searched
+  // the short-range contact's pairs that are not intact bonds (CSR over the local particles,
+  // refresh_contact_pairs); intact bonds take their contact in the bond loops, where the
+  // deformed length is known
+  PeriVisco::BinnedPairSearch contact_search;
   std::vector<int> contact_start, contact_partner, contact_mark;
-  // of those, the pairs the per-step contact loop goes through (refresh_near_pairs)
-  std::vector<int> near_start, near_partner;
-  std::vector<double> near_reference_x;
-  double near_skin;
-  void refresh_near_pairs();
-  bool near_pairs_current() const;
-  bigint bond_cache_generation, contact_generation;    // the family's counts they follow
+  std::vector<std::pair<int, int>> contact_found;
+  std::vector<double> contact_reference_x;
+  double contact_skin;
+  void refresh_contact_pairs(bool exclude_bonded);
+  bool contact_pairs_current() const;
+  // the family's counts that the bond lists and the contact pairs follow
+  bigint bond_cache_generation, contact_generation, lists_reneighbouring;
   bool generic_kernel;    // pair_style ... kernel generic: every bond from both ends, one loop
   void refresh_bond_cache();
   void break_bond(int i, int b, int kind, double partner_volume);
@@ -211,7 +213,6 @@ class PairPeriLPSVisco : public Pair {
   void partition_threads(int threads);
   void compute_pair_forces(int threads, int eflag);
   void dilatation_pairs(int ilo, int ihi, double *theta_beyond, double *sum_beyond);
-  void refresh_contact_pairs(bool exclude_bonded);
   double contact_coefficient(int itype, int jtype, double r, double r0_ref, double &energy) const;
   void compute_dilatation(int threads);
   template <int VISCO, int EFLAG> void compute_directed_bonds();

@@ -36,21 +36,6 @@ namespace PeriVisco {
 #endif
   }
 
-  // half neighbor list for a pair style, with its own cutoff (the pair cutoff still sets the
-  // ghost cutoff)
-  template <class Requestor>
-  inline void request_half_list(LAMMPS *lmp, Requestor *who, int instance, double cutoff)
-  {
-#if PERI_VISCO_NEW_API
-    (void) instance;
-    lmp->neighbor->add_request(who)->set_cutoff(cutoff);
-#else
-    int irequest = lmp->neighbor->request(who, instance);
-    lmp->neighbor->requests[irequest]->cut = 1;
-    lmp->neighbor->requests[irequest]->cutoff = cutoff;
-#endif
-  }
-
   // an occasional full neighbor list for a fix (built on demand with neighbor->build_one)
   template <class Requestor>
   inline void request_occasional_full_list(LAMMPS *lmp, Requestor *who, int instance)
