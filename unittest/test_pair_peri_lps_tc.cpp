@@ -155,13 +155,13 @@ TEST(PairPeriLPSTC, BondedContactAgreesWithLammpsPeriLPS)
   EXPECT_LT(closest, 0.9 * LC);
 }
 
-// The contact loop takes the pairs within the contact distance + min(skin, lc / 2) and renews
-// them when a particle has moved half that since. With a neighbor skin of 2.5 lc the blocks
-// (5 lc apart) close 2.5 lc per neighbor list: the list of step 312 finds them 2.5 lc apart,
-// beyond that reach, and they touch 144 steps later, before the next list. A contact loop
-// renewed only with the neighbor list would miss the impact; with a skin of 0.3 lc the
-// neighbor list itself is renewed as often as needed (LAMMPS's guarantee), and both runs must
-// move alike. One run without setups (each renews every list).
+// The contact loop takes the pairs within the contact distance + a contact skin of
+// min(skin, lc) and searches them again when two particles together have moved that skin since,
+// whatever LAMMPS's reneighbouring does. Two blocks 5 lc apart close at 400 m/s: with a neighbor
+// skin of 2.5 lc LAMMPS reneighbours rarely (and a serial run keeps its atoms at their
+// indices), so a contact loop renewed only with the neighbor list would miss the impact; with
+// a skin of 0.3 lc the contact skin is 0.3 lc, and both runs must move alike (a trigger four
+// times too lax fails here). One run without setups (each renews every list).
 TEST(PairPeriLPSTC, ContactListFollowsMotionBetweenNeighborLists)
 {
   auto run = [](const std::string &skin) {

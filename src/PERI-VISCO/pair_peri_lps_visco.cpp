@@ -1166,7 +1166,10 @@ void PairPeriLPSVisco::refresh_contact_pairs(bool exclude_bonded)
   hand_broken_bonds_to_contact();
 }
 
-// false once a particle has moved contact_skin / 2 or more since refresh_contact_pairs()
+// false once two particles together have moved contact_skin or more since
+// refresh_contact_pairs(): a pair left out was at least the contact distance plus the skin
+// apart then, so it is not nearer than the contact distance before (a single fast particle,
+// a fragment flying off, does not refresh them all the way twice its own motion would)
 bool PairPeriLPSVisco::contact_pairs_current() const
 {
   const int nall = atom->nlocal + atom->nghost;
@@ -1174,15 +1177,19 @@ bool PairPeriLPSVisco::contact_pairs_current() const
   if ((int) contact_reference_x.size() != 3 * nall) return false;
   const double *xp = atom->x[0];
   const double *x_ref = contact_reference_x.data();
-  const double limit_sq = 0.25 * contact_skin * contact_skin;
-  double moved_sq = 0.0;
+  // the two largest squared displacements
+  double first_sq = 0.0, second_sq = 0.0;
   for (int k = 0; k < nall; k++) {
     const double dx = xp[3 * k] - x_ref[3 * k];
     const double dy = xp[3 * k + 1] - x_ref[3 * k + 1];
     const double dz = xp[3 * k + 2] - x_ref[3 * k + 2];
-    moved_sq = MAX(moved_sq, dx * dx + dy * dy + dz * dz);
+    const double moved_sq = dx * dx + dy * dy + dz * dz;
+    if (moved_sq > second_sq) {
+      second_sq = MIN(moved_sq, first_sq);
+      first_sq = MAX(moved_sq, first_sq);
+    }
   }
-  return moved_sq < limit_sq;
+  return sqrt(first_sq) + sqrt(second_sq) < contact_skin;
 }
 
 /* ----------------------------------------------------------------------
