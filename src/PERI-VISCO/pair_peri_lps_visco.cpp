@@ -1096,8 +1096,8 @@ double PairPeriLPSVisco::contact_coefficient(int itype, int jtype, double r, dou
    the contact loop's pairs: those closer than the contact distance plus contact_skin without an
    intact bond between them (all of them when there are no bonds yet: exclude_bonded false),
    found by the package's own binned search, with the positions they were found at. They stay
-   complete until a particle (local or ghost: the loop sees both) has moved contact_skin / 2
-   from there, or other atoms sit at the indices. In intact material every pair that near is
+   complete until two particles (local or ghost: the loop sees both) have moved contact_skin
+   together from there (contact_pairs_current), or other atoms sit at the indices. In intact material every pair that near is
    an intact bond, which takes its contact in the bond loops, where its deformed length is
    known: the contact loop goes through the few pairs at cracks and surfaces. Each pair once: a
    pair of local particles from the lower index, a pair with a ghost from its local end (on one
@@ -1112,9 +1112,8 @@ void PairPeriLPSVisco::refresh_contact_pairs(bool exclude_bonded)
   const double *xp = atom->x[0];
   const bool ghost_pairs_once = force->newton_pair;
   // one lattice spacing (not more than the neighbor skin, which the ghosts reach beyond the
-  // contact distance): the pairs are refreshed once a particle has moved half of it. A wider
-  // skin refreshes less often but searches and loops over more pairs; of 0.5, 1 and 1.5 lc, 1
-  // was the fastest on the LAMMPS cylinder
+  // contact distance). A wider skin refreshes less often but searches and loops over more
+  // pairs; of 0.5, 1 and 1.5 lc, 1 was the fastest on the LAMMPS cylinder
   contact_skin = MIN(neighbor->skin, lattice_spacing);
   contact_generation = fix_family->atom_index_generation;
 
@@ -1166,10 +1165,10 @@ void PairPeriLPSVisco::refresh_contact_pairs(bool exclude_bonded)
   hand_broken_bonds_to_contact();
 }
 
-// false once two particles together have moved contact_skin or more since
-// refresh_contact_pairs(): a pair left out was at least the contact distance plus the skin
-// apart then, so it is not nearer than the contact distance before (a single fast particle,
-// a fragment flying off, does not refresh them all the way twice its own motion would)
+// false once the two particles that moved most since refresh_contact_pairs() have moved
+// contact_skin or more together: a pair left out was at least the contact distance plus the
+// skin apart then, so it cannot have come nearer than the contact distance before. One fast
+// particle alone (a fragment flying off) refreshes them after the whole skin, not half of it
 bool PairPeriLPSVisco::contact_pairs_current() const
 {
   const int nall = atom->nlocal + atom->nghost;
@@ -2372,7 +2371,7 @@ double PairPeriLPSVisco::memory_usage()
       (history_first.capacity() + history_partner_slot.capacity() + contact_start.capacity() +
        contact_partner.capacity() + contact_mark.capacity()) * sizeof(int) +
       contact_reference_x.capacity() * sizeof(double) +
-      contact_search.memory_usage();
+      contact_found.capacity() * sizeof(std::pair<int, int>) + contact_search.memory_usage();
   for (const BondList *l : {&pair_bonds, &directed_bonds})
     bytes += (l->start.capacity() + l->partner.capacity() + l->slot.capacity() +
               l->partner_type.capacity()) * sizeof(int) +

@@ -18,6 +18,7 @@ PairStyle(peri/lps-visco,PairPeriLPSVisco);
 
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace LAMMPS_NS {
@@ -179,6 +180,7 @@ class PairPeriLPSVisco : public Pair {
   // deformed length is known
   PeriVisco::BinnedPairSearch contact_search;
   std::vector<int> contact_start, contact_partner, contact_mark;
+  // the search's pairs (local particle, partner) before the intact bonds are taken out
   std::vector<std::pair<int, int>> contact_found;
   std::vector<double> contact_reference_x;
   double contact_skin;
