@@ -71,12 +71,13 @@ TEST(PairPeriLPSTC, AgreesWithLammpsPeriLPS)
 }
 
 // Two blocks with a gap wider than the horizon (no bonds between them) thrown at each other:
-// only the short-range contact of unbonded pairs acts between them, and its list is rebuilt
-// at each reneighbouring from pairs within 1.35 lc plus the skin. Same motion as LAMMPS's
-// peri/lps (contact over its whole neighbor list), before, during and after the impact.
-TEST(PairPeriLPSTC, ContactOfSeparateBodiesAgreesWithLammpsPeriLPS)
+// only the short-range contact of unbonded pairs acts between them, found by the style's own
+// search. Same motion as LAMMPS's peri/lps (contact over its whole neighbor list), before,
+// during and after the impact; with neigh_modify exclude group a b (which LAMMPS's list
+// applies) the blocks pass through each other in both.
+static void separate_bodies_agree(const std::string &exclude, bool contact)
 {
-  auto deck = [](const std::string &pair_lines) {
+  auto deck = [&exclude](const std::string &pair_lines) {
     return std::string("units si\nboundary s s s\natom_style peri\natom_modify map array\n") +
         fmt::format("lattice sc {:.17g}\n", LC) +
         "region box block 0 16 0 4 0 4\n"
@@ -94,7 +95,7 @@ TEST(PairPeriLPSTC, ContactOfSeparateBodiesAgreesWithLammpsPeriLPS)
         "thermo 0\n"
         "velocity a set 200 0 0 units box\n"
         "velocity b set -200 0 0 units box\n"
-        "variable va equal vcm(a,x)\n";
+        "variable va equal vcm(a,x)\n" + exclude;
   };
   Instance ours, lammps;
   ours.commands(deck(fmt::format("pair_style peri/lps-tc\npair_coeff * * bulk {} shear {} "
@@ -108,9 +109,20 @@ TEST(PairPeriLPSTC, ContactOfSeparateBodiesAgreesWithLammpsPeriLPS)
     auto x_ours = ours.gather("x", 3), x_lammps = lammps.gather("x", 3);
     EXPECT_LT(max_abs_diff(x_ours, x_lammps), 1.0e-12 * LC) << "after " << (stage + 1) * 100;
   }
-  // the blocks met (3 lc to close at 400 m/s: 375 steps) and pushed each other back
-  EXPECT_LT(ours.equal("v_va"), 100.0);
+  // the blocks met (3 lc to close at 400 m/s: 375 steps) and pushed each other back, or passed
+  if (contact) EXPECT_LT(ours.equal("v_va"), 100.0);
+  else EXPECT_NEAR(ours.equal("v_va"), 200.0, 1.0e-9 * 200.0);
   EXPECT_NEAR(ours.equal("v_va"), lammps.equal("v_va"), 1.0e-9 * 200.0);
+}
+
+TEST(PairPeriLPSTC, ContactOfSeparateBodiesAgreesWithLammpsPeriLPS)
+{
+  separate_bodies_agree("", true);
+}
+
+TEST(PairPeriLPSTC, ExcludedContactAgreesWithLammpsPeriLPS)
+{
+  separate_bodies_agree("neigh_modify exclude group a b\n", false);
 }
 
 // A bar crushed from both ends: bonded neighbours pressed below 0.9 of their reference length

@@ -35,7 +35,7 @@ FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
     history_split_offset(0),
     atom_history(nullptr), breaks(nullptr), history_step(-1), partner_local(nullptr),
     partner_local_valid(false), partner_local_generation(0), neighbor_refreshes(0),
-    atom_index_generation(0),    local_count(-1)
+    atom_index_generation(0), local_count(-1)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix PERI_NEIGH/VISCO command: it takes no arguments");
   pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);

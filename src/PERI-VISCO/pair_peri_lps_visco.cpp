@@ -718,7 +718,11 @@ void PairPeriLPSVisco::init_style()
   }
 
   // no neighbor list: bonds are found through the family, and the short-range contact, which
-  // acts below 1.35 lc, searches its own pairs (refresh_contact_pairs)
+  // acts below 1.35 lc, searches its own pairs (refresh_contact_pairs), applying the type and
+  // group exclusions of neigh_modify
+  if (neighbor->nex_mol > 0)
+    error->all(FLERR, "Pair style {} applies neigh_modify exclude type and group to its contact, "
+               "not exclude molecule", force->pair_style);
 
   // the bond family: created on first init, found again after a restart or a re-init
   if (fix_family_id == nullptr) fix_family_id = utils::strdup(FAMILY_FIX_ID);
@@ -1121,6 +1125,20 @@ void PairPeriLPSVisco::refresh_contact_pairs(bool exclude_bonded)
   if (bad >= 0)
     error->one(FLERR, "Pair style {}: atom {} has a non-finite position", force->pair_style,
                atom->tag[bad]);
+  // neigh_modify exclude (type and group pairs), as LAMMPS's lists take it (NPair::exclusion):
+  // contact is off between them
+  const int *type = atom->type;
+  const int *mask = atom->mask;
+  const Neighbor *nb = neighbor;
+  auto excluded = [type, mask, nb](int a, int b) {
+    if (nb->nex_type && nb->ex_type[type[a]][type[b]]) return true;
+    for (int m = 0; m < nb->nex_group; m++)
+      if (((mask[a] & nb->ex1_bit[m]) && (mask[b] & nb->ex2_bit[m])) ||
+          ((mask[a] & nb->ex2_bit[m]) && (mask[b] & nb->ex1_bit[m])))
+        return true;
+    return false;
+  };
+  const bool excluding = neighbor->exclude;
   // the pairs near enough, by the particle that takes them: local ones by the lower index
   contact_found.clear();
   contact_search.for_each_pair([&](int a, int b) {
@@ -1128,6 +1146,7 @@ void PairPeriLPSVisco::refresh_contact_pairs(bool exclude_bonded)
     if (a >= nlocal) return;
     if (b >= nlocal && ghost_pairs_once && !PeriVisco::ghost_above(xp + 3 * b, xp + 3 * a))
       return;
+    if (excluding && excluded(a, b)) return;
     contact_found.emplace_back(a, b);
   });
   contact_start.assign(nlocal + 1, 0);
