@@ -133,22 +133,20 @@ static PERI_VISCO_INLINE_BODY int lengths_and_terms_body(
     // the sums of PeriVisco::add_dashpot in SIMD partial sums: a serial sum would wait on
     // each add's latency
     const double *_noalias weight = split.weight;
-    double xy = 0.0, r0y = 0.0, r0x = 0.0, r0r0 = 0.0;
+    double xy = 0.0, r0y = 0.0, r0x = 0.0;
 #if defined(_OPENMP)
-#pragma omp simd reduction(+ : xy, r0y, r0x, r0r0)
+#pragma omp simd reduction(+ : xy, r0y, r0x)
 #endif
     for (int k = 0; k < count; k++) {
       const double w = weight[k], bond0 = length0[k], x = dashpot_x[k], y = dashpot_y[k];
       xy += w * (x * y);
       r0y += w * (bond0 * y);
       r0x += w * (bond0 * x);
-      r0r0 += w * (bond0 * bond0);
     }
     double *sum = split.dashpot_sum_i;
     sum[SUM_XY] += xy;
     sum[SUM_R0_Y] += r0y;
     sum[SUM_R0_X] += r0x;
-    sum[SUM_R0_R0] += r0r0;
   }
   return near_limit;
 }
@@ -1433,6 +1431,7 @@ void PairPeriLPSVisco::load_bond_history()
   history_first.clear();
   history_partner_slot.clear();
   pair_history.clear();
+  dashpot_weight_r0_sq.clear();
   pair_history_unstored = false;
   const int per_bond = fix_family->history_per_bond;
   if (per_bond == 0) return;
@@ -1462,6 +1461,16 @@ void PairPeriLPSVisco::load_bond_history()
       std::copy(h, h + per_bond, pair_history.data() + (size_t) n * per_bond);
     }
   });
+  // the split history's sums of w r0^2 over each particle's bonds with history (its part of
+  // the dashpots' work, PeriVisco::add_dashpot): constant until a bond breaks
+  if (pair_history_split) {
+    dashpot_weight_r0_sq.assign(nlocal, 0.0);
+    for_each_history_bond([&](int i, int b, int) {
+      const double r0_sq = l.length0[b] * l.length0[b];
+      dashpot_weight_r0_sq[i] += l.weight[b] * r0_sq;
+      if (l.partner[b] < nlocal) dashpot_weight_r0_sq[l.partner[b]] += l.weight_partner[b] * r0_sq;
+    });
+  }
   find_partner_slots();
 }
 
@@ -1791,7 +1800,10 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
         d[DASHPOT_X] = (theta3_old - back_old) + (theta3 - back);
         d[DASHPOT_Y] = back - back_old;
         d[DASHPOT_K] = 7.5 * modulus * inv_m;
-        if (tally_pairs) energy_dissipated += dashpot_work(dashpot_sum[i], d);
+        if (tally_pairs) {
+          dashpot_sum[i][SUM_R0_R0] = dashpot_weight_r0_sq[i];
+          energy_dissipated += dashpot_work(dashpot_sum[i], d);
+        }
       }
       hs[0] = theta3;
       hs[1] = back;
@@ -1853,6 +1865,12 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
         halves += 0.5;
         break;
       }
+  }
+  // a bond with the split history leaves its ends' sums of w r0^2 (the dashpots' work)
+  if (!dashpot_weight_r0_sq.empty() && b - l.start[i] < history_first[i + 1] - history_first[i]) {
+    const double r0_sq = l.length0[b] * l.length0[b];
+    dashpot_weight_r0_sq[i] -= l.weight[b] * r0_sq;
+    if (j < atom->nlocal) dashpot_weight_r0_sq[j] -= l.weight_partner[b] * r0_sq;
   }
   l.slot[b] = -1 - l.slot[b];
   l.weight[b] = l.weight_partner[b] = 0.0;
@@ -2386,7 +2404,7 @@ double PairPeriLPSVisco::memory_usage()
   for (const auto &v : thread_force) bytes += v.capacity() * sizeof(double);
   for (const auto &v : thread_theta) bytes += v.capacity() * sizeof(double);
   for (const auto &v : thread_dashpot_sum) bytes += v.capacity() * sizeof(double);
-  bytes += pair_history.capacity() * sizeof(double) +
+  bytes += (pair_history.capacity() + dashpot_weight_r0_sq.capacity()) * sizeof(double) +
       (history_first.capacity() + history_partner_slot.capacity() + contact_start.capacity() +
        contact_partner.capacity() + contact_mark.capacity()) * sizeof(int) +
       contact_reference_x.capacity() * sizeof(double) +

@@ -167,6 +167,8 @@ class PairPeriLPSVisco : public Pair {
   // the bonds of i with history are history_first[i] .. history_first[i + 1] - 1 in it; the
   // partner's slot of i in its own family for each (-1: a ghost partner, or none)
   std::vector<int> history_first, history_partner_slot;
+  // the split history's sum of w r0^2 over each local particle's bonds with history
+  std::vector<double> dashpot_weight_r0_sq;
   template <typename F> void for_each_history_bond(F f) const;
   bool pair_history_unstored;
   void load_bond_history();

@@ -215,14 +215,15 @@ namespace PeriVisco {
   }
   // The same work summed over a particle's bonds, w (x - r0 Xp) (y - r0 Yp) expanded, so that
   // the bond's part is summed where x and y are formed (the dilatation pass, before Xp and Yp
-  // are known): sums of w x y, w r0 y, w r0 x and w r0^2 per particle
+  // are known): sums of w x y, w r0 y, w r0 x and w r0^2 per particle. The last moves only
+  // when a bond breaks: it is kept per particle, not summed each step (add_dashpot adds the
+  // other three)
   enum DashpotSum { SUM_XY = 0, SUM_R0_Y, SUM_R0_X, SUM_R0_R0, DASHPOT_SUMS };
   inline void add_dashpot(double *sum, double weight, double r0, double x, double y)
   {
     sum[SUM_XY] += weight * (x * y);
     sum[SUM_R0_Y] += weight * (r0 * y);
     sum[SUM_R0_X] += weight * (r0 * x);
-    sum[SUM_R0_R0] += weight * (r0 * r0);
   }
   inline double dashpot_work(const double *sum, const double *d)
   {
