@@ -25,7 +25,10 @@ std::set<std::pair<int, int>> all_pairs(const std::vector<double> &x, double rea
   for (int a = 0; a < n; a++)
     for (int b = a + 1; b < n; b++) {
       double rsq = 0.0;
-      for (int d = 0; d < 3; d++) rsq += (x[3 * a + d] - x[3 * b + d]) * (x[3 * a + d] - x[3 * b + d]);
+      for (int d = 0; d < 3; d++) {
+        const double delta = x[3 * a + d] - x[3 * b + d];
+        rsq += delta * delta;
+      }
       if (rsq < reach * reach) pairs.emplace(a, b);
     }
   return pairs;
@@ -98,7 +101,8 @@ TEST(BinnedPairSearch, GhostPairGoesToOneProcess)
 {
   std::mt19937 gen(11);
   std::uniform_int_distribution<int> u(-3, 3);
-  const double images[4][3] = {{4.0, 0.0, 0.0}, {0.0, -4.0, 0.0}, {0.0, 0.0, 4.0}, {-4.0, 4.0, 0.0}};
+  const double images[4][3] = {
+      {4.0, 0.0, 0.0}, {0.0, -4.0, 0.0}, {0.0, 0.0, 4.0}, {-4.0, 4.0, 0.0}};
   int taken_here = 0;
   for (int trial = 0; trial < 1000; trial++) {
     const double *image = images[trial % 4];

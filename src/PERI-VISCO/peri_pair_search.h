@@ -36,8 +36,8 @@ namespace PeriVisco {
     // faster (measured on the cylinder's lattice)
     static constexpr int BINS_PER_REACH = 1;
     // Sorts particles 0 .. n - 1 (positions x[3k], x[3k + 1], x[3k + 2]) into bins of at least
-    // reach / BINS_PER_REACH on a side. Returns the first particle with a position that is not finite, or -1
-    // (then all are binned).
+    // reach / BINS_PER_REACH on a side. Returns the first particle with a position that is not
+    // finite, or -1 (then all are binned).
     int bin(const double *x, int n, double reach)
     {
       reach_sq = reach * reach;
