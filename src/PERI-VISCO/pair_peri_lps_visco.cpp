@@ -1099,9 +1099,10 @@ double PairPeriLPSVisco::contact_coefficient(int itype, int jtype, double r, dou
    intact bond between them (all of them when there are no bonds yet: exclude_bonded false),
    found by the package's own binned search, with the positions they were found at. They stay
    complete until two particles (local or ghost: the loop sees both) have moved contact_skin
-   together from there (contact_pairs_current), or other atoms sit at the indices. In intact material every pair that near is
-   an intact bond, which takes its contact in the bond loops, where its deformed length is
-   known: the contact loop goes through the few pairs at cracks and surfaces. Each pair once: a
+   together from there (contact_pairs_current), or other atoms sit at the indices. In intact
+   material every pair that near is an intact bond, which takes its contact in the bond loops,
+   where its deformed length is known: the contact loop goes through the few pairs at cracks
+   and surfaces. Each pair once: a
    pair of local particles from the lower index, a pair with a ghost from its local end (on one
    of the two processes that see it, when Newton's third law is on), as the pair list lists
    bonds, so that i's intact bonds among them are those of i's own list
@@ -1152,6 +1153,8 @@ void PairPeriLPSVisco::refresh_contact_pairs(bool exclude_bonded)
   for (int i = 0; i < nlocal; i++) contact_start[i + 1] += contact_start[i];
   contact_partner.resize(contact_found.size());
   {
+    // contact_mark's storage as the counting sort's next free place per particle, before the
+    // marks below
     std::vector<int> &fill = contact_mark;
     fill.assign(contact_start.begin(), contact_start.end() - 1);
     for (const auto &p : contact_found) contact_partner[fill[p.first]++] = p.second;
@@ -1465,13 +1468,23 @@ void PairPeriLPSVisco::load_bond_history()
   // the dashpots' work, PeriVisco::add_dashpot): constant until a bond breaks
   if (pair_history_split) {
     dashpot_weight_r0_sq.assign(nlocal, 0.0);
-    for_each_history_bond([&](int i, int b, int) {
-      const double r0_sq = l.length0[b] * l.length0[b];
-      dashpot_weight_r0_sq[i] += l.weight[b] * r0_sq;
-      if (l.partner[b] < nlocal) dashpot_weight_r0_sq[l.partner[b]] += l.weight_partner[b] * r0_sq;
-    });
+    for_each_history_bond([&](int i, int b, int) { add_dashpot_weight_r0_sq(i, b, 1.0); });
   }
   find_partner_slots();
+}
+
+/* ----------------------------------------------------------------------
+   bond b of i's pair list (with the split history) into (sign 1) or out of (sign -1) both
+   local ends' sums of w r0^2
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::add_dashpot_weight_r0_sq(int i, int b, double sign)
+{
+  const BondList &l = pair_bonds;
+  const double r0_sq = l.length0[b] * l.length0[b];
+  dashpot_weight_r0_sq[i] += sign * (l.weight[b] * r0_sq);
+  const int j = l.partner[b];
+  if (j < atom->nlocal) dashpot_weight_r0_sq[j] += sign * (l.weight_partner[b] * r0_sq);
 }
 
 /* ----------------------------------------------------------------------
@@ -1867,11 +1880,8 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
       }
   }
   // a bond with the split history leaves its ends' sums of w r0^2 (the dashpots' work)
-  if (!dashpot_weight_r0_sq.empty() && b - l.start[i] < history_first[i + 1] - history_first[i]) {
-    const double r0_sq = l.length0[b] * l.length0[b];
-    dashpot_weight_r0_sq[i] -= l.weight[b] * r0_sq;
-    if (j < atom->nlocal) dashpot_weight_r0_sq[j] -= l.weight_partner[b] * r0_sq;
-  }
+  if (!dashpot_weight_r0_sq.empty() && b - l.start[i] < history_first[i + 1] - history_first[i])
+    add_dashpot_weight_r0_sq(i, b, -1.0);
   l.slot[b] = -1 - l.slot[b];
   l.weight[b] = l.weight_partner[b] = 0.0;
   bonds_broken_in_lists++;

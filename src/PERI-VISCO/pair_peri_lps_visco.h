@@ -169,6 +169,7 @@ class PairPeriLPSVisco : public Pair {
   std::vector<int> history_first, history_partner_slot;
   // the split history's sum of w r0^2 over each local particle's bonds with history
   std::vector<double> dashpot_weight_r0_sq;
+  void add_dashpot_weight_r0_sq(int i, int b, double sign);
   template <typename F> void for_each_history_bond(F f) const;
   bool pair_history_unstored;
   void load_bond_history();
