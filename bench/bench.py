@@ -84,9 +84,9 @@ cyl_cases = [
     ("peri/ves", f"{K} {G} {DELTA} {S0} 0.0 0.5 0.001", None),
     ("peri/lps-visco", f"bulk {K} shear {G} horizon {DELTA} s0t {S0} lambda 0.5 tau 0.001",
      "peri/ves"),
-    # the same dynamics (bit for bit) without the tally of the dashpots' work, which peri/ves
-    # does not make either
-    ("peri/lps-visco dissipation no",
+    # the same dynamics (bit for bit) with the tally of the dashpots' work, which peri/ves does
+    # not make (the inputs have no compute pair: the default, dissipation auto, does not tally)
+    ("peri/lps-visco dissipation yes",
      f"bulk {K} shear {G} horizon {DELTA} s0t {S0} lambda 0.5 tau 0.001", "peri/ves"),
 ]
 
@@ -178,7 +178,7 @@ block_styles = [
     ("peri/lps-visco", dict(glass=f"bulk {KG} shear {GG} horizon {D} s0t 1e-4 density 2500",
                             pvb=f"bulk {KP} shear {GP} horizon {D} lambda 0.5 tau 2e-4 "
                                 "density 1000", interface="bonded"), "peri/ves"),
-    ("peri/lps-visco dissipation no",
+    ("peri/lps-visco dissipation yes",
      dict(glass=f"bulk {KG} shear {GG} horizon {D} s0t 1e-4 density 2500",
           pvb=f"bulk {KP} shear {GP} horizon {D} lambda 0.5 tau 2e-4 density 1000",
           interface="bonded"), "peri/ves"),
@@ -317,9 +317,10 @@ with open(doc, "w") as fp:
         "PERI-VISCO columns through round-off amplified by fracture and through peri/ves's "
         "deviatoric term (it uses one end's dilatation); peri/lps/omp's from peri/lps likewise. "
         f"peri/lps-tc against peri/lps/omp (one thread): **{omp_ratio:.2f}x**. "
-        "peri/lps-visco tallies the work of its dashpots (compute pair, fourth value) by "
-        "default; with `dissipation no` it moves the particles bit for bit the same without "
-        "that tally, which peri/ves does not make either: the like-for-like row.\n\n"
+        "peri/lps-visco tallies the work of its dashpots (compute pair, fourth value) in the "
+        "runs that have a compute pair (its default, `dissipation auto`; these inputs have "
+        "none, and peri/ves makes no such tally); `dissipation yes` tallies it anyway and moves "
+        "the particles bit for bit the same: the row of a scene that reports it.\n\n"
         "## A laminated block\n\nbench/in.block: glass / PVB / glass (the middle fifth PVB), "
         "dx 1 mm, horizon 3 dx, a rigid sphere pressed into the top face at 20 m/s, dt 5e-8 s, "
         "one core. The paper's glass (E 74 GPa, nu 0.2, s0t 1e-4) and PVB (E 15.8 MPa, nu 0.49, "

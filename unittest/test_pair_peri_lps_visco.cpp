@@ -381,6 +381,37 @@ TEST(PairPeriLPSVisco, DissipationNoMovesTheSame)
   std::remove(file.c_str());
 }
 
+// 'dissipation auto' (the default) tallies the dashpots' work in the runs with a compute pair:
+// without one, 200 steps leave it at 0 (a compute defined after them reads 0, with a warning);
+// 'dissipation yes' tallies it anyway, the same value as with the compute from the start. The
+// motion is the same in all three
+TEST(PairPeriLPSVisco, DissipationAutoTalliesWithAComputePair)
+{
+  auto run = [](const std::string &keyword, bool compute) {
+    std::string deck = pulled_bar(visco_coeff("lambda 0.5 tau 2.0e-7", 2.0e-3), 40.0);
+    deck.insert(deck.find('\n', deck.find("pair_style")), keyword);
+    if (!compute) {
+      const std::string line = "compute p all pair peri/lps-visco\n";
+      deck.erase(deck.find(line), line.size());
+      deck.replace(deck.find("thermo_style custom step ke pe c_p[1] c_p[4]"), 44,
+                   "thermo_style custom step ke pe");
+    }
+    Instance lmp;
+    lmp.commands(deck + "run 200\n");
+    if (!compute)
+      lmp.commands("compute p all pair peri/lps-visco\nthermo_style custom step c_p[4]\nrun 0\n");
+    return std::make_pair(lmp.gather("x", 3), lmp.equal("c_p[4]"));
+  };
+  const auto with_compute = run("", true);
+  const auto without = run("", false);
+  const auto forced = run(" dissipation yes", false);
+  EXPECT_GT(with_compute.second, 0.0);
+  EXPECT_EQ(without.second, 0.0);
+  EXPECT_EQ(forced.second, with_compute.second);
+  EXPECT_EQ(max_abs_diff(with_compute.first, without.first), 0.0);
+  EXPECT_EQ(max_abs_diff(with_compute.first, forced.first), 0.0);
+}
+
 // Two viscoelastic materials with different relaxation times cannot share a bond's back
 // extension: both halves are kept; the pair kernel agrees with kernel generic (every bond
 // from both ends) to round-off, across the bonded interface

@@ -94,7 +94,7 @@ struct SplitHistoryChunk {
 };
 
 template <bool HISTORY, bool TALLY>
-static PERI_VISCO_INLINE_BODY int lengths_and_terms_body(
+static PERI_VISCO_INLINE_BODY int lengths_and_terms(
     int count, const double *_noalias squared_length, const double *_noalias length0,
     const int *_noalias slot, double screen_tension, double screen_compression,
     double contact_max, double *_noalias extension, double *_noalias inverse_length,
@@ -151,29 +151,6 @@ static PERI_VISCO_INLINE_BODY int lengths_and_terms_body(
   return near_limit;
 }
 
-#define LENGTHS_AND_TERMS_ARGUMENTS                                                              \
-  int count, const double *_noalias squared_length, const double *_noalias length0,             \
-      const int *_noalias slot, double screen_tension, double screen_compression,               \
-      double contact_max, double *_noalias extension, double *_noalias inverse_length,          \
-      double *_noalias term, SplitHistoryChunk split
-#define LENGTHS_AND_TERMS_CALL                                                                   \
-  (count, squared_length, length0, slot, screen_tension, screen_compression, contact_max,        \
-   extension, inverse_length, term, split)
-PERI_VISCO_SIMD_CLONES static int lengths_and_terms(LENGTHS_AND_TERMS_ARGUMENTS)
-{
-  return lengths_and_terms_body<false, false> LENGTHS_AND_TERMS_CALL;
-}
-PERI_VISCO_SIMD_CLONES static int lengths_and_terms_history(LENGTHS_AND_TERMS_ARGUMENTS)
-{
-  return lengths_and_terms_body<true, false> LENGTHS_AND_TERMS_CALL;
-}
-PERI_VISCO_SIMD_CLONES static int lengths_and_terms_history_tallied(LENGTHS_AND_TERMS_ARGUMENTS)
-{
-  return lengths_and_terms_body<true, true> LENGTHS_AND_TERMS_CALL;
-}
-#undef LENGTHS_AND_TERMS_ARGUMENTS
-#undef LENGTHS_AND_TERMS_CALL
-
 // the calling thread's number in a parallel region of the /omp styles, 0 without OpenMP
 static inline int thread_number()
 {
@@ -225,7 +202,8 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   split_history = false;
   history_advances = false;
   fold_back_extension = false;
-  tally_dissipation = true;
+  dissipation_setting = DISSIPATION_AUTO;
+  tally_dissipation = steps_untallied = false;
   generic_kernel = false;
   nmax = 0;
 
@@ -314,12 +292,12 @@ void PairPeriLPSVisco::allocate()
 
 void PairPeriLPSVisco::settings(int narg, char **arg)
 {
-  // pair_style peri/lps-visco [horizon delta] [kernel fast|generic] [dissipation yes|no]: the
-  // horizon of materials that do not give one; the loop elastic bonds take (generic: the
+  // pair_style peri/lps-visco [horizon delta] [kernel fast|generic] [dissipation auto|yes|no]:
+  // the horizon of materials that do not give one; the loop elastic bonds take (generic: the
   // general one, for checking); whether the dashpots' work is tallied (compute pair, [4])
   default_horizon = 0.0;
   generic_kernel = false;
-  tally_dissipation = true;
+  dissipation_setting = DISSIPATION_AUTO;
   // a keyword that takes one of two words: true for 'second'
   auto one_of = [&](int iarg, const char *first, const char *second) {
     if (iarg + 1 >= narg)
@@ -348,7 +326,16 @@ void PairPeriLPSVisco::settings(int narg, char **arg)
       if (!viscoelastic_allowed)
         error->all(FLERR, "Illegal pair_style {} command: 'dissipation' is a keyword of "
                    "peri/lps-visco (an elastic style dissipates nothing)", force->pair_style);
-      tally_dissipation = !one_of(iarg, "yes", "no");
+      if (iarg + 1 >= narg)
+        error->all(FLERR, "Illegal pair_style {} command: 'dissipation' needs auto, yes or no",
+                   force->pair_style);
+      const std::string value = arg[iarg + 1];
+      if (value == "auto") dissipation_setting = DISSIPATION_AUTO;
+      else if (value == "yes") dissipation_setting = DISSIPATION_YES;
+      else if (value == "no") dissipation_setting = DISSIPATION_NO;
+      else
+        error->all(FLERR, "Illegal pair_style {} command: dissipation must be auto, yes or no, "
+                   "got '{}'", force->pair_style, value);
       iarg += 2;
     } else {
       error->all(FLERR, "Illegal pair_style {} command: unexpected argument '{}'",
@@ -738,14 +725,26 @@ void PairPeriLPSVisco::init_style()
   fix_family = static_cast<FixPeriNeighVisco *>(existing);
   fix_family->check_history_layout();
   split_history = history_splits();
-  if (!tally_dissipation && viscoelastic_allowed && comm->me == 0)
-    for (int k = 0; k < modify->ncompute; k++)
-      if (strcmp(modify->compute[k]->style, "pair") == 0) {
-        error->warning(FLERR, "Pair style {} dissipation no: the dissipated energy (compute "
-                       "pair, fourth value) is not tallied and stays at {}", force->pair_style,
-                       energy_dissipated);
-        break;
-      }
+  // the dashpots' work is a sum over every step: it costs a fifth of the time of an
+  // all-viscoelastic body, so that (dissipation auto) it is tallied in the runs that can report
+  // it, those with a compute pair (any: the 2021 compute pair does not say which pair style it
+  // reads), like fix langevin's opt-in tally of its energy
+  bool compute_pair = false;
+  for (int k = 0; k < modify->ncompute; k++)
+    if (strcmp(modify->compute[k]->style, "pair") == 0) compute_pair = true;
+  tally_dissipation = viscoelastic_allowed &&
+      (dissipation_setting == DISSIPATION_YES ||
+       (dissipation_setting == DISSIPATION_AUTO && compute_pair));
+  if (compute_pair && viscoelastic_allowed && comm->me == 0) {
+    if (dissipation_setting == DISSIPATION_NO)
+      error->warning(FLERR, "Pair style {} dissipation no: the dissipated energy (compute "
+                     "pair, fourth value) is not tallied and stays at {}", force->pair_style,
+                     energy_dissipated);
+    else if (steps_untallied)
+      error->warning(FLERR, "Pair style {}: the dissipated energy (compute pair, fourth value) "
+                     "is tallied from step {} on, the first run with a compute pair (or use "
+                     "dissipation yes)", force->pair_style, update->ntimestep);
+  }
 
   relaxation_dt = -1.0;
   threads_wanted = use_threads ? MAX(comm->nthreads, 1) : 1;
@@ -814,7 +813,7 @@ void PairPeriLPSVisco::update_relaxation_steps()
   split_step = RelaxationStep();
   for (size_t k = 0; k < materials.size(); k++)
     if (!deviatoric_step[k].empty()) split_step = deviatoric_step[k][0];
-  // G_1 / G of each type; the back extension folds into the extension (lengths_and_terms_body)
+  // G_1 / G of each type; the back extension folds into the extension (lengths_and_terms)
   // when every bonded pair of types with a viscoelastic end has the same on both ends
   back_fraction.assign(atom->ntypes + 1, 0.0);
   for (int t = 1; t <= atom->ntypes; t++) {
@@ -892,7 +891,10 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
     if (eflag) compute_directed_bonds<0, 1>();
     else compute_directed_bonds<0, 0>();
   }
-  if (visco) fix_family->history_step = update->ntimestep;
+  if (visco) {
+    if (history_advances && !tally_dissipation) steps_untallied = true;
+    fix_family->history_step = update->ntimestep;
+  }
   check_finite();
 
   pvector[0] = bonds_broken_tension;
@@ -1062,7 +1064,8 @@ void PairPeriLPSVisco::check_finite()
 
 /* ---------------------------------------------------------------------- */
 
-void PairPeriLPSVisco::BondList::resize(int nlocal, size_t count, bool pairs)
+void PairPeriLPSVisco::BondList::resize(int nlocal, size_t count, bool pairs,
+                                        bool partner_weights)
 {
   start.resize(nlocal + 1);
   partner.resize(count);
@@ -1070,7 +1073,9 @@ void PairPeriLPSVisco::BondList::resize(int nlocal, size_t count, bool pairs)
   partner_type.resize(count);
   length0.resize(count);
   weight.resize(count);
-  weight_partner.resize(pairs ? count : 0);
+  weight_partner.resize(partner_weights ? count : 0);
+  // no capacity kept: the plate's lists are hundreds of MB
+  if (!partner_weights) weight_partner.shrink_to_fit();
   length.resize(pairs ? 0 : count);
   extension.resize(pairs ? count : 0);
   inverse_length.resize(count);
@@ -1379,14 +1384,19 @@ void PairPeriLPSVisco::refresh_bond_cache()
     return (j >= nlocal || i < j) ? 1 : -1;
   };
 
+  // a pair list whose bonds all join particles of the same volume has the same weight at both
+  // ends, omega beta V_j = omega beta V_i: it keeps one (8 bytes per bond less to stream in
+  // each pass)
   size_t count[2] = {0, 0};
+  bool same_volumes = true;
   for (int i = 0; i < nlocal; i++)
     for (int jj = 0; jj < npartner[i]; jj++) {
       const int k = kind(i, jj);
       if (k >= 0) count[k]++;
+      if (k == 1 && vfrac[local[i][jj]] != vfrac[i]) same_volumes = false;
     }
-  directed_bonds.resize(nlocal, count[0], false);
-  pair_bonds.resize(nlocal, count[1], true);
+  directed_bonds.resize(nlocal, count[0], false, false);
+  pair_bonds.resize(nlocal, count[1], true, !same_volumes);
 
   size_t next[2] = {0, 0};
   BondList *lists[2] = {&directed_bonds, &pair_bonds};
@@ -1414,7 +1424,7 @@ void PairPeriLPSVisco::refresh_bond_cache()
         l.partner_type[b] = type[j];
         l.length0[b] = bond0;
         l.weight[b] = omega_beta * vfrac[j];
-        if (k == 1) l.weight_partner[b] = omega_beta * vfrac[i];
+        if (k == 1 && !same_volumes) l.weight_partner[b] = omega_beta * vfrac[i];
       }
     }
   }
@@ -1449,7 +1459,7 @@ void PairPeriLPSVisco::load_bond_history()
     history_first[i + 1] = history_first[i] + count;
   }
   // the split history keeps eb here and e_old - fold eb as the bond's extension (see
-  // lengths_and_terms_body), with the fold of the lists' build
+  // lengths_and_terms), with the fold of the lists' build
   pair_history_split = split_history;
   history_fold.assign(atom->ntypes + 1, 0.0);
   if (pair_history_split && fold_back_extension) history_fold = back_fraction;
@@ -1484,7 +1494,7 @@ void PairPeriLPSVisco::add_dashpot_weight_r0_sq(int i, int b, double sign)
   const double r0_sq = l.length0[b] * l.length0[b];
   dashpot_weight_r0_sq[i] += sign * (l.weight[b] * r0_sq);
   const int j = l.partner[b];
-  if (j < atom->nlocal) dashpot_weight_r0_sq[j] += sign * (l.weight_partner[b] * r0_sq);
+  if (j < atom->nlocal) dashpot_weight_r0_sq[j] += sign * (l.partner_weight()[b] * r0_sq);
 }
 
 /* ----------------------------------------------------------------------
@@ -1584,11 +1594,13 @@ void PairPeriLPSVisco::find_partner_slots()
 /* ----------------------------------------------------------------------
    theta_i = (3 / m_i) sum_j omega r0 e V_j beta  (LPS dilatation), and the bulk term
    p_i = K_inf theta + sum_k K_k (theta - theta_b,k) with the volumetric history advanced;
-   each bond's deformed length is kept for the force pass
+   each bond's deformed length is kept for the force pass. Compiled for each ISA of the SIMD
+   clones, with lengths_and_terms() inlined (no call through the ifunc per particle)
 ------------------------------------------------------------------------- */
 
-void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
-                                        double *sum_beyond)
+PERI_VISCO_SIMD_CLONES void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi,
+                                                               double *theta_beyond,
+                                                               double *sum_beyond)
 {
   const double *_noalias xp = atom->x[0];
   const int *type = atom->type;
@@ -1598,7 +1610,7 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
   const int *_noalias slot = pair_bonds.slot.data();
   const double *_noalias length0 = pair_bonds.length0.data();
   const double *_noalias weight = pair_bonds.weight.data();
-  const double *_noalias weight_partner = pair_bonds.weight_partner.data();
+  const double *_noalias weight_partner = pair_bonds.partner_weight();
   double *_noalias extension = pair_bonds.extension.data();
   double *_noalias inverse_length = pair_bonds.inverse_length.data();
   double *_noalias dilatation = theta;
@@ -1643,20 +1655,26 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
         const SplitHistoryChunk chunk = {step, fold_i, history + n, dashpot_x, dashpot_y,
                                          weight + first,
                                          tally ? dashpot + DASHPOT_SUMS * i : nullptr};
-        near_limit_i |= (tally ? lengths_and_terms_history_tallied : lengths_and_terms_history)(
-            with_history, squared_length, length0 + first, slot + first,
-            failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
-            extension + first, inverse_length + first, term, chunk);
+        if (tally)
+          near_limit_i |= lengths_and_terms<true, true>(
+              with_history, squared_length, length0 + first, slot + first,
+              failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
+              extension + first, inverse_length + first, term, chunk);
+        else
+          near_limit_i |= lengths_and_terms<true, false>(
+              with_history, squared_length, length0 + first, slot + first,
+              failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
+              extension + first, inverse_length + first, term, chunk);
       }
       if (first + with_history < last) {
         const int k = with_history;
-        near_limit_i |= lengths_and_terms(
+        near_limit_i |= lengths_and_terms<false, false>(
             last - first - k, squared_length + k, length0 + first + k, slot + first + k,
             failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
             extension + first + k, inverse_length + first + k, term + k, SplitHistoryChunk());
       }
       // the partners' terms, and their sums of the dashpots' work (i's are summed in
-      // lengths_and_terms_body); a broken bond's weights are 0
+      // lengths_and_terms); a broken bond's weights are 0
       const int tallied = tally ? with_history : 0;
       for (int b = first; b < last; b++) {
         const int j = partner_index[b], k = b - first;
@@ -1883,7 +1901,8 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
   if (!dashpot_weight_r0_sq.empty() && b - l.start[i] < history_first[i + 1] - history_first[i])
     add_dashpot_weight_r0_sq(i, b, -1.0);
   l.slot[b] = -1 - l.slot[b];
-  l.weight[b] = l.weight_partner[b] = 0.0;
+  l.weight[b] = 0.0;
+  if (!l.weight_partner.empty()) l.weight_partner[b] = 0.0;
   bonds_broken_in_lists++;
   broken_bonds_unhanded = true;
   if (kind == 1) bonds_broken_tension += halves;
@@ -1891,10 +1910,11 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
 }
 
 /* ----------------------------------------------------------------------
-   the elastic force states of particle i's bonds b0 .. b1 of the pair list where the
-   dilatation pass found none near a threshold or in contact (most particles, most steps): the
-   forces of compute_pair_bonds() and nothing else, the same operations in the same order, i's
-   own force returned in f_i. A loop of its own, so that the registers go to what it reads (in
+   the force states of particle i's bonds b0 .. b1 of the pair list where the dilatation pass
+   found none near a threshold or in contact (most particles, most steps): the forces of
+   compute_pair_bonds() and nothing else, the same operations in the same order, added to i's
+   own force f_i. BACK: the bonds' back extensions eb (the split history not folded into e),
+   back_extension[b - b0]. A loop of its own, so that the registers go to what it reads (in
    one loop with the failure, contact and history paths the compiler spilled and reloaded its
    array pointers on every bond)
 ------------------------------------------------------------------------- */
@@ -1904,7 +1924,9 @@ struct QuietBonds {
   const double *length0, *extension, *inverse_length, *weight, *weight_partner;
 };
 
+template <bool BACK>
 static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i, int b0, int b1,
+                                                     const double *_noalias back_extension,
                                                      const double *_noalias end_coef,
                                                      const double *_noalias xp, int nlocal,
                                                      int ihi, double *_noalias fp,
@@ -1918,14 +1940,17 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
   const double *_noalias weight_partner = l.weight_partner;
   const double *bi = end_coef + BOND_END_COEFFICIENTS * i;
   const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
-  double fx = 0.0, fy = 0.0, fz = 0.0;
+  double fx = f_i[0], fy = f_i[1], fz = f_i[2];
   for (int b = b0; b < b1; b++) {
     const int j = partner_index[b];
     const double *bj = end_coef + BOND_END_COEFFICIENTS * j;
     const double delx = xi - xp[3 * j];
     const double dely = yi - xp[3 * j + 1];
     const double delz = zi - xp[3 * j + 2];
-    const double s = -bond_force_state(length0[b], extension[b], bi, bj) * inverse_length[b];
+    const double bond0 = length0[b], e = extension[b];
+    const double t = BACK ? bond_force_state(bond0, e, back_extension[b - b0], bi, bj)
+                          : bond_force_state(bond0, e, bi, bj);
+    const double s = -t * inverse_length[b];
     const double force_i = s * weight[b];
     const double force_j = s * weight_partner[b];
     fx += delx * force_i;
@@ -1977,13 +2002,13 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   const int *_noalias partner_type = pair_bonds.partner_type.data();
   const double *_noalias length0 = pair_bonds.length0.data();
   const double *_noalias weight = pair_bonds.weight.data();
-  const double *_noalias weight_partner = pair_bonds.weight_partner.data();
+  const double *_noalias weight_partner = pair_bonds.partner_weight();
   const double *_noalias extension = pair_bonds.extension.data();
   const char *near_limit = bonds_near_limit.data();
   const double *_noalias inverse_length = pair_bonds.inverse_length.data();
   const double contact_max = 1.35 * lattice_spacing;
   const DeviatoricHalf *half = deviatoric_half.data();
-  // the history bonds' e is e - fold eb (lengths_and_terms_body); the failure test and the
+  // the history bonds' e is e - fold eb (lengths_and_terms); the failure test and the
   // energy take e from r. The split history's dashpots' work is summed by the dilatation pass
   const bool fold = VISCO == 1 && fold_back_extension;
   const QuietBonds quiet = {partner_index,  length0, extension,
@@ -2014,10 +2039,16 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
     const int stride = VISCO == 1 ? 1 : per_bond;
     double *_noalias history_i = VISCO ? history + (size_t) first_history[i] * stride : nullptr;
 
-    if (VISCO == 0 && !near_limit_i) {
-      double f_i[3];
-      quiet_pair_forces(quiet, i, start[i], start[i + 1], end_coef, xp, nlocal, ihi, fp, f_other,
-                        f_i);
+    if (VISCO < 2 && !near_limit_i) {
+      // the bonds with the split history's eb (first in i's list), then the others: one sum
+      // of i's force in bond order, as in the loop below
+      const bool back = VISCO == 1 && !fold;
+      double f_i[3] = {0.0, 0.0, 0.0};
+      if (back)
+        quiet_pair_forces<true>(quiet, i, start[i], history_end, history_i, end_coef, xp, nlocal,
+                                ihi, fp, f_other, f_i);
+      quiet_pair_forces<false>(quiet, i, back ? history_end : start[i], start[i + 1], nullptr,
+                               end_coef, xp, nlocal, ihi, fp, f_other, f_i);
       fp[3 * i] += f_i[0];
       fp[3 * i + 1] += f_i[1];
       fp[3 * i + 2] += f_i[2];
@@ -2355,7 +2386,8 @@ void PairPeriLPSVisco::write_restart(FILE *fp)
   }
   // after the types: read back by files of this version, absent from older ones
   out << "kernel " << (generic_kernel ? "generic" : "fast") << "\n";
-  out << "dissipation " << (tally_dissipation ? "yes" : "no") << "\n";
+  const char *setting[] = {"auto", "yes", "no"};
+  out << "dissipation " << setting[dissipation_setting] << "\n";
   const std::string text = out.str();
   const int length = (int) text.size();
   fwrite(&length, sizeof(int), 1, fp);
@@ -2401,7 +2433,10 @@ void PairPeriLPSVisco::read_restart(FILE *fp)
   std::string word, kernel;
   if (in >> word >> kernel && word == "kernel") generic_kernel = (kernel == "generic");
   std::string tally;
-  if (in >> word >> tally && word == "dissipation") tally_dissipation = (tally == "yes");
+  if (in >> word >> tally && word == "dissipation")
+    dissipation_setting = tally == "auto" ? DISSIPATION_AUTO
+        : tally == "yes"                  ? DISSIPATION_YES
+                                          : DISSIPATION_NO;
 }
 
 /* ---------------------------------------------------------------------- */

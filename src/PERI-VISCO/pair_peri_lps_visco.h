@@ -122,7 +122,11 @@ class PairPeriLPSVisco : public Pair {
   // the pair list's copy of the history is split (eb per bond), with these folds per type
   bool pair_history_split;
   std::vector<double> history_fold;
-  bool tally_dissipation;    // pair_style ... dissipation yes|no: the dashpots' work tallied
+  // pair_style ... dissipation auto|yes|no: the dashpots' work tallied with a compute pair,
+  // always, never; tally_dissipation: in this run; steps_untallied: history advanced without
+  enum { DISSIPATION_AUTO = 0, DISSIPATION_YES, DISSIPATION_NO };
+  int dissipation_setting;
+  bool tally_dissipation, steps_untallied;
   double relaxation_dt;
 
   class FixPeriNeighVisco *fix_family;
@@ -145,14 +149,20 @@ class PairPeriLPSVisco : public Pair {
   // start[i] .. start[i + 1]), rebuilt when the local partner indices change (reneighbouring):
   // partner's local index, its slot jj in i's family (-1 - jj once broken), partner type,
   // reference length, weight omega beta V_j (0 once broken), for a list of pairs also the
-  // partner's weight omega beta V_i, and the deformed length of the step (from the dilatation
-  // pass, reused by the force pass, with its inverse)
+  // partner's weight omega beta V_i (where it differs), and the deformed length of the step
+  // (from the dilatation pass, reused by the force pass, with its inverse)
   struct BondList {
     std::vector<int> start, partner, slot, partner_type;
     // per step: the deformed length r (the list from both ends) or the extension e = r - r0
     // (the pair list, whose force pass needs r only where a bond may break or touch), and 1 / r
     std::vector<double> length0, weight, weight_partner, length, extension, inverse_length;
-    void resize(int nlocal, size_t count, bool pairs);
+    // partner_weights: weight_partner kept; without it (both ends of every bond with the same
+    // volume) the partner's weight is the bond's own
+    void resize(int nlocal, size_t count, bool pairs, bool partner_weights);
+    const double *partner_weight() const
+    {
+      return weight_partner.empty() ? weight.data() : weight_partner.data();
+    }
   };
   // kernel fast: every bond in pair_bonds, each pair once: from the lower local index when
   // both ends are local (the force goes to both), from the local end when the partner is a
