@@ -581,13 +581,15 @@ TEST(Laminated, OneStyleHoldsGlassAndPVB)
 
 // The pair kernel (each bond once, both ends' forces and history) computes what the general
 // loop computes (every bond from both ends), to round-off: a glass / PVB / glass bar pulled apart
-// until the glass breaks, with bonds across the glass / PVB interface, breaks the same bonds
+// until the glass breaks, with bonds across the glass / PVB interface, breaks the same bonds;
+// with particles of one volume (the pair list keeps one weight per bond) and with smaller PVB
+// particles (both ends' weights)
 TEST(Laminated, PairKernelEqualsGenericKernel)
 {
-  auto run = [](const std::string &kernel, const std::string &style = "peri/lps-visco",
-                const std::string &package = "") {
+  auto run = [](const std::string &kernel, const std::string &volumes,
+                const std::string &style = "peri/lps-visco", const std::string &package = "") {
     Instance lmp;
-    lmp.commands(package + block_deck(16, 4, 8, LC, 3) + laminated_layers() +
+    lmp.commands(package + block_deck(16, 4, 8, LC, 3) + laminated_layers() + volumes +
                  "pair_style " + style + " horizon 0.003015 " + kernel + "\n"
                  "pair_coeff * * laminated-glass.materials glass pvb glass\n"
                  "pair_coeff 1 2 bonded\n"
@@ -601,25 +603,29 @@ TEST(Laminated, PairKernelEqualsGenericKernel)
     return std::make_tuple(lmp.gather_by_position("x", 3), lmp.gather_by_position("c_d", 1),
                            lmp.equal("c_p[4]"));
   };
-  const auto fast = run("");
-  const auto generic = run("kernel generic");
-  double damage = 0.0;
-  for (double d : std::get<1>(fast)) damage += d;
-  EXPECT_GT(damage, 1.0) << "the glass should have broken";
-  EXPECT_LT(max_abs_diff(std::get<0>(fast), std::get<0>(generic)), 1.0e-12 * LC);
-  EXPECT_EQ(max_abs_diff(std::get<1>(fast), std::get<1>(generic)), 0.0);
-  // the dashpots' work: per particle from the dilatation pass's sums (fast) and per bond half
-  // (generic)
-  const double dissipated = std::get<2>(fast);
-  EXPECT_GT(dissipated, 0.0);
-  EXPECT_NEAR(dissipated, std::get<2>(generic), 1.0e-10 * dissipated);
+  for (const std::string &volumes :
+       {std::string(), fmt::format("set type 2 volume {:.17g}\n", 0.8 * LC * LC * LC)}) {
+    SCOPED_TRACE(volumes.empty() ? "one volume" : "smaller PVB particles");
+    const auto fast = run("", volumes);
+    const auto generic = run("kernel generic", volumes);
+    double damage = 0.0;
+    for (double d : std::get<1>(fast)) damage += d;
+    EXPECT_GT(damage, 1.0) << "the glass should have broken";
+    EXPECT_LT(max_abs_diff(std::get<0>(fast), std::get<0>(generic)), 1.0e-12 * LC);
+    EXPECT_EQ(max_abs_diff(std::get<1>(fast), std::get<1>(generic)), 0.0);
+    // the dashpots' work: per particle from the dilatation pass's sums (fast) and per bond half
+    // (generic)
+    const double dissipated = std::get<2>(fast);
+    EXPECT_GT(dissipated, 0.0);
+    EXPECT_NEAR(dissipated, std::get<2>(generic), 1.0e-10 * dissipated);
 
-  // the /omp style on 3 threads (shares of different sizes, bonds and contact across them,
-  // the partners' dashpot sums beyond a thread's share)
-  const auto threaded = run("", "peri/lps-visco/omp", "package omp 3\n");
-  EXPECT_LT(max_abs_diff(std::get<0>(threaded), std::get<0>(fast)), 1.0e-12 * LC);
-  EXPECT_EQ(max_abs_diff(std::get<1>(threaded), std::get<1>(fast)), 0.0);
-  EXPECT_NEAR(std::get<2>(threaded), dissipated, 1.0e-10 * dissipated);
+    // the /omp style on 3 threads (shares of different sizes, bonds and contact across them,
+    // the partners' dashpot sums beyond a thread's share)
+    const auto threaded = run("", volumes, "peri/lps-visco/omp", "package omp 3\n");
+    EXPECT_LT(max_abs_diff(std::get<0>(threaded), std::get<0>(fast)), 1.0e-12 * LC);
+    EXPECT_EQ(max_abs_diff(std::get<1>(threaded), std::get<1>(fast)), 0.0);
+    EXPECT_NEAR(std::get<2>(threaded), dissipated, 1.0e-10 * dissipated);
+  }
 }
 
 // The bond lists are rebuilt only when a local index changes; sorting the atoms every few

@@ -94,7 +94,7 @@ struct SplitHistoryChunk {
 };
 
 template <bool HISTORY, bool TALLY>
-static PERI_VISCO_INLINE_BODY int lengths_and_terms(
+static PERI_VISCO_INLINE_BODY int lengths_and_terms_body(
     int count, const double *_noalias squared_length, const double *_noalias length0,
     const int *_noalias slot, double screen_tension, double screen_compression,
     double contact_max, double *_noalias extension, double *_noalias inverse_length,
@@ -149,6 +149,77 @@ static PERI_VISCO_INLINE_BODY int lengths_and_terms(
     sum[SUM_R0_X] += r0x;
   }
   return near_limit;
+}
+
+#define LENGTHS_AND_TERMS_ARGUMENTS                                                              \
+  int count, const double *_noalias squared_length, const double *_noalias length0,             \
+      const int *_noalias slot, double screen_tension, double screen_compression,               \
+      double contact_max, double *_noalias extension, double *_noalias inverse_length,          \
+      double *_noalias term, SplitHistoryChunk split
+#define LENGTHS_AND_TERMS_CALL                                                                   \
+  (count, squared_length, length0, slot, screen_tension, screen_compression, contact_max,        \
+   extension, inverse_length, term, split)
+PERI_VISCO_SIMD_CLONES static int lengths_and_terms(LENGTHS_AND_TERMS_ARGUMENTS)
+{
+  return lengths_and_terms_body<false, false> LENGTHS_AND_TERMS_CALL;
+}
+PERI_VISCO_SIMD_CLONES static int lengths_and_terms_history(LENGTHS_AND_TERMS_ARGUMENTS)
+{
+  return lengths_and_terms_body<true, false> LENGTHS_AND_TERMS_CALL;
+}
+PERI_VISCO_SIMD_CLONES static int lengths_and_terms_history_tallied(LENGTHS_AND_TERMS_ARGUMENTS)
+{
+  return lengths_and_terms_body<true, true> LENGTHS_AND_TERMS_CALL;
+}
+#undef LENGTHS_AND_TERMS_ARGUMENTS
+#undef LENGTHS_AND_TERMS_CALL
+
+/* ----------------------------------------------------------------------
+   the dilatation pass's terms of 'count' bonds of one particle i to their partners j (local,
+   of this share: dilatation and dashpot; local beyond it: the _other arrays; ghosts: their
+   owner's), with the dashpots' sums of the first 'tallied'; returns i's own sum of w_i term
+   continued from 'sum' (in bond order, over the chunks).
+   A function of its own so that the weights' pointers are restrict parameters: the partner's
+   weights may be the bond's own (one volume), and GCC drops the restrict of a local pointer
+   chosen by a condition, the loop then waiting on each store (1.27x the time, measured)
+------------------------------------------------------------------------- */
+
+struct PartnerTerms {
+  const int *partner;
+  const double *weight, *weight_partner, *length0, *term, *dashpot_x, *dashpot_y;
+};
+
+static PERI_VISCO_INLINE_BODY double partner_terms(const PartnerTerms &t, int count, int tallied,
+                                                   int ihi, int nlocal, double sum,
+                                                   double *_noalias dilatation,
+                                                   double *_noalias dilatation_other,
+                                                   double *_noalias dashpot,
+                                                   double *_noalias dashpot_other)
+{
+  const int *_noalias partner_index = t.partner;
+  const double *_noalias weight = t.weight;
+  const double *_noalias weight_partner = t.weight_partner;
+  const double *_noalias length0 = t.length0;
+  const double *_noalias term = t.term;
+  const double *_noalias dashpot_x = t.dashpot_x;
+  const double *_noalias dashpot_y = t.dashpot_y;
+  for (int k = 0; k < count; k++) {
+    const int j = partner_index[k];
+    sum += weight[k] * term[k];
+    // j > i: a later particle, of this share or beyond it
+    if (j < ihi) {
+      dilatation[j] += weight_partner[k] * term[k];
+      if (k < tallied)
+        add_dashpot(dashpot + DASHPOT_SUMS * j, weight_partner[k], length0[k], dashpot_x[k],
+                    dashpot_y[k]);
+    } else if (j < nlocal) {
+      dilatation_other[j] += weight_partner[k] * term[k];
+      if (k < tallied)
+        add_dashpot(dashpot_other + DASHPOT_SUMS * j, weight_partner[k], length0[k],
+                    dashpot_x[k], dashpot_y[k]);
+    }
+  }
+  return sum;
 }
 
 // the calling thread's number in a parallel region of the /omp styles, 0 without OpenMP
@@ -1594,13 +1665,13 @@ void PairPeriLPSVisco::find_partner_slots()
 /* ----------------------------------------------------------------------
    theta_i = (3 / m_i) sum_j omega r0 e V_j beta  (LPS dilatation), and the bulk term
    p_i = K_inf theta + sum_k K_k (theta - theta_b,k) with the volumetric history advanced;
-   each bond's deformed length is kept for the force pass. Compiled for each ISA of the SIMD
-   clones, with lengths_and_terms() inlined (no call through the ifunc per particle)
+   each bond's deformed length is kept for the force pass. Not itself a SIMD clone: the
+   compiler would vectorize the gather of the partners' positions from scalar loads, slower
+   than the scalar loop (the cylinder's dilatation pass 1.08x the time, measured)
 ------------------------------------------------------------------------- */
 
-PERI_VISCO_SIMD_CLONES void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi,
-                                                               double *theta_beyond,
-                                                               double *sum_beyond)
+void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
+                                        double *sum_beyond)
 {
   const double *_noalias xp = atom->x[0];
   const int *type = atom->type;
@@ -1610,7 +1681,7 @@ PERI_VISCO_SIMD_CLONES void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi,
   const int *_noalias slot = pair_bonds.slot.data();
   const double *_noalias length0 = pair_bonds.length0.data();
   const double *_noalias weight = pair_bonds.weight.data();
-  const double *_noalias weight_partner = pair_bonds.partner_weight();
+  const double *weight_partner = pair_bonds.partner_weight();
   double *_noalias extension = pair_bonds.extension.data();
   double *_noalias inverse_length = pair_bonds.inverse_length.data();
   double *_noalias dilatation = theta;
@@ -1656,42 +1727,30 @@ PERI_VISCO_SIMD_CLONES void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi,
                                          weight + first,
                                          tally ? dashpot + DASHPOT_SUMS * i : nullptr};
         if (tally)
-          near_limit_i |= lengths_and_terms<true, true>(
+          near_limit_i |= lengths_and_terms_history_tallied(
               with_history, squared_length, length0 + first, slot + first,
               failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
               extension + first, inverse_length + first, term, chunk);
         else
-          near_limit_i |= lengths_and_terms<true, false>(
+          near_limit_i |= lengths_and_terms_history(
               with_history, squared_length, length0 + first, slot + first,
               failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
               extension + first, inverse_length + first, term, chunk);
       }
       if (first + with_history < last) {
         const int k = with_history;
-        near_limit_i |= lengths_and_terms<false, false>(
+        near_limit_i |= lengths_and_terms(
             last - first - k, squared_length + k, length0 + first + k, slot + first + k,
             failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
             extension + first + k, inverse_length + first + k, term + k, SplitHistoryChunk());
       }
       // the partners' terms, and their sums of the dashpots' work (i's are summed in
       // lengths_and_terms); a broken bond's weights are 0
-      const int tallied = tally ? with_history : 0;
-      for (int b = first; b < last; b++) {
-        const int j = partner_index[b], k = b - first;
-        sum += weight[b] * term[k];
-        // j > i: a later particle, of this share or beyond it
-        if (j < ihi) {
-          dilatation[j] += weight_partner[b] * term[k];
-          if (k < tallied)
-            add_dashpot(dashpot + DASHPOT_SUMS * j, weight_partner[b], length0[b], dashpot_x[k],
-                        dashpot_y[k]);
-        } else if (j < nlocal) {
-          dilatation_other[j] += weight_partner[b] * term[k];
-          if (k < tallied)
-            add_dashpot(dashpot_other + DASHPOT_SUMS * j, weight_partner[b], length0[b],
-                        dashpot_x[k], dashpot_y[k]);
-        }
-      }
+      const PartnerTerms partners = {partner_index + first, weight + first,
+                                     weight_partner + first, length0 + first,
+                                     term, dashpot_x, dashpot_y};
+      sum = partner_terms(partners, last - first, tally ? with_history : 0, ihi, nlocal, sum,
+                          dilatation, dilatation_other, dashpot, dashpot_other);
     }
     dilatation[i] += sum;
     near_limit[i] = (char) near_limit_i;
@@ -2002,7 +2061,10 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   const int *_noalias partner_type = pair_bonds.partner_type.data();
   const double *_noalias length0 = pair_bonds.length0.data();
   const double *_noalias weight = pair_bonds.weight.data();
-  const double *_noalias weight_partner = pair_bonds.partner_weight();
+  // the member's own pointer, the partner's weight chosen per bond (a restrict pointer chosen by
+  // a condition loses its restrict, see partner_terms); quiet_pair_forces takes the pointer
+  const double *_noalias weight_partner = pair_bonds.weight_partner.data();
+  const bool same_weights = pair_bonds.weight_partner.empty();
   const double *_noalias extension = pair_bonds.extension.data();
   const char *near_limit = bonds_near_limit.data();
   const double *_noalias inverse_length = pair_bonds.inverse_length.data();
@@ -2011,8 +2073,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   // the history bonds' e is e - fold eb (lengths_and_terms); the failure test and the
   // energy take e from r. The split history's dashpots' work is summed by the dilatation pass
   const bool fold = VISCO == 1 && fold_back_extension;
-  const QuietBonds quiet = {partner_index,  length0, extension,
-                            inverse_length, weight,  weight_partner};
+  const QuietBonds quiet = {partner_index,  length0, extension, inverse_length,
+                            weight, pair_bonds.partner_weight()};
 
   const int per_bond = fix_family->history_per_bond;
   const int stride_half = per_bond / 2;
@@ -2062,6 +2124,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       const double delz = zi - xp[3 * j + 2];
       const double bond0 = length0[b];
       const double e = extension[b];
+      // j's weight omega beta V_i
+      const double weight_j = same_weights ? weight[b] : weight_partner[b];
       const bool local_j = j < nlocal;
       const bool with_history_b = VISCO && b < history_end;
       double *h = with_history_b ? history_i + (size_t) (b - start[i]) * stride : nullptr;
@@ -2078,7 +2142,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
         const double *cj = coef + PARTICLE_COEFFICIENTS * j;
         const double scale_i = 15.0 * ci[INV_M] * weight[b];
         const int n = first_history[i] + b - start[i];
-        const double scale_j = history_partner[n] >= 0 ? 15.0 * cj[INV_M] * weight_partner[b] : 0.0;
+        const double scale_j = history_partner[n] >= 0 ? 15.0 * cj[INV_M] * weight_j : 0.0;
         double t_i = ci[BULK_TERM] * bond0 + bi[SHEAR_TERM] * (e - ci[THETA3] * bond0);
         double t_j = cj[BULK_TERM] * bond0 + bj[SHEAR_TERM] * (e - cj[THETA3] * bond0);
         t_i -= 15.0 * ci[INV_M] *
@@ -2092,7 +2156,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       }
       const double s = -t * inverse_length[b];
       double f_i = s * weight[b];
-      double f_j = s * weight_partner[b];
+      double f_j = s * weight_j;
       double e_bond = e;
       if (near_limit_i) {
         // the deformed length and extension as the dilatation pass computed them (the same
@@ -2145,7 +2209,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
         }
         energy_i += 7.5 * ci[INV_M] * w_i * weight[b];
         if (local_j) {
-          const double energy_j = 7.5 * cj[INV_M] * w_j * weight_partner[b];
+          const double energy_j = 7.5 * cj[INV_M] * w_j * weight_j;
           if (eflag_global) eng_vdwl += energy_j;
           if (eflag_atom) eatom[j] += energy_j;
         }
