@@ -89,14 +89,13 @@ struct SplitHistoryChunk {
   RelaxationStep step;
   double fold;
   double *back_extension, *dashpot_x, *dashpot_y;
-  const double *weight;
   double *dashpot_sum_i;
 };
 
 template <bool HISTORY, bool TALLY>
 static PERI_VISCO_INLINE_BODY int lengths_and_terms_body(
     int count, const double *_noalias squared_length, const double *_noalias length0,
-    const int *_noalias slot, double screen_tension, double screen_compression,
+    const double *_noalias weight, double screen_tension, double screen_compression,
     double contact_max, double *_noalias extension, double *_noalias inverse_length,
     double *_noalias term, SplitHistoryChunk split)
 {
@@ -124,7 +123,9 @@ static PERI_VISCO_INLINE_BODY int lengths_and_terms_body(
     // the force pass multiplies by it: a division there would sit on its critical path
     inverse_length[k] = inverse_or_zero(r);
     term[k] = bond0 * e;
-    const bool may_break = (slot[k] >= 0) &
+    // a broken bond has no weight (an intact one omega beta V_j > 0): the weights, which the
+    // pass reads anyway, instead of the slots (4 bytes per bond less)
+    const bool may_break = (weight[k] > 0.0) &
         ((e > screen_tension * bond0) | (e < -(screen_compression * bond0)));
     const bool touching = (r < contact_max) & (r < 0.9 * bond0);
     near_limit |= (int) (may_break | touching);
@@ -132,7 +133,6 @@ static PERI_VISCO_INLINE_BODY int lengths_and_terms_body(
   if (TALLY) {
     // the sums of PeriVisco::add_dashpot in SIMD partial sums: a serial sum would wait on
     // each add's latency
-    const double *_noalias weight = split.weight;
     double xy = 0.0, r0y = 0.0, r0x = 0.0;
 #if defined(_OPENMP)
 #pragma omp simd reduction(+ : xy, r0y, r0x)
@@ -153,11 +153,11 @@ static PERI_VISCO_INLINE_BODY int lengths_and_terms_body(
 
 #define LENGTHS_AND_TERMS_ARGUMENTS                                                              \
   int count, const double *_noalias squared_length, const double *_noalias length0,             \
-      const int *_noalias slot, double screen_tension, double screen_compression,               \
+      const double *_noalias weight, double screen_tension, double screen_compression,          \
       double contact_max, double *_noalias extension, double *_noalias inverse_length,          \
       double *_noalias term, SplitHistoryChunk split
 #define LENGTHS_AND_TERMS_CALL                                                                   \
-  (count, squared_length, length0, slot, screen_tension, screen_compression, contact_max,        \
+  (count, squared_length, length0, weight, screen_tension, screen_compression, contact_max,      \
    extension, inverse_length, term, split)
 PERI_VISCO_SIMD_CLONES static int lengths_and_terms(LENGTHS_AND_TERMS_ARGUMENTS)
 {
@@ -1678,7 +1678,6 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
   const int nlocal = atom->nlocal;
   const int *_noalias start = pair_bonds.start.data();
   const int *_noalias partner_index = pair_bonds.partner.data();
-  const int *_noalias slot = pair_bonds.slot.data();
   const double *_noalias length0 = pair_bonds.length0.data();
   const double *_noalias weight = pair_bonds.weight.data();
   const double *weight_partner = pair_bonds.partner_weight();
@@ -1724,23 +1723,22 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
       if (with_history) {
         const size_t n = (size_t) first_history[i] + first - start[i];
         const SplitHistoryChunk chunk = {step, fold_i, history + n, dashpot_x, dashpot_y,
-                                         weight + first,
                                          tally ? dashpot + DASHPOT_SUMS * i : nullptr};
         if (tally)
           near_limit_i |= lengths_and_terms_history_tallied(
-              with_history, squared_length, length0 + first, slot + first,
+              with_history, squared_length, length0 + first, weight + first,
               failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
               extension + first, inverse_length + first, term, chunk);
         else
           near_limit_i |= lengths_and_terms_history(
-              with_history, squared_length, length0 + first, slot + first,
+              with_history, squared_length, length0 + first, weight + first,
               failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
               extension + first, inverse_length + first, term, chunk);
       }
       if (first + with_history < last) {
         const int k = with_history;
         near_limit_i |= lengths_and_terms(
-            last - first - k, squared_length + k, length0 + first + k, slot + first + k,
+            last - first - k, squared_length + k, length0 + first + k, weight + first + k,
             failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
             extension + first + k, inverse_length + first + k, term + k, SplitHistoryChunk());
       }
