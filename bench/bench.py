@@ -186,7 +186,7 @@ block_styles = [
 sizes = [("small", dict(nx=50, ny=25, nz=20, steps=200)),
          ("large", dict(nx=100, ny=50, nz=40, steps=50))]
 block, block_rounds = {}, []
-for rep in range(3):
+for rep in range(4):
     times = {}
     for size, dims in sizes:
         for style, coeffs, ref in block_styles:
@@ -302,7 +302,7 @@ with open(doc, "w") as fp:
         f"minutes). Measured {time.strftime('%Y-%m-%d')} on this project's 2-core machine "
         "(a virtual machine whose speed drifts by up to 30 % over minutes, and differs between "
         "its two cores by up to 1.5x: every one-core run is pinned to the same core; the styles "
-        "take turns in rounds, the cylinder and the block three rounds each; wall times and the "
+        "take turns in rounds, the cylinder three rounds, the block four; wall times and the "
         "speed-ups against LAMMPS are of the fastest run of each style, and each round's own "
         "ratio, lowest to highest, shows the spread; between days it has "
         "differed by 2-3x in absolute time: LAMMPS's peri/lps on the cylinder, first table, is "
