@@ -298,7 +298,7 @@ def full_plate_section():
 doc = os.path.join(top, "doc", "performance.md")
 with open(doc, "w") as fp:
     fp.write(
-        "# Performance\n\nRegenerate with `bench/bench.py` (after `scripts/build.sh`; 25-40 "
+        "# Performance\n\nRegenerate with `bench/bench.py` (after `scripts/build.sh`; 30-45 "
         f"minutes). Measured {time.strftime('%Y-%m-%d')} on this project's 2-core machine "
         "(a virtual machine whose speed drifts by up to 30 % over minutes, and differs between "
         "its two cores by up to 1.5x: every one-core run is pinned to the same core; the styles "
