@@ -123,7 +123,8 @@ class PairPeriLPSVisco : public Pair {
   bool pair_history_split;
   std::vector<double> history_fold;
   // pair_style ... dissipation auto|yes|no: the dashpots' work tallied with a compute pair,
-  // always, never; tally_dissipation: in this run; steps_untallied: history advanced without
+  // always, never; tally_dissipation: in this run; steps_untallied: the history has advanced
+  // on steps without the tally (a compute pair defined later then warns)
   enum { DISSIPATION_AUTO = 0, DISSIPATION_YES, DISSIPATION_NO };
   int dissipation_setting;
   bool tally_dissipation, steps_untallied;
