@@ -14,7 +14,7 @@ Prints the tables (ns per bond and step, ratio to LAMMPS, bytes per bond from th
 resident set, speed-ups) and writes them to doc/performance.md.
 Each case is run in several rounds, the styles taking turns, one-core runs pinned to one core:
 times and speed-ups are of the fastest of the rounds, next to each round's own ratio; the
-scaling's speed-ups are the median of the rounds' ratios.
+scaling's runs are timed in segments (the fastest of each), the medians of the rounds next to them.
 Usage: bench/bench.py [--quick]   (--quick: the cylinder only, fewer steps; nothing written)"""
 import json
 import os
@@ -34,9 +34,10 @@ base_env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1",
 
 
 def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False, sf=False):
-    """One LAMMPS run; returns loop time, bonds, steps, last thermo line, largest RSS (bytes,
-    all ranks together). suffix_omp: package omp with 'threads' threads (the inputs name the
-    /omp style); sf: also -sf omp (for inputs that name the plain styles)"""
+    """One LAMMPS run; returns loop time (the fastest segment's, if the input runs in segments),
+    bonds, steps, last thermo line, largest RSS (bytes, all ranks together). suffix_omp: package
+    omp with 'threads' threads (the inputs name the /omp style); sf: also -sf omp (for inputs
+    that name the plain styles)"""
     cmd = [lmp, "-in", inp, "-log", "none"]
     for k, v in variables.items():
         cmd += ["-var", k, str(v)]
@@ -58,12 +59,14 @@ def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False, sf=False
             sys.exit(f"failed: {' '.join(cmd)}\n{out.stdout[-2000:]}\n{out.stderr[-2000:]}")
         rss_kb = [int(x) for x in tf.read().split() if x.isdigit()]
     text = out.stdout
-    loop = re.search(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps", text)
+    # an input may run in segments (in.block's 'segments'): the fastest of them, next to all
+    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps", text)
     bonds = re.search(r"total # of bonds = (\d+)", text)
     thermo = re.findall(r"^\s+\d+\s+\S+\s+(\S+)\s*$", text, re.M)
     # mpirun's time: the largest of the ranks' resident sets is what /usr/bin/time sees of
     # mpirun; with ranks, multiply the per-rank estimate below
-    return dict(loop=float(loop.group(1)), steps=int(loop.group(2)),
+    return dict(loop=min(float(t) for t, _ in loops), steps=int(loops[0][1]),
+                segments=[float(t) for t, _ in loops],
                 bonds=int(bonds.group(1)) if bonds else None,
                 last=float(thermo[-1]) if thermo else float("nan"),
                 rss=(rss_kb[-1] * 1024 if rss_kb else 0))
@@ -212,38 +215,47 @@ for size, dims in sizes:
 block_table = "\n".join(lines)
 print(block_table)
 
-# scaling: our styles only, 1 rank, 2 ranks and 1 rank x 2 threads one after the other, four
-# times; the speed-up of each round (runs a few seconds apart, so in the same spell of the
-# machine) and their median, besides the fastest of each
-dims = dict(sizes[1][1])
+# scaling: our styles only, 1 rank, 2 ranks and 1 rank x 2 threads, four rounds, each run in three
+# segments of the block's 50 steps after one setup. This machine's two virtual cores each run in
+# spells up to 1.5x slower (minutes long, on either core, whether or not the other is busy), and
+# a 2-rank run waits for the slower of its two; the fastest segment of each is the time of an
+# unhindered machine, as in the single-core tables. Next to it the median of the rounds' own
+# ratios (a round's runs follow each other within seconds), and the order within a round
+# alternates, so that a drift in the machine's speed favours neither side.
+dims = dict(sizes[1][1], segments=3)
 rounds = {}
 for rep in range(4):
     for style, coeffs, ref in block_styles:
         if not ref:
             continue
-        one = run("in.block", dict(dims, pairstyle=style, **coeffs))["loop"]
-        two = run("in.block", dict(dims, pairstyle=style, **coeffs), ranks=2)["loop"]
-        thr = run("in.block", dict(dims, pairstyle=omp_style(style), **coeffs), threads=2,
-                  suffix_omp=True)["loop"]
-        rounds.setdefault(style, []).append((one, two, thr))
-        print(f"scaling {style}: {one:.2f} s, 2 ranks {two:.2f} s, 2 threads {thr:.2f} s",
-              flush=True)
+        kinds = [("one", {}, style), ("two", dict(ranks=2), style),
+                 ("threads", dict(threads=2, suffix_omp=True), omp_style(style))]
+        times = {}
+        for kind, kw, name in (kinds if rep % 2 == 0 else kinds[::-1]):
+            r = run("in.block", dict(dims, pairstyle=name, **coeffs), **kw)
+            times[kind] = r["loop"]
+            print(f"scaling {style} {kind}: segments " +
+                  " ".join(f"{t:.2f}" for t in r["segments"]) + " s", flush=True)
+        rounds.setdefault(style, []).append((times["one"], times["two"], times["threads"]))
 
 
-lines = ["| style (large block) | 1 rank s | 2 MPI ranks s | speed-up (median of rounds) | "
-         "1 rank x 2 threads s | speed-up (median of rounds) |", "|---|---|---|---|---|---|"]
+lines = ["| style (large block) | 1 rank s | 2 MPI ranks s | speed-up (fastest of each) | "
+         "median of rounds | 1 rank x 2 threads s | speed-up (fastest of each) | "
+         "median of rounds |", "|---|---|---|---|---|---|---|---|"]
 for style, coeffs, ref in block_styles:
     if not ref:
         continue
     r = rounds[style]
     one, two, thr = (min(x[k] for x in r) for k in range(3))
-    ranks_up = median([x[0] / x[1] for x in r])
-    threads_up = median([x[0] / x[2] for x in r])
-    lines.append(f"| {style} | {one:.2f} | {two:.2f} | **{ranks_up:.2f}x** | {thr:.2f} | "
-                 f"**{threads_up:.2f}x** |")
-scaling_table = ("\n".join(lines) + "\n\nTimes: the fastest of four rounds; speed-ups: the median "
-                 "of the four rounds' own ratios (each round's runs follow each other within "
-                 "seconds).")
+    lines.append(f"| {style} | {one:.2f} | {two:.2f} | **{one / two:.2f}x** | "
+                 f"{median([x[0] / x[1] for x in r]):.2f}x | {thr:.2f} | **{one / thr:.2f}x** | "
+                 f"{median([x[0] / x[2] for x in r]):.2f}x |")
+scaling_table = ("\n".join(lines) + "\n\nTimes (50 steps): the fastest of four rounds of three "
+                 "segments each (one setup per run); speed-ups: the fastest of each, as in the "
+                 "tables above, and the median of the rounds' own ratios (each round's runs "
+                 "follow each other within seconds, the order alternating from round to round). "
+                 "The two virtual cores run in spells up to 1.5x slower, and a 2-rank run waits "
+                 "for the slower of its two cores: the medians carry that.")
 print(scaling_table)
 
 # ---- 4. the paper's beam ---------------------------------------------------------------------
