@@ -499,6 +499,46 @@ TEST(PairPeriLPSVisco, HistoryIsRankCountIndependentAndRestarts)
   }
 }
 
+// fix balance moves the cuts between the ranks during the run (every 20 steps, by a weight
+// whose heavy end sweeps along the bar): atoms leave their rank with the history of their
+// bonds, every rank rebuilds its pair lists, and the motion stays that of one rank without
+// balancing (on 2 and 4 ranks; on one there is nothing to move). To round-off, with either
+// kernel: LAMMPS's balancing itself moves positions by an ulp (a balance command on one rank
+// does too, through the box's fractional coordinates)
+TEST(PairPeriLPSVisco, HistoryFollowsAtomsThatLoadBalancingMoves)
+{
+  const std::string deck = pulled_bar(visco_coeff("prony 0.5 2e-7 prony_bulk 0.3 1e-6", 1.5e-3),
+                                      30.0) +
+      "neighbor 1.0e-4 bin\n"
+      "neigh_modify every 1 delay 0 check yes\n";
+  const std::string balancing =
+      "variable heavy atom 1.0+8.0*(x>(0.002+4.0e-5*step))\n"
+      "fix balance all balance 20 1.0 shift x 10 1.0 weight var heavy\n"
+      "run 300\n";
+  for (const bool generic : {true, false}) {
+    std::vector<double> x_balanced;
+    double cut_moved = 0.0;
+    {
+      Instance world;
+      world.commands(generic ? generic_kernel(deck) : deck);
+      const double *sub = world.lmp->domain->sublo;
+      const double before[2] = {sub[0], world.lmp->domain->subhi[0]};
+      world.commands(balancing);
+      EXPECT_GT(world.equal("c_p[1]"), 10.0);
+      x_balanced = world.gather_by_position("x", 3);
+      // how far this rank's cuts went: the test means something only if they moved
+      const double moved = std::fabs(sub[0] - before[0]) +
+          std::fabs(world.lmp->domain->subhi[0] - before[1]);
+      MPI_Allreduce(&moved, &cut_moved, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+    }
+    if (world_size() > 1) EXPECT_GT(cut_moved, 2.0 * LC);
+    on_serial_instance([&](Instance &serial) {
+      serial.commands((generic ? generic_kernel(deck) : deck) + "run 300\n");
+      EXPECT_LT(max_abs_diff(serial.gather_by_position("x", 3), x_balanced), 1.0e-12 * LC);
+    });
+  }
+}
+
 /* ---- laminated scenes ----------------------------------------------------------------------- */
 
 // the ends of a 16 lc long block pulled apart at 10 m/s each for 300 steps (of 1e-8 s): the
