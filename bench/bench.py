@@ -14,7 +14,7 @@ Prints the tables (ns per bond and step, ratio to LAMMPS, bytes per bond from th
 resident set, speed-ups) and writes them to doc/performance.md.
 Each case is run in several rounds, the styles taking turns, one-core runs pinned to one core:
 times and speed-ups are of the fastest of the rounds, next to each round's own ratio; the
-scaling's runs are timed in segments (the fastest of each), the medians of the rounds next to them.
+scaling's speed-ups are the medians of the rounds' own ratios.
 Usage: bench/bench.py [--quick]   (--quick: the cylinder only, fewer steps; nothing written)"""
 import json
 import os
@@ -33,11 +33,11 @@ base_env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1",
                 LAMMPS_POTENTIALS=os.path.join(top, "potentials"))
 
 
-def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False, sf=False):
+def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False, sf=False, core=0):
     """One LAMMPS run; returns loop time (the fastest segment's, if the input runs in segments),
     bonds, steps, last thermo line, largest RSS (bytes, all ranks together). suffix_omp: package
     omp with 'threads' threads (the inputs name the /omp style); sf: also -sf omp (for inputs
-    that name the plain styles)"""
+    that name the plain styles); core: the core of a one-core run"""
     cmd = [lmp, "-in", inp, "-log", "none"]
     for k, v in variables.items():
         cmd += ["-var", k, str(v)]
@@ -50,7 +50,7 @@ def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False, sf=False
     elif threads == 1:
         # every one-core run on the same core: the machine's two cores have run at speeds up to
         # 1.5x apart, and a run left to the scheduler lands on either
-        cmd = ["taskset", "-c", "0"] + cmd
+        cmd = ["taskset", "-c", str(core)] + cmd
     env = dict(base_env, OMP_NUM_THREADS=str(threads))
     with tempfile.NamedTemporaryFile("r", suffix=".time") as tf:
         cmd = ["/usr/bin/time", "-f", "%M", "-o", tf.name] + cmd
@@ -215,47 +215,66 @@ for size, dims in sizes:
 block_table = "\n".join(lines)
 print(block_table)
 
-# scaling: our styles only, 1 rank, 2 ranks and 1 rank x 2 threads, four rounds, each run in three
-# segments of the block's 50 steps after one setup. This machine's two virtual cores each run in
-# spells up to 1.5x slower (minutes long, on either core, whether or not the other is busy), and
-# a 2-rank run waits for the slower of its two; the fastest segment of each is the time of an
-# unhindered machine, as in the single-core tables. Next to it the median of the rounds' own
-# ratios (a round's runs follow each other within seconds), and the order within a round
-# alternates, so that a drift in the machine's speed favours neither side.
+# scaling: our styles only, 1 rank on each core, 2 MPI ranks and 1 rank x 2 threads, four rounds,
+# each run in three segments of the block's 50 steps after one setup (a run's time: its fastest
+# segment). This machine's two virtual cores run in spells up to 1.5x slower, minutes long, one
+# core or both, whether or not the other is busy; a run on both cores, its work split in two
+# equal halves, waits for the slower of them. Each round's own ratios (its runs follow each
+# other within a minute, the order alternating from round to round) are taken against the
+# one-rank run on core 0, the core of every other one-core run here, and against the slower of
+# the two cores' one-rank runs: the code's own scaling, without the machine's unequal cores.
 dims = dict(sizes[1][1], segments=3)
 rounds = {}
 for rep in range(4):
     for style, coeffs, ref in block_styles:
         if not ref:
             continue
-        kinds = [("one", {}, style), ("two", dict(ranks=2), style),
-                 ("threads", dict(threads=2, suffix_omp=True), omp_style(style))]
+        kinds = [("core 0", {}, style), ("two", dict(ranks=2), style),
+                 ("threads", dict(threads=2, suffix_omp=True), omp_style(style)),
+                 ("core 1", dict(core=1), style)]
         times = {}
         for kind, kw, name in (kinds if rep % 2 == 0 else kinds[::-1]):
             r = run("in.block", dict(dims, pairstyle=name, **coeffs), **kw)
             times[kind] = r["loop"]
             print(f"scaling {style} {kind}: segments " +
                   " ".join(f"{t:.2f}" for t in r["segments"]) + " s", flush=True)
-        rounds.setdefault(style, []).append((times["one"], times["two"], times["threads"]))
+        rounds.setdefault(style, []).append(times)
 
 
-lines = ["| style (large block) | 1 rank s | 2 MPI ranks s | speed-up (fastest of each) | "
-         "median of rounds | 1 rank x 2 threads s | speed-up (fastest of each) | "
-         "median of rounds |", "|---|---|---|---|---|---|---|---|"]
+def scaling_cell(r, parallel):
+    """median of the rounds' speed-ups against core 0, and against the slower core"""
+    core0 = median([t["core 0"] / t[parallel] for t in r])
+    slower = median([max(t["core 0"], t["core 1"]) / t[parallel] for t in r])
+    return f"**{core0:.2f}x** | {slower:.2f}x"
+
+
+lines = ["| style (large block) | 1 rank s, core 0 / core 1 | 2 MPI ranks s | speed-up | "
+         "vs the slower core | 1 rank x 2 threads s | speed-up | vs the slower core |",
+         "|---|---|---|---|---|---|---|---|"]
 for style, coeffs, ref in block_styles:
     if not ref:
         continue
     r = rounds[style]
-    one, two, thr = (min(x[k] for x in r) for k in range(3))
-    lines.append(f"| {style} | {one:.2f} | {two:.2f} | **{one / two:.2f}x** | "
-                 f"{median([x[0] / x[1] for x in r]):.2f}x | {thr:.2f} | **{one / thr:.2f}x** | "
-                 f"{median([x[0] / x[2] for x in r]):.2f}x |")
+    fastest = {k: min(t[k] for t in r) for k in r[0]}
+    lines.append(f"| {style} | {fastest['core 0']:.2f} / {fastest['core 1']:.2f} | "
+                 f"{fastest['two']:.2f} | {scaling_cell(r, 'two')} | {fastest['threads']:.2f} | "
+                 f"{scaling_cell(r, 'threads')} |")
+lines.append("")
+for style, coeffs, ref in block_styles:
+    if not ref:
+        continue
+    rounds_two = sorted(t["core 0"] / t["two"] for t in rounds[style])
+    rounds_threads = sorted(t["core 0"] / t["threads"] for t in rounds[style])
+    lines.append(f"- {style}, each round's speed-up against core 0, lowest to highest: 2 ranks " +
+                 " - ".join(f"{x:.2f}" for x in rounds_two) + "; 2 threads " +
+                 " - ".join(f"{x:.2f}" for x in rounds_threads))
 scaling_table = ("\n".join(lines) + "\n\nTimes (50 steps): the fastest of four rounds of three "
-                 "segments each (one setup per run); speed-ups: the fastest of each, as in the "
-                 "tables above, and the median of the rounds' own ratios (each round's runs "
-                 "follow each other within seconds, the order alternating from round to round). "
-                 "The two virtual cores run in spells up to 1.5x slower, and a 2-rank run waits "
-                 "for the slower of its two cores: the medians carry that.")
+                 "segments each (one setup per run). Speed-ups: the median of the rounds' own "
+                 "ratios (each round's runs follow each other within a minute, the order "
+                 "alternating from round to round), against the one-rank run on core 0 (bold), "
+                 "and against the slower of the two cores' one-rank runs of the round: this "
+                 "machine's virtual cores run in spells up to 1.5x slower, one or both, and a "
+                 "run on both cores, its work split in equal halves, waits for the slower.")
 print(scaling_table)
 
 # ---- 4. the paper's beam ---------------------------------------------------------------------
@@ -288,8 +307,8 @@ def full_plate_section():
         return ""
     f = rows[0]
     text = ("\n## The paper's plate at full resolution\n\n"
-            f"examples/lg-plate/measure_full.py (dx = {f['dx'] * 1e3:g} mm, the paper's dt 8e-8 s): "
-            f"{f['particles']:,} particles (the paper counts 1,195,259 with its impactor), "
+            f"examples/lg-plate/measure_full.py (dx = {f['dx'] * 1e3:g} mm, the paper's dt 8e-8 "
+            f"s): {f['particles']:,} particles (the paper counts 1,195,259 with its impactor), "
             f"{f['bonds']:,} bonds; a few steps measured, the paper's 0.5 ms (6250 steps) "
             "extrapolated. Not rerun by this script (each takes a few minutes and 6 GB).\n\n"
             "| run | measured | steps | s per step | ns per bond-step and core | set-up s | "
@@ -303,17 +322,18 @@ def full_plate_section():
                  f"**{f['estimated_run_s'] / 3600:.2f} h** | {f['max_rss_gb_per_rank']:.2f} GB per "
                  f"rank, {f['max_rss_gb_per_rank'] * 1e9 * f['np'] / f['bonds']:.0f} bytes per "
                  "bond in all |\n")
-    return text + (f"\nThe bond family's rectangular arrays take {f.get('family_bytes_per_bond', 0):.0f} "
-                   "bytes per bond of these.\n")
+    family = f.get("family_bytes_per_bond", 0)
+    return text + (f"\nThe bond family's rectangular arrays take {family:.0f} bytes per bond of "
+                   "these.\n")
 
 
 doc = os.path.join(top, "doc", "performance.md")
 with open(doc, "w") as fp:
     fp.write(
-        "# Performance\n\nRegenerate with `bench/bench.py` (after `scripts/build.sh`; 30-45 "
+        "# Performance\n\nRegenerate with `bench/bench.py` (after `scripts/build.sh`; 40-55 "
         f"minutes). Measured {time.strftime('%Y-%m-%d')} on this project's 2-core machine "
         "(a virtual machine whose speed drifts by up to 30 % over minutes, and differs between "
-        "its two cores by up to 1.5x: every one-core run is pinned to the same core; the styles "
+        "its two cores by up to 1.5x: every one-core run is pinned to the same core (the scaling rounds use both); the styles "
         "take turns in rounds, the cylinder three rounds, the block four; wall times and the "
         "speed-ups against LAMMPS are of the fastest run of each style, and each round's own "
         "ratio, lowest to highest, shows the spread; between days it has "
