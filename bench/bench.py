@@ -309,8 +309,9 @@ def full_plate_section():
     text = ("\n## The paper's plate at full resolution\n\n"
             f"examples/lg-plate/measure_full.py (dx = {f['dx'] * 1e3:g} mm, the paper's dt 8e-8 "
             f"s): {f['particles']:,} particles (the paper counts 1,195,259 with its impactor), "
-            f"{f['bonds']:,} bonds; a few steps measured, the paper's 0.5 ms (6250 steps) "
-            "extrapolated. Not rerun by this script (each takes a few minutes and 6 GB).\n\n"
+            f"{f['bonds']:,} bonds; the paper's 0.5 ms (6250 steps) run through, or a few "
+            "hundred steps of it measured and the rest extrapolated (the steps column says "
+            "which). Not rerun by this script (6 GB; the whole run about half an hour).\n\n"
             "| run | measured | steps | s per step | ns per bond-step and core | set-up s | "
             "0.5 ms takes | largest resident set |\n|---|---|---|---|---|---|---|---|\n")
     for f in rows:
@@ -319,9 +320,11 @@ def full_plate_section():
         how = f"{f['np']} rank(s) x {threads} thread(s)"
         text += (f"| {how} | {f.get('date', 'earlier')} | {f['steps_run']} | "
                  f"{f['seconds_per_step']:.3f} | {ns:.1f} | {f['setup_s']:.0f} | "
-                 f"**{f['estimated_run_s'] / 3600:.2f} h** | {f['max_rss_gb_per_rank']:.2f} GB per "
-                 f"rank, {f['max_rss_gb_per_rank'] * 1e9 * f['np'] / f['bonds']:.0f} bytes per "
-                 "bond in all |\n")
+                 f"**{f['estimated_run_s'] / 3600:.2f} h**"
+                 f"{'' if f['steps_run'] >= 6250 else ' (extrapolated)'} | "
+                 f"{f['max_rss_gb_per_rank']:.2f} GB per rank, "
+                 f"{f['max_rss_gb_per_rank'] * 1e9 * f['np'] / f['bonds']:.0f} bytes per bond in "
+                 "all |\n")
     family = f.get("family_bytes_per_bond", 0)
     return text + (f"\nThe bond family's rectangular arrays take {family:.0f} bytes per bond of "
                    "these.\n")

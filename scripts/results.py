@@ -276,44 +276,77 @@ def plate_section():
                "rigid 35.5 g sphere (radius 10.3 mm) at 6.78 m/s. The paper: dx = 0.3 mm, "
                "1,195,259 particles, dt = 8e-8 s. Default here: dx = 1 mm (plies of 2 / 1 / 3 "
                "particle layers, so the PVB is 1 mm thick, not 0.76).\n")
-    if plate:
-        paper = plate["paper"]
-        last = plate["cracks"][-1] if plate["cracks"] else None
-        out.append("| | paper | ours |")
-        out.append("|---|---|---|")
-        out.append(f"| contact force peak | {paper['force_peak_N'][0]:.0f}-{paper['force_peak_N'][1]:.0f} N "
-                   f"| {plate['force_peak_N']:.0f} N at {plate['force_peak_us']:.0f} us |")
-        out.append(f"| radial cracks start | {paper['radial_start_us']:.0f} us | bottom ply crack "
-                   f"starts {us(plate['bottom_start_us'])}, top ply {us(plate['top_start_us'])} |")
-        if last:
-            out.append(f"| cracks at {last['time_us']:.0f} us (bottom ply) | {paper['radial_at_232us']} "
-                       f"radial, circular by 112 us | {last['bottom']['radial']} radial, "
-                       f"{last['bottom']['circular']} circular |")
-        out.append(f"| resolution, run time | 1,195,259 particles | {plate.get('particles', 0)} "
-                   f"particles, {plate.get('wall_s', '-')} s on one core |")
-        out.append("")
-        out.append("Crack counts by time (bottom ply / top ply, radial + circular):\n")
-        for c in plate["cracks"]:
-            out.append(f"- {c['time_us']:.0f} us: {c['bottom']['radial']} + {c['bottom']['circular']} / "
-                       f"{c['top']['radial']} + {c['top']['circular']}")
-        out.append("")
+    # the paper's resolution, run through by measure_full.py --steps 6250 and counted by plot.py
+    fine = load("lg-plate-dx0.3mm", "plate.json")
     full = load("lg-plate", "full-resolution.json")
+    runs = [(name, r) for name, r in (("dx 1 mm", plate), ("dx 0.3 mm", fine)) if r]
+    if runs:
+        paper = runs[0][1]["paper"]
+        out.append("| | paper | " + " | ".join(name for name, _ in runs) + " |")
+        out.append("|---|---|" + "---|" * len(runs))
+
+        def row(label, paper_value, cell):
+            out.append(f"| {label} | {paper_value} | " + " | ".join(cell(r) for _, r in runs) +
+                       " |")
+
+        peak = paper["force_peak_N"]
+        row("contact force peak", f"{peak[0]:.0f}-{peak[1]:.0f} N",
+            lambda r: f"{r['force_peak_N']:.0f} N at {r['force_peak_us']:.0f} us")
+        row("radial cracks start", f"{paper['radial_start_us']:.0f} us",
+            lambda r: f"bottom ply crack starts {us(r['bottom_start_us'])}, top ply "
+                      f"{us(r['top_start_us'])}")
+
+        def last_cracks(r):
+            last = r["cracks"][-1] if r["cracks"] else None
+            if not last:
+                return "-"
+            when = "" if round(last["time_us"]) == 232 else f" at {last['time_us']:.0f} us"
+            return f"{last['bottom']['radial']} radial, {last['bottom']['circular']} circular{when}"
+        row("cracks at 232 us (bottom ply)",
+            f"{paper['radial_at_232us']} radial, circular by 112 us", last_cracks)
+
+        def cost(r):
+            if r is fine and full and full.get("steps_run", 0) >= 6250:
+                return (f"{r.get('particles', 0):,} particles, {full['wall_s'] / 3600:.2f} h on "
+                        f"{full['np']} ranks")
+            return f"{r.get('particles', 0):,} particles, {r.get('wall_s', '-')} s on one core"
+        row("resolution, run time", "1,195,259 particles", cost)
+        out.append("")
+        for name, r in runs:
+            out.append(f"Crack counts by time at {name} (bottom ply / top ply, radial + "
+                       "circular):\n")
+            for c in r["cracks"]:
+                out.append(f"- {c['time_us']:.0f} us: {c['bottom']['radial']} + "
+                           f"{c['bottom']['circular']} / {c['top']['radial']} + "
+                           f"{c['top']['circular']}")
+            out.append("")
     if full:
+        whole = full.get("steps_run", 0) >= 6250
         out.append(f"The paper's resolution (`-var dx 0.3e-3`, `measure_full.py`): "
                    f"{full['particles']:,} particles, {full.get('bonds', 0):,} bonds; "
-                   f"{full['steps_run']} steps on {full['np']} ranks "
-                   f"x {full.get('threads', 1)} thread(s) measured "
-                   f"{full['seconds_per_step']:.2f} s per step after {full['setup_s']:.0f} s of "
-                   f"set-up (bond family), so the paper's 0.5 ms (6250 steps of 8e-8 s) would "
-                   f"take about {full['estimated_run_s'] / 3600:.2f} h here; the largest rank "
-                   f"held {full['max_rss_gb_per_rank']:.1f} GB (LAMMPS's own count: "
-                   f"{full.get('memory_mb_per_rank', 0) / 1000:.1f} GB per rank).\n")
+                   + (f"the paper's whole 0.5 ms (6250 steps of 8e-8 s) ran on {full['np']} "
+                      f"ranks x {full.get('threads', 1)} thread(s) in "
+                      f"{full['estimated_run_s'] / 3600:.2f} h, {full['seconds_per_step']:.2f} s "
+                      f"per step after {full['setup_s']:.0f} s of set-up (bond family), outputs "
+                      "included" if whole else
+                      f"{full['steps_run']} steps on {full['np']} ranks "
+                      f"x {full.get('threads', 1)} thread(s) measured "
+                      f"{full['seconds_per_step']:.2f} s per step after {full['setup_s']:.0f} s "
+                      f"of set-up (bond family), so the paper's 0.5 ms (6250 steps of 8e-8 s) "
+                      f"would take about {full['estimated_run_s'] / 3600:.2f} h here")
+                   + f"; the largest rank held {full['max_rss_gb_per_rank']:.1f} GB (LAMMPS's "
+                   f"own count: {full.get('memory_mb_per_rank', 0) / 1000:.1f} GB per rank).\n")
     else:
         out.append("The paper's resolution is an option (`-var dx 0.3e-3`); "
                    "`measure_full.py` measures its cost.\n")
     out.append(picture("lg-plate", "damage.png", "Damage of each ply seen from below at the "
                        "paper's times"))
     out.append(picture("lg-plate", "force.png", "Contact force against time"))
+    if fine:
+        out.append(picture("lg-plate-dx0.3mm", "damage.png", "Damage of each ply seen from "
+                           "below at the paper's times, at the paper's resolution (dx 0.3 mm)"))
+        out.append(picture("lg-plate-dx0.3mm", "force.png", "Contact force against time at dx "
+                           "0.3 mm"))
     return "\n".join(out)
 
 

@@ -1,12 +1,17 @@
 #!/usr/bin/python3
-"""Measures the paper's full-resolution plate (dx = 0.3 mm) without running it through: a few
-steps on --np ranks, then the run time of the paper's 0.5 ms at dt = 8e-8 s (6250 steps) is
-extrapolated from the time per step, and the memory is the largest resident set of the ranks.
-Writes doc/results/lg-plate/full-resolution.json for doc/results.md.
+"""Measures the paper's full-resolution plate (dx = 0.3 mm): the first --steps steps of the
+paper's 0.5 ms at dt = 8e-8 s (6250 steps) on --np ranks, the run time of the whole
+extrapolated from their time per step (--steps 6250 runs it through, about half an hour on
+this machine's two cores), and the memory, the largest resident set of the ranks. Writes
+doc/results/lg-plate/full-resolution.json for doc/results.md and doc/performance.md.
 
-    /usr/bin/python3 measure_full.py [--np 2] [--threads 1] [--steps 20] [--out FILE]
+    /usr/bin/python3 measure_full.py [--np 2] [--threads 1] [--steps 250] [--out FILE]
 
---threads N runs the /omp styles on N OpenMP threads per rank (-sf omp -pk omp N).
+The default 250 steps hold what every step of the run pays for at its rate: ten damage
+measurements (every 25 steps) and a thermo output (every 250); 20 steps, the default before,
+held none and gave 0.21 s per step where the whole run took 0.3. --threads N runs the /omp
+styles on N OpenMP threads per rank (-sf omp -pk omp N). The outputs (pictures and dumps at
+the paper's times, history.dat) go to runs/full-dx<dx>mm, for plot.py.
 """
 import argparse
 import os
@@ -24,7 +29,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--np", type=int, default=2)
-    parser.add_argument("--steps", type=int, default=20)
+    parser.add_argument("--steps", type=int, default=250)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--dx", type=float, default=0.3e-3)
     parser.add_argument("--out", default=os.path.join(pdcases.TOP, "doc", "results", "lg-plate",
@@ -57,9 +62,12 @@ def main():
     })
     facts["estimated_run_s"] = facts["setup_s"] + 6250 * facts["seconds_per_step"]
     pdcases.save_json(args.out, facts)
-    print(f"{facts['particles']} particles, {facts.get('bonds')} bonds; setup {facts['setup_s']:.0f} s, "
-          f"{facts['seconds_per_step']:.3f} s per step on {args.np} ranks x {args.threads} threads; 0.5 ms (6250 steps) "
-          f"about {facts['estimated_run_s'] / 3600:.2f} h; largest rank {facts['max_rss_gb_per_rank']} GB")
+    whole = "took" if args.steps >= 6250 else "about"
+    print(f"{facts['particles']} particles, {facts.get('bonds')} bonds; setup "
+          f"{facts['setup_s']:.0f} s, {facts['seconds_per_step']:.3f} s per step on {args.np} "
+          f"ranks x {args.threads} threads; 0.5 ms (6250 steps) {whole} "
+          f"{facts['estimated_run_s'] / 3600:.2f} h; largest rank "
+          f"{facts['max_rss_gb_per_rank']} GB")
 
 
 if __name__ == "__main__":
