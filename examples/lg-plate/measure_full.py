@@ -9,7 +9,8 @@ doc/results/lg-plate/full-resolution.json for doc/results.md and doc/performance
 
 The default 250 steps hold what every step of the run pays for at its rate: ten damage
 measurements (every 25 steps) and a thermo output (every 250); 20 steps, the default before,
-held none and gave 0.21 s per step where the whole run took 0.3. --threads N runs the /omp
+held none and gave 0.21 s per step where the whole run averaged 0.34 (its later steps also
+carry the cracks and their contact, and the machine's speed drifts). --threads N runs the /omp
 styles on N OpenMP threads per rank (-sf omp -pk omp N). The outputs (pictures and dumps at
 the paper's times, history.dat) go to runs/full-dx<dx>mm, for plot.py.
 """
