@@ -311,7 +311,7 @@ def full_plate_section():
             f"s): {f['particles']:,} particles (the paper counts 1,195,259 with its impactor), "
             f"{f['bonds']:,} bonds; the paper's 0.5 ms (6250 steps) run through, or a few "
             "hundred steps of it measured and the rest extrapolated (the steps column says "
-            "which). Not rerun by this script (6 GB; the whole run about half an hour).\n\n"
+            "which). Not rerun by this script (6.5 GB; the whole run 36 minutes).\n\n"
             "| run | measured | steps | s per step | ns per bond-step and core | set-up s | "
             "0.5 ms takes | largest resident set |\n|---|---|---|---|---|---|---|---|\n")
     for f in rows:

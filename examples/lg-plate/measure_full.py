@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Measures the paper's full-resolution plate (dx = 0.3 mm): the first --steps steps of the
 paper's 0.5 ms at dt = 8e-8 s (6250 steps) on --np ranks, the run time of the whole
-extrapolated from their time per step (--steps 6250 runs it through, about half an hour on
+extrapolated from their time per step (--steps 6250 runs it through, 36 minutes on
 this machine's two cores), and the memory, the largest resident set of the ranks. Writes
 doc/results/lg-plate/full-resolution.json for doc/results.md and doc/performance.md.
 
