@@ -2,7 +2,9 @@
 #
 # Builds LAMMPS (PERI, PLUGIN, OPENMP, MPI) as a shared library with the PERI-VISCO styles
 # registered in it (so `lmp` knows them without `plugin load`), the same sources again as a
-# plugin (`plugin load peri-visco.so`) for other LAMMPS builds of the same version, and the tests.
+# plugin (plugin/CMakeLists.txt: `plugin load peri-visco-plugin.so`, or LAMMPS_PLUGIN_PATH) for
+# other LAMMPS builds of the same version, and the tests. The LAMMPS tree: cmake/LammpsSource.cmake
+# (LAMMPS 4 Jul 2026 by default, -D LAMMPS_VERSION=2025|2021, or -D LAMMPS_SOURCE_DIR=<tree>).
 cmake_minimum_required(VERSION 3.18)
 project(peri-visco CXX)
 
@@ -19,7 +21,7 @@ if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
-include(FetchDebianLammps)
+include(LammpsSource)
 
 # ---- LAMMPS, with only what the scenes need -------------------------------------------------
 set(BUILD_SHARED_LIBS ON CACHE BOOL "" FORCE)
@@ -29,6 +31,10 @@ set(LAMMPS_EXCEPTIONS ON CACHE BOOL "" FORCE)
 set(PKG_PERI ON CACHE BOOL "" FORCE)
 set(PKG_PLUGIN ON CACHE BOOL "" FORCE)
 set(PKG_OPENMP ON CACHE BOOL "" FORCE)
+# dump image: in LAMMPS's core up to 2025, its own GRAPHICS package since
+if(EXISTS ${LAMMPS_TREE}/src/GRAPHICS)
+  set(PKG_GRAPHICS ON CACHE BOOL "" FORCE)
+endif()
 set(WITH_PNG ON CACHE BOOL "" FORCE)
 set(WITH_JPEG ON CACHE BOOL "" FORCE)
 set(WITH_FFMPEG OFF CACHE BOOL "" FORCE)
@@ -61,7 +67,7 @@ endforeach()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-add_subdirectory(${LAMMPS_SOURCE_DIR}/cmake ${CMAKE_BINARY_DIR}/lammps EXCLUDE_FROM_ALL)
+add_subdirectory(${LAMMPS_TREE}/cmake ${CMAKE_BINARY_DIR}/lammps EXCLUDE_FROM_ALL)
 
 target_sources(lammps PRIVATE ${PERI_VISCO_SOURCES})
 target_include_directories(lammps PRIVATE ${PERI_VISCO_SOURCE_DIR})
@@ -83,25 +89,7 @@ set_source_files_properties(${PERI_VISCO_SOURCES} TARGET_DIRECTORY lammps
 
 # ---- the plugin: the same sources, loaded with `plugin load` ---------------------------------
 if(PERI_VISCO_BUILD_PLUGIN)
-  find_package(MPI REQUIRED COMPONENTS CXX)
-  add_library(peri-visco-plugin MODULE ${PERI_VISCO_SOURCES} ${PERI_VISCO_SOURCE_DIR}/peri_visco_plugin.cpp)
-  target_include_directories(peri-visco-plugin PRIVATE ${PERI_VISCO_SOURCE_DIR}
-    ${LAMMPS_SOURCE_DIR}/src ${LAMMPS_SOURCE_DIR}/src/PERI ${LAMMPS_SOURCE_DIR}/src/PLUGIN)
-  target_compile_definitions(peri-visco-plugin PRIVATE LAMMPS_SMALLBIG LAMMPS_EXCEPTIONS
-    PERI_VISCO_LAMMPS_VERSION=${PERI_VISCO_LAMMPS_VERSION})
-  target_link_libraries(peri-visco-plugin PRIVATE MPI::MPI_CXX)
-  target_compile_options(peri-visco-plugin PRIVATE ${PERI_VISCO_MATH_OPTIONS})
-  # the /omp styles' threads
-  find_package(OpenMP COMPONENTS CXX)
-  if(OpenMP_CXX_FOUND)
-    target_link_libraries(peri-visco-plugin PRIVATE OpenMP::OpenMP_CXX)
-  endif()
-  set_target_properties(peri-visco-plugin PROPERTIES PREFIX "" OUTPUT_NAME peri-visco
-    CXX_VISIBILITY_PRESET hidden)
-  # symbols come from the LAMMPS that loads the plugin
-  if(APPLE)
-    target_link_options(peri-visco-plugin PRIVATE -undefined dynamic_lookup)
-  endif()
+  add_subdirectory(plugin)
 endif()
 
 # ---- tests -----------------------------------------------------------------------------------

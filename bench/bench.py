@@ -15,7 +15,9 @@ resident set, speed-ups) and writes them to doc/performance.md.
 Each case is run in several rounds, the styles taking turns, one-core runs pinned to one core:
 times and speed-ups are of the fastest of the rounds, next to each round's own ratio; the
 scaling's speed-ups are the medians of the rounds' own ratios.
-Usage: bench/bench.py [--quick]   (--quick: the cylinder only, fewer steps; nothing written)"""
+Usage: bench/bench.py [--quick] [--lmp PATH]
+  --quick: the cylinder only, fewer steps; nothing written
+  --lmp:   the lmp to time (default build/lmp); its LAMMPS version is written beside the tables"""
 import json
 import os
 import re
@@ -27,6 +29,8 @@ import time
 top = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 here = os.path.join(top, "bench")
 lmp = os.path.join(top, "build", "lmp")
+if "--lmp" in sys.argv:
+    lmp = os.path.abspath(sys.argv[sys.argv.index("--lmp") + 1])
 quick = "--quick" in sys.argv
 base_env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1",
                 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1",
@@ -70,6 +74,23 @@ def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False, sf=False
                 bonds=int(bonds.group(1)) if bonds else None,
                 last=float(thermo[-1]) if thermo else float("nan"),
                 rss=(rss_kb[-1] * 1024 if rss_kb else 0))
+
+
+def lammps_version():
+    """the release of the lmp timed, as its start-up line says it ("4 Jul 2026")"""
+    out = subprocess.run([lmp, "-h"], capture_output=True, text=True, env=base_env).stdout
+    m = re.search(r"Parallel Simulator - (\d+ \w+ \d+)", out)
+    return m.group(1) if m else "unknown"
+
+
+def git_commit():
+    out = subprocess.run(["git", "-C", top, "rev-parse", "--short", "HEAD"],
+                         capture_output=True, text=True)
+    return out.stdout.strip() or "unknown"
+
+
+lammps_release = lammps_version()
+print(f"LAMMPS {lammps_release}: {lmp}", flush=True)
 
 
 def ns_per_bond_step(r, bonds=None):
@@ -334,7 +355,9 @@ doc = os.path.join(top, "doc", "performance.md")
 with open(doc, "w") as fp:
     fp.write(
         "# Performance\n\nRegenerate with `bench/bench.py` (after `scripts/build.sh`; 40-55 "
-        f"minutes). Measured {time.strftime('%Y-%m-%d')} on this project's 2-core machine "
+        f"minutes). Measured {time.strftime('%Y-%m-%d')} with LAMMPS {lammps_release} (every "
+        f"table: LAMMPS's styles and ours in the same lmp, PERI-VISCO {git_commit()}) on "
+        "this project's 2-core machine "
         "(a virtual machine whose speed drifts by up to 30 % over minutes, and differs between "
         "its two cores by up to 1.5x: every one-core run is pinned to the same core (the "
         "scaling rounds use both); the styles take turns in rounds, the cylinder three rounds, "

@@ -3,7 +3,7 @@
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 "$top/scripts/setup-debian.sh"
-"$top/scripts/build.sh"
+"$top/scripts/build.sh" --target lmp --target peri-visco-plugin
 scene=${1:-lg-beam}
 cd "$top/examples/$scene"
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}

@@ -3,7 +3,7 @@
 find_package(GTest REQUIRED)
 find_package(MPI REQUIRED COMPONENTS CXX)
 
-set(PERI_TEST_INCLUDES ${LAMMPS_SOURCE_DIR}/src ${LAMMPS_SOURCE_DIR}/src/PERI
+set(PERI_TEST_INCLUDES ${LAMMPS_TREE}/src ${LAMMPS_TREE}/src/PERI
     ${PERI_VISCO_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 set(PERI_TEST_DEFINES LAMMPS_SMALLBIG LAMMPS_EXCEPTIONS
     PERI_VISCO_LAMMPS_VERSION=${PERI_VISCO_LAMMPS_VERSION})
@@ -13,8 +13,12 @@ function(peri_test_executable name)
   target_include_directories(${name} PRIVATE ${PERI_TEST_INCLUDES})
   target_compile_definitions(${name} PRIVATE ${PERI_TEST_DEFINES})
   target_link_libraries(${name} PRIVATE lammps GTest::GTest MPI::MPI_CXX)
-  add_dependencies(peri-visco-lmp ${name})
+  # LAMMPS 2025 and later need C++17 in their headers
+  set_target_properties(${name} PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+  add_dependencies(peri-visco-tests ${name})
 endfunction()
+
+add_custom_target(peri-visco-tests ALL)
 
 peri_test_executable(peri_visco_tests
   test_pair_peri_lps_tc.cpp
@@ -49,6 +53,102 @@ endforeach()
 add_test(NAME peri_visco_plugin COMMAND peri_visco_plugin_tests
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(peri_visco_plugin PROPERTIES ENVIRONMENT "${PERI_MPI_ENV}")
+
+# ---- the plugin route a LAMMPS user takes --------------------------------------------------
+# A stock LAMMPS built by its own CMake from the same tree (PERI and PLUGIN, none of our
+# sources) loads the plugin with `plugin load` and, through LAMMPS_PLUGIN_PATH, by itself
+# (LAMMPS 2022 and later), and runs the laminated scene to the same final state, bit for bit,
+# as the lmp this project builds.
+if(PERI_VISCO_LAMMPS_VERSION GREATER_EQUAL 20220623)
+  set(_stock_default ON)
+else()
+  set(_stock_default OFF)    # no plugin autoload; `plugin load` is tested by peri_visco_plugin
+endif()
+option(PERI_VISCO_STOCK_LAMMPS_TESTS
+  "Build a stock LAMMPS of the same tree and test the plugin route with it" ${_stock_default})
+set(PERI_LAMINATE ${CMAKE_CURRENT_SOURCE_DIR}/inputs/in.laminate)
+set(PERI_RUNS ${CMAKE_CURRENT_BINARY_DIR}/runs)
+set(PERI_PLUGIN_FILE $<TARGET_FILE:peri-visco-plugin>)
+set(PERI_PLUGIN_DIR $<TARGET_FILE_DIR:peri-visco-plugin>)
+
+add_test(NAME laminate_builtin_run
+  COMMAND ${CMAKE_COMMAND} -E env ${PERI_MPI_ENV} $<TARGET_FILE:lmp> -in ${PERI_LAMINATE}
+          -log none -var out ${PERI_RUNS}/builtin)
+if(PERI_VISCO_STOCK_LAMMPS_TESTS)
+  include(ExternalProject)
+  set(STOCK_LMP ${CMAKE_BINARY_DIR}/stock-lammps/lmp)
+  ExternalProject_Add(stock-lammps
+    SOURCE_DIR ${LAMMPS_TREE}/cmake
+    BINARY_DIR ${CMAKE_BINARY_DIR}/stock-lammps
+    CMAKE_ARGS -D PKG_PERI=on -D PKG_PLUGIN=on -D CMAKE_BUILD_TYPE=Release
+               -D CMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+               -D CMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+    BUILD_BYPRODUCTS ${STOCK_LMP}
+    INSTALL_COMMAND ""
+    USES_TERMINAL_BUILD ON)
+  add_dependencies(peri-visco-tests stock-lammps)
+
+  add_test(NAME stock_lmp_loads_plugin
+    COMMAND ${STOCK_LMP} -in ${CMAKE_CURRENT_SOURCE_DIR}/inputs/in.plugin-list -log none
+            -var load "plugin load ${PERI_PLUGIN_FILE}")
+  add_test(NAME stock_lmp_autoloads_plugin
+    COMMAND ${CMAKE_COMMAND} -E env LAMMPS_PLUGIN_PATH=${PERI_PLUGIN_DIR}
+            ${STOCK_LMP} -in ${CMAKE_CURRENT_SOURCE_DIR}/inputs/in.plugin-list -log none)
+  set_tests_properties(stock_lmp_loads_plugin stock_lmp_autoloads_plugin PROPERTIES
+    PASS_REGULAR_EXPRESSION
+    "pair style plugin peri/lps-visco.*fix style plugin PERI_NEIGH/VISCO.*fix style plugin peri/impactor"
+    FAIL_REGULAR_EXPRESSION "ERROR")
+  add_test(NAME laminate_plugin_run
+    COMMAND ${CMAKE_COMMAND} -E env ${PERI_MPI_ENV} ${STOCK_LMP} -in ${PERI_LAMINATE}
+            -log none -var out ${PERI_RUNS}/plugin -var load "plugin load ${PERI_PLUGIN_FILE}")
+  add_test(NAME laminate_autoload_run
+    COMMAND ${CMAKE_COMMAND} -E env ${PERI_MPI_ENV} LAMMPS_PLUGIN_PATH=${PERI_PLUGIN_DIR}
+            ${STOCK_LMP} -in ${PERI_LAMINATE} -log none -var out ${PERI_RUNS}/autoload)
+  foreach(route plugin autoload)
+    add_test(NAME laminate_${route}_equals_builtin
+      COMMAND ${CMAKE_COMMAND} -E compare_files ${PERI_RUNS}/builtin/final.dump
+              ${PERI_RUNS}/${route}/final.dump)
+    set_tests_properties(laminate_${route}_equals_builtin PROPERTIES
+      FIXTURES_REQUIRED "laminate_builtin;laminate_${route}")
+    set_tests_properties(laminate_${route}_run PROPERTIES FIXTURES_SETUP laminate_${route}
+      FIXTURES_REQUIRED laminate_folders PASS_REGULAR_EXPRESSION "Total wall time"
+      FAIL_REGULAR_EXPRESSION "ERROR|WARNING")
+  endforeach()
+endif()
+add_test(NAME laminate_folders COMMAND ${CMAKE_COMMAND} -E make_directory ${PERI_RUNS}/builtin
+  ${PERI_RUNS}/plugin ${PERI_RUNS}/autoload)
+set_tests_properties(laminate_folders PROPERTIES FIXTURES_SETUP laminate_folders)
+set_tests_properties(laminate_builtin_run PROPERTIES FIXTURES_SETUP laminate_builtin
+  FIXTURES_REQUIRED laminate_folders PASS_REGULAR_EXPRESSION "Total wall time"
+  FAIL_REGULAR_EXPRESSION "ERROR|WARNING")
+
+# ---- LAMMPS's own PERI tests with our styles registered ------------------------------------
+# (LAMMPS 2026 ships unittest/force-styles/test_pair_peri.cpp: peri/pmb, peri/lps, peri/ves,
+# peri/eps, their /omp variants); built against the lammps library of this project
+set(_lammps_peri_test ${LAMMPS_TREE}/unittest/force-styles/test_pair_peri.cpp)
+if(EXISTS ${_lammps_peri_test})
+  add_executable(lammps_test_pair_peri ${_lammps_peri_test})
+  target_include_directories(lammps_test_pair_peri PRIVATE ${LAMMPS_TREE}/src)
+  target_compile_definitions(lammps_test_pair_peri PRIVATE LAMMPS_SMALLBIG)
+  target_link_libraries(lammps_test_pair_peri PRIVATE lammps GTest::gmock MPI::MPI_CXX)
+  set_target_properties(lammps_test_pair_peri PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+  add_dependencies(peri-visco-tests lammps_test_pair_peri)
+  add_test(NAME lammps_peri_tests COMMAND lammps_test_pair_peri)
+  set_tests_properties(lammps_peri_tests PROPERTIES ENVIRONMENT "${PERI_MPI_ENV}")
+  # our styles are in the library the stock ones were tested in
+  add_test(NAME lammps_peri_tests_with_ours COMMAND $<TARGET_FILE:lmp> -h)
+  set_tests_properties(lammps_peri_tests_with_ours PROPERTIES
+    PASS_REGULAR_EXPRESSION "peri/lps-visco.*peri/pmb|peri/pmb.*peri/lps-visco")
+endif()
+
+# ---- an unstable run stops with our message, in the screen file and the log -----------------
+# the laminated scene at 7.9 times its stable time step (1e-6 s; the bonds' bound is 1.27e-7 s)
+foreach(np 1 2)
+  add_test(NAME unstable_run_message_np${np}
+    COMMAND ${CMAKE_COMMAND} -E env ${PERI_MPI_ENV} sh ${CMAKE_CURRENT_SOURCE_DIR}/unstable_run.sh
+            $<TARGET_FILE:lmp> ${np} ${PERI_RUNS}/unstable-np${np} ${PERI_LAMINATE} 1.0e-6)
+  set_tests_properties(unstable_run_message_np${np} PROPERTIES PROCESSORS ${np})
+endforeach()
 
 # `lmp -h` of the binary this project builds lists the new styles
 add_test(NAME lmp_lists_styles COMMAND $<TARGET_FILE:lmp> -h)
@@ -131,7 +231,7 @@ set_tests_properties(example_glass_impact_smoke PROPERTIES PASS_REGULAR_EXPRESSI
 # a libFuzzer run with AddressSanitizer for 20 s when clang with libFuzzer is there
 add_executable(material_file_replay fuzz_material_file.cpp ${PERI_VISCO_SOURCE_DIR}/peri_material.cpp)
 target_include_directories(material_file_replay PRIVATE ${PERI_VISCO_SOURCE_DIR})
-add_dependencies(peri-visco-lmp material_file_replay)
+add_dependencies(peri-visco-tests material_file_replay)
 file(GLOB PERI_FUZZ_CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus/*)
 add_test(NAME material_file_corpus COMMAND material_file_replay ${PERI_FUZZ_CORPUS})
 

@@ -13,6 +13,7 @@
 #include "lammps.h"
 #include "library.h"
 #include "modify.h"
+#include "peri_visco_compat.h"
 #include "variable.h"
 
 #include "gtest/gtest.h"
@@ -76,7 +77,7 @@ class Instance {
     try {
       commands(block);
     } catch (LAMMPS_NS::LAMMPSException &e) {
-      return e.message;
+      return e.what();
     }
     return "";
   }
@@ -135,13 +136,17 @@ inline void Instance::commands_lammps_peri(const std::string &block)
     if (!settled && line.rfind("run ", 0) == 0) {
       settled = true;
       lmp->init();
-      const int ifix = lmp->modify->find_fix_by_style("^PERI_NEIGH$");
-      if (ifix >= 0) {
-        auto *family = dynamic_cast<LAMMPS_NS::FixPeriNeigh *>(lmp->modify->fix[ifix]);
+      auto *family = dynamic_cast<LAMMPS_NS::FixPeriNeigh *>(
+          LAMMPS_NS::PeriVisco::find_fix_by_style(lmp, "^PERI_NEIGH$"));
+      if (family) {
         int *counts = family->*PeriNeighAccess::bond_counts();
         for (int i = 0; i < lmp->atom->nmax; i++) counts[i] = 0;
         command("run 0");
         for (int i = 0; i < lmp->atom->nmax; i++) lmp->atom->s0[i] = DBL_MAX;
+#if PERI_VISCO_ATOM_SMIN
+        // and the smallest stretch of LAMMPS 2026's per-bond critical stretch (its issue 984)
+        for (int i = 0; i < lmp->atom->nmax; i++) lmp->atom->smin[i] = -DBL_MAX;
+#endif
       }
     }
     command(line);

@@ -13,6 +13,14 @@ using namespace PeriTesting;
 
 namespace {
 
+// compute reduce of a local compute: LAMMPS 28 Mar 2023 added 'inputs local' and later ones need
+// it (the reduced values default to per-atom ones); 29 Sep 2021 knows no such keyword
+#if LAMMPS_VERSION_NUMBER >= 20230328
+#define COMPUTE_REDUCE_LOCAL " inputs local"
+#else
+#define COMPUTE_REDUCE_LOCAL ""
+#endif
+
 const double LC = 1.0e-3;          // lattice spacing, m
 const double HORIZON = 3.015e-3;   // delta = 3.015 lc, the LAMMPS examples' ratio
 const double K_GLASS = 41.1e9, G_GLASS = 30.8e9;
@@ -144,7 +152,7 @@ TEST(PairPeriLPSTC, BondedContactAgreesWithLammpsPeriLPS)
         "velocity left set 1500 0 0 units box\n"
         "velocity right set -1500 0 0 units box\n"
         "compute distance all pair/local dist\n"
-        "compute closest all reduce min c_distance\n"
+        "compute closest all reduce min c_distance" COMPUTE_REDUCE_LOCAL "\n"
         "variable closest equal c_closest\n"
         "variable ke equal ke\n"
         "thermo_style custom step ke c_closest\n";
@@ -397,4 +405,34 @@ TEST(PairPeriLPSTC, StopsOnNonFiniteValues)
   const std::string message = lmp.error_of("run 10\n");
   EXPECT_NE(message.find("position of atom 7 is not finite at step 11"), std::string::npos)
       << message;
+}
+
+// LAMMPS's compute dilatation/atom on our styles: the dilatation of each particle as the pair
+// style computed it (LAMMPS 2025 and later read it through extract("theta")), or, with
+// LAMMPS 29 Sep 2021, whose compute casts by style name, a clear error instead of another array
+TEST(PairPeriLPSTC, ComputeDilatationAtomReadsOurDilatation)
+{
+  Instance lmp;
+  const std::string deck =
+      pulled_bar(lps_tc_coeff(2.0e-3)) + "compute dil all dilatation/atom\nrun 20\n";
+  if (!LAMMPS_NS::PeriVisco::compute_dilatation_reads_extract()) {
+    const std::string message = lmp.error_of(deck);
+    EXPECT_NE(message.find("compute dilatation/atom of this LAMMPS"), std::string::npos)
+        << message;
+    return;
+  }
+  lmp.commands(deck);
+  auto dilatation = lmp.gather("c_dil", 1);
+  // the pair style's own array, local particles, by tag
+  int dim = 0;
+  auto *theta = static_cast<double *>(lmp.lmp->force->pair->extract("theta", dim));
+  ASSERT_NE(theta, nullptr);
+  double worst = 0.0, largest = 0.0;
+  for (int i = 0; i < lmp.lmp->atom->nlocal; i++) {
+    const auto tag = lmp.lmp->atom->tag[i];
+    worst = std::fmax(worst, std::fabs(dilatation[tag - 1] - theta[i]));
+    largest = std::fmax(largest, std::fabs(theta[i]));
+  }
+  EXPECT_EQ(worst, 0.0);
+  EXPECT_GT(largest, 1.0e-6);    // the pulled bar is dilated
 }

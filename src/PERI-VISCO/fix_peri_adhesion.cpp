@@ -183,7 +183,7 @@ void FixPeriAdhesion::make_springs()
 
   auto dist2 = [&](int a, int b) {
     double d[3] = {x0[b][0] - x0[a][0], x0[b][1] - x0[a][1], x0[b][2] - x0[a][2]};
-    if (periodic) domain->minimum_image(d[0], d[1], d[2]);
+    if (periodic) PeriVisco::minimum_image(domain, FLERR, d[0], d[1], d[2]);
     return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
   };
   // nearest group2 particle of a among 'pool' (and 'extra'), within the tie distance
@@ -206,8 +206,8 @@ void FixPeriAdhesion::make_springs()
 
   for (int i = 0; i < nlocal; i++)
     if ((mask[i] & groupbit) && (mask[i] & other_groupbit))
-      error->one(FLERR, "Fix peri/adhesion: particle {} is in both groups {} and {}", tag[i],
-                 group->names[igroup], other_group_name);
+      PeriVisco::error_one(lmp, FLERR, "Fix peri/adhesion: particle {} is in both groups {} and {}",
+                           tag[i], group->names[igroup], other_group_name);
 
   int untied = 0;
   for (int ii = 0; ii < list->inum; ii++) {
@@ -226,8 +226,10 @@ void FixPeriAdhesion::make_springs()
         if (!(mask[a] & groupbit) || dist2(a, i) > tie_distance * tie_distance) continue;
         if (nearest(a, jlist, jnum, i, tie_distance * tie_distance) != i) continue;
         if (ntie[i] == MAXTIE)
-          error->one(FLERR, "Fix peri/adhesion: particle {} of group {} would be tied to more than "
-                     "{} particles: lower the tolerance", tag[i], other_group_name, MAXTIE);
+          PeriVisco::error_one(lmp, FLERR,
+                               "Fix peri/adhesion: particle {} of group {} would be tied to more "
+                               "than {} particles: lower the tolerance",
+                               tag[i], other_group_name, MAXTIE);
         tie[i][ntie[i]++] = tag[a];
       }
     }
@@ -344,12 +346,14 @@ void FixPeriAdhesion::apply(int vflag)
       if (tie[i][t] == 0) continue;
       int j = atom->map(tie[i][t]);
       if (j < 0)
-        error->one(FLERR, "Fix peri/adhesion: the partner {} of particle {} is not on this process "
-                   "any more", tie[i][t], atom->tag[i]);
+        PeriVisco::error_one(lmp, FLERR,
+                             "Fix peri/adhesion: the partner {} of particle {} is not on this "
+                             "process any more",
+                             tie[i][t], atom->tag[i]);
       j = domain->closest_image(i, j);
       const int a = i_is_a ? i : j, b = i_is_a ? j : i;
       double ref[3] = {x0[b][0] - x0[a][0], x0[b][1] - x0[a][1], x0[b][2] - x0[a][2]};
-      if (periodic) domain->minimum_image(ref[0], ref[1], ref[2]);
+      if (periodic) PeriVisco::minimum_image(domain, FLERR, ref[0], ref[1], ref[2]);
       double du[3], n[3];
       for (int k = 0; k < 3; k++) du[k] = (x[b][k] - x[a][k]) - ref[k];
       if (normal_given) {

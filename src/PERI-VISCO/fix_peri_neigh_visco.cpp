@@ -13,8 +13,9 @@
 #include "neigh_list.h"
 #include "neighbor.h"
 #include "pair_peri_lps_visco.h"
-#include "update.h"
 #include "peri_lps_kernel.h"
+#include "peri_visco_compat.h"
+#include "update.h"
 
 #include <algorithm>
 #include <cmath>
@@ -35,7 +36,7 @@ FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
     history_split_offset(0),
     atom_history(nullptr), breaks(nullptr), history_step(-1), partner_local(nullptr),
     partner_local_valid(false), partner_local_generation(0), neighbor_refreshes(0),
-    atom_index_generation(0), local_count(-1)
+    atom_index_generation(0), local_count(-1), unstable_step_distance(0.0)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix PERI_NEIGH/VISCO command: it takes no arguments");
   pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);
@@ -76,12 +77,14 @@ int FixPeriNeighVisco::setmask()
 {
   // PRE_FORCE for setup_pre_force: the family is built before the first force call, so that
   // step 0 already has bond forces (LAMMPS's PERI_NEIGH builds it after);
-  // POST_NEIGHBOR: local indices of partners change only when lists are rebuilt.
+  // POST_NEIGHBOR: local indices of partners change only when lists are rebuilt;
+  // POST_INTEGRATE: a particle thrown beyond its horizon in one step stops the run before the
+  // neighbor lists are built from its position (see post_integrate).
   // The pair style keeps the history of its bond list and stores it back here only when it is
   // read: by the first copy_arrays(), pack_exchange() or pack_restart() (before any atom has
   // moved) and before the pair style rebuilds its lists; not at every reneighbouring, where
   // in a serial run no atom moves
-  return PRE_FORCE | POST_NEIGHBOR | MIN_POST_NEIGHBOR;
+  return PRE_FORCE | POST_NEIGHBOR | MIN_POST_NEIGHBOR | POST_INTEGRATE;
 }
 
 void FixPeriNeighVisco::store_pair_history()
@@ -107,11 +110,86 @@ void FixPeriNeighVisco::setup_pre_force(int /*vflag*/)
 void FixPeriNeighVisco::setup(int /*vflag*/)
 {
   if (first) build_family();
+  // the smallest horizon of the types present (types without particles do not count)
+  std::vector<int> present(atom->ntypes + 1, 0), present_all(atom->ntypes + 1);
+  for (int i = 0; i < atom->nlocal; i++) present[atom->type[i]] = 1;
+  MPI_Allreduce(present.data(), present_all.data(), atom->ntypes + 1, MPI_INT, MPI_MAX, world);
+  unstable_step_distance = HUGE_VAL;
+  for (int t = 1; t <= atom->ntypes; t++)
+    if (present_all[t] && pair->material_of_type(t).horizon > 0.0)
+      unstable_step_distance = MIN(unstable_step_distance, pair->material_of_type(t).horizon);
 }
 
 void FixPeriNeighVisco::min_setup(int vflag)
 {
   setup(vflag);
+}
+
+/* ----------------------------------------------------------------------
+   after the positions moved (x += dt v in velocity Verlet, v at the half step): a particle
+   that moved a horizon or more in one step has crossed its whole family, which no stable step
+   does (the stable bounds keep a wave from crossing a horizon in a step). A blown-up run grows
+   by a factor of tens per step, and the next thing to see it would be LAMMPS's neighbor binning
+   of a shrink-wrapped box grown to the escaped particle ("Too many neighbor bins", through
+   error->one), which names neither the particle nor the cause. This stops the run first, on
+   every process (error->all, whose message reaches screen and log on every LAMMPS version,
+   also in a library that catches it), naming the step, the particle and the stable bound.
+   One pass over the local velocities and one reduction of a double per step.
+------------------------------------------------------------------------- */
+
+void FixPeriNeighVisco::post_integrate()
+{
+  const double dt = update->dt;
+  if (!(unstable_step_distance < HUGE_VAL) || dt <= 0.0) return;
+  double **v = atom->v;
+  const int nlocal = atom->nlocal;
+  struct {
+    double speed_sq;
+    int rank;
+  } mine = {0.0, comm->me}, fastest;
+  int local = -1;
+  for (int i = 0; i < nlocal; i++) {
+    const double vsq = v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2];
+    // !(vsq <= ...) also takes a NaN, as the fastest of all
+    if (!(vsq <= mine.speed_sq)) {
+      local = i;
+      mine.speed_sq = std::isfinite(vsq) ? vsq : HUGE_VAL;
+      if (!std::isfinite(vsq)) break;
+    }
+  }
+  MPI_Allreduce(&mine, &fastest, 1, MPI_DOUBLE_INT, MPI_MAXLOC, world);
+  const double limit = unstable_step_distance / dt;
+  if (fastest.speed_sq <= limit * limit) return;
+
+  // the particle, from the process that owns it
+  double who[2] = {0.0, 0.0};
+  if (comm->me == fastest.rank && local >= 0)
+    who[0] = (double) atom->tag[local], who[1] = (double) atom->type[local];
+  MPI_Bcast(who, 2, MPI_DOUBLE, fastest.rank, world);
+  // a NaN or infinite velocity has made the position non-finite too (as the pair style's own
+  // check after the force says it, PairPeriLPSVisco::check_finite)
+  if (!(fastest.speed_sq < HUGE_VAL))
+    error->all(FLERR, "Pair style {}: position of atom {} is not finite at step {} (time step "
+               "above the stable bound? see the stable time step report)",
+               force->pair_style, (tagint) who[0], update->ntimestep);
+  const double moved = sqrt(fastest.speed_sq) * dt;
+  const double bound = MIN(pair->stable_timestep_silling(), pair->stable_timestep_wave());
+  std::string cause;
+  if (bound > 0.0 && bound < HUGE_VAL && dt > bound)
+    cause = fmt::format("the time step {:.4g} s is {:.3g} times the stable bound {:.4g} s that "
+                        "pair style {} reported at setup: lower it",
+                        dt, dt / bound, bound, force->pair_style);
+  else if (bound > 0.0 && bound < HUGE_VAL)
+    cause = fmt::format("the time step {:.4g} s is within the stable bound {:.4g} s of the "
+                        "bonds: look at what else drives the particle (fixes, contact, velocity)",
+                        dt, bound);
+  else
+    cause = fmt::format("time step {:.4g} s", dt);
+  error->all(FLERR,
+             "Pair style {}: particle {} (type {}) moved {:.3g} m in step {}, more than the "
+             "horizon {:.4g} m: the run is unstable; {}",
+             force->pair_style, (tagint) who[0], (int) who[1], moved, update->ntimestep,
+             unstable_step_distance, cause);
 }
 
 /* ----------------------------------------------------------------------
@@ -145,8 +223,9 @@ void FixPeriNeighVisco::build_family()
       const double delz = x[i][2] - x[j][2];
       const double rsq = delx * delx + dely * dely + delz * delz;
       if (rsq == 0.0)
-        error->one(FLERR, "Atoms {} and {} are at the same position: create each particle once",
-                   tag[i], tag[j]);
+        PeriVisco::error_one(lmp, FLERR,
+                             "Atoms {} and {} are at the same position: create each particle once",
+                             tag[i], tag[j]);
       // a partner at the horizon (a horizon of a whole number of lattice spacings puts many
       // there) is in the family from both sides: x_i - x_j and a periodic image's x_j - x_i
       // round differently, and a bond kept by one end only would not conserve momentum
@@ -155,8 +234,10 @@ void FixPeriNeighVisco::build_family()
     std::sort(found.begin(), found.end());
     for (size_t k = 1; k < found.size(); k++)
       if (found[k].first == found[k - 1].first)
-        error->one(FLERR, "Atom {} is bonded twice to atom {}: the periodic box is smaller than "
-                   "twice the horizon", tag[i], found[k].first);
+        PeriVisco::error_one(lmp, FLERR,
+                             "Atom {} is bonded twice to atom {}: the periodic box is smaller than "
+                             "twice the horizon",
+                             tag[i], found[k].first);
     // bonds in the order of their reference bond vector: the sums over a family are then the
     // same on any number of processes and for any numbering of the atoms
     std::sort(found.begin(), found.end(), [&](const std::pair<tagint, int> &a,

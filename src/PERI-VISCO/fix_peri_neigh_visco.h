@@ -44,6 +44,7 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   void min_post_neighbor() override { partner_local_valid = false; }
   void setup(int) override;
   void min_setup(int) override;
+  void post_integrate() override;
 
   double memory_usage() override;
   void grow_arrays(int) override;
@@ -105,6 +106,10 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   // the atom at each local and ghost index when last refreshed, the number of local ones
   std::vector<tagint> index_tag;
   int local_count;
+
+  // the smallest horizon of the particle types present: a particle that moves that far in one
+  // step has left its family behind (post_integrate), set at each run's setup
+  double unstable_step_distance;
 
   int refresh_partner_local();    // returns the number of partners lost (bonds broken)
   // the pair style's copy of the viscoelastic history back into the family (when it is read)

@@ -604,14 +604,14 @@ FILE *PairPeriLPSVisco::open_material_file(const std::string &name)
     const char *env = getenv("LAMMPS_POTENTIALS");
     if (env) {
       for (const auto &dir : Tokenizer(env, ":").as_vector())
-        candidates.push_back(utils::path_join(dir, name));
+        candidates.push_back(PeriVisco::path_join(dir, name));
     }
 #ifdef PERI_VISCO_POTENTIALS_DIR
-    candidates.push_back(utils::path_join(PERI_VISCO_POTENTIALS_DIR, name));
+    candidates.push_back(PeriVisco::path_join(PERI_VISCO_POTENTIALS_DIR, name));
 #endif
   }
   for (const auto &path : candidates)
-    if (utils::file_is_readable(path)) return fopen(path.c_str(), "r");
+    if (PeriVisco::file_is_readable(path)) return fopen(path.c_str(), "r");
   return utils::open_potential(name, lmp, nullptr);
 }
 
@@ -780,6 +780,15 @@ void PairPeriLPSVisco::init_style()
     error->all(FLERR, "Pair style {} applies neigh_modify exclude type and group to its contact, "
                "not exclude molecule", force->pair_style);
 
+  // compute dilatation/atom of 4 Feb 2025 and later reads the pair style's theta through
+  // extract(); the one of 29 Sep 2021 casts any pair style named peri/lps* to LAMMPS's
+  // PairPeriLPS and would read another member of ours as the dilatation
+  if (!PeriVisco::compute_dilatation_reads_extract() &&
+      PeriVisco::find_compute_by_style(lmp, "^dilatation/atom$"))
+    error->all(FLERR, "Pair style {}: compute dilatation/atom of this LAMMPS ({}) reads only "
+               "LAMMPS's own peri styles; use LAMMPS 2022 or newer for it", force->pair_style,
+               lmp->version);
+
   // the bond family: created on first init, found again after a restart or a re-init
   if (fix_family_id == nullptr) fix_family_id = utils::strdup(FAMILY_FIX_ID);
   Fix *existing = find_fix(lmp, fix_family_id);
@@ -790,7 +799,7 @@ void PairPeriLPSVisco::init_style()
   if (existing == nullptr || strcmp(existing->style, "PERI_NEIGH/VISCO") != 0)
     error->all(FLERR, "Pair style {}: fix {} is missing or not PERI_NEIGH/VISCO",
                force->pair_style, fix_family_id);
-  if (modify->find_fix_by_style("^PERI_NEIGH$") >= 0)
+  if (PeriVisco::find_fix_by_style(lmp, "^PERI_NEIGH$"))
     error->all(FLERR, "Pair style {} cannot share the box with a LAMMPS peri pair style",
                force->pair_style);
   fix_family = static_cast<FixPeriNeighVisco *>(existing);
@@ -949,7 +958,7 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   const int threads = (threads_wanted > 1 && !ev && !generic_kernel) ? threads_wanted : 1;
   partition_threads(threads);
   compute_dilatation(threads);
-  comm->forward_comm_pair(this);
+  PeriVisco::forward_comm(lmp, this);
   // after the dilatation pass: the bound needs 1 / m of both ends
   if (update->setupflag && update->dt != dt_reported) report_stable_timestep();
 
@@ -1198,8 +1207,8 @@ void PairPeriLPSVisco::refresh_contact_pairs(bool exclude_bonded)
 
   const int bad = contact_search.bin(xp, nall, 1.35 * lattice_spacing + contact_skin);
   if (bad >= 0)
-    error->one(FLERR, "Pair style {}: atom {} has a non-finite position", force->pair_style,
-               atom->tag[bad]);
+    PeriVisco::error_one(lmp, FLERR, "Pair style {}: atom {} has a non-finite position",
+                         force->pair_style, atom->tag[bad]);
   // neigh_modify exclude (type and group pairs), as LAMMPS's lists take it (NPair::exclusion):
   // contact is off between them
   const int *type = atom->type;
@@ -1320,7 +1329,7 @@ void PairPeriLPSVisco::compute_contact_unbonded(int ilo, int ihi, int jlo, int j
       double delx0 = x0[i][0] - x0[j][0];
       double dely0 = x0[i][1] - x0[j][1];
       double delz0 = x0[i][2] - x0[j][2];
-      if (periodic) domain->minimum_image(delx0, dely0, delz0);
+      if (periodic) PeriVisco::minimum_image(domain, FLERR, delx0, dely0, delz0);
       double energy;
       const double coeff = contact_coefficient(
           itype, type[j], sqrt(rsq), sqrt(delx0 * delx0 + dely0 * dely0 + delz0 * delz0), energy);
