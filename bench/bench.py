@@ -15,9 +15,11 @@ resident set, speed-ups) and writes them to doc/performance.md.
 Each case is run in several rounds, the styles taking turns, one-core runs pinned to one core:
 times and speed-ups are of the fastest of the rounds, next to each round's own ratio; the
 scaling's speed-ups are the medians of the rounds' own ratios.
-Usage: bench/bench.py [--quick] [--lmp PATH]
-  --quick: the cylinder only, fewer steps; nothing written
-  --lmp:   the lmp to time (default build/lmp); its LAMMPS version is written beside the tables"""
+Usage: bench/bench.py [--quick] [--lmp PATH] [--other-lmp PATH]
+  --quick:     the cylinder only, fewer steps; nothing written
+  --lmp:       the lmp to time (default build/lmp); its LAMMPS version is written beside the tables
+  --other-lmp: an lmp of another LAMMPS release (e.g. build-2021/lmp): the cylinder's styles run
+               with it too, in the same rounds, for a table of both releases side by side"""
 import json
 import os
 import re
@@ -31,18 +33,22 @@ here = os.path.join(top, "bench")
 lmp = os.path.join(top, "build", "lmp")
 if "--lmp" in sys.argv:
     lmp = os.path.abspath(sys.argv[sys.argv.index("--lmp") + 1])
+other_lmp = None
+if "--other-lmp" in sys.argv:
+    other_lmp = os.path.abspath(sys.argv[sys.argv.index("--other-lmp") + 1])
 quick = "--quick" in sys.argv
 base_env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1",
                 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1",
                 LAMMPS_POTENTIALS=os.path.join(top, "potentials"))
 
 
-def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False, sf=False, core=0):
+def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False, sf=False, core=0,
+        exe=None):
     """One LAMMPS run; returns loop time (the fastest segment's, if the input runs in segments),
     bonds, steps, last thermo line, largest RSS (bytes, all ranks together). suffix_omp: package
     omp with 'threads' threads (the inputs name the /omp style); sf: also -sf omp (for inputs
-    that name the plain styles); core: the core of a one-core run"""
-    cmd = [lmp, "-in", inp, "-log", "none"]
+    that name the plain styles); core: the core of a one-core run; exe: another lmp"""
+    cmd = [exe or lmp, "-in", inp, "-log", "none"]
     for k, v in variables.items():
         cmd += ["-var", k, str(v)]
     if sf:
@@ -76,9 +82,9 @@ def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False, sf=False
                 rss=(rss_kb[-1] * 1024 if rss_kb else 0))
 
 
-def lammps_version():
+def lammps_version(exe=None):
     """the release of the lmp timed, as its start-up line says it ("4 Jul 2026")"""
-    out = subprocess.run([lmp, "-h"], capture_output=True, text=True, env=base_env).stdout
+    out = subprocess.run([exe or lmp, "-h"], capture_output=True, text=True, env=base_env).stdout
     m = re.search(r"Parallel Simulator - (\d+ \w+ \d+)", out)
     return m.group(1) if m else "unknown"
 
@@ -91,6 +97,9 @@ def git_commit():
 
 lammps_release = lammps_version()
 print(f"LAMMPS {lammps_release}: {lmp}", flush=True)
+other_release = lammps_version(other_lmp) if other_lmp else None
+if other_lmp:
+    print(f"and LAMMPS {other_release}: {other_lmp}", flush=True)
 
 
 def ns_per_bond_step(r, bonds=None):
@@ -161,6 +170,13 @@ for rep in range(repeats):
                 r2 = run("in.cylinder", dict(pairstyle=name, paircoeff=coeff, steps=steps), **kw)
                 keep_fastest(cyl, style + label, r2)
                 times[style + label] = r2["loop"]
+    if other_lmp:
+        for style, coeff, ref in cyl_cases:
+            r = run("in.cylinder", dict(pairstyle=style, paircoeff=coeff, steps=steps),
+                    suffix_omp=style.endswith("/omp"), exe=other_lmp)
+            keep_fastest(cyl, "other " + style, r)
+            times["other " + style] = r["loop"]
+            print(f"cylinder {style} in LAMMPS {other_release}: {r['loop']:.2f} s", flush=True)
     cyl_rounds.append(times)
 
 lines = ["| style | wall s (fastest) | ns per bond-step | speed-up vs LAMMPS (fastest of each) | "
@@ -175,6 +191,20 @@ for style, coeff, ref in cyl_cases:
     lines.append(f"| {style} | {r['loop']:.2f} | {ns_per_bond_step(r, nbonds):.1f} | {ratio} | "
                  f"{spread} | {r['rss'] / nbonds:.0f} | {two} | {thr} | {r['last']:.2f} |")
 cyl_table = "\n".join(lines)
+if other_lmp:
+    lines = ["", "", f"The same runs with LAMMPS {other_release} (another build of this project, "
+             "the same rounds):", "",
+             f"| style | wall s in {other_release} (fastest) | speed-up vs LAMMPS (fastest of each) | "
+             f"{lammps_release} time / {other_release} time (each round's) | total damage |",
+             "|---|---|---|---|---|"]
+    for style, coeff, ref in cyl_cases:
+        r = cyl["other " + style]
+        ratio = f"**{cyl['other ' + ref]['loop'] / r['loop']:.2f}x** vs {ref}" if ref else "-"
+        each = " - ".join(f"{x:.2f}" for x in sorted(t[style] / t["other " + style]
+                                                      for t in cyl_rounds))
+        lines.append(f"| {style} | {r['loop']:.2f} | {ratio} | "
+                     f"{cyl[style]['loop'] / r['loop']:.2f} ({each}) | {r['last']:.2f} |")
+    cyl_table += "\n".join(lines)
 for style, coeff, ref in cyl_cases:
     if ref:
         print(f"rounds {style} vs {ref}: " +

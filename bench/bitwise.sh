@@ -9,10 +9,11 @@
 # peri/lps-visco, on 1 and 2 ranks, and the small laminated block of bench/in.block (100 steps)
 # with both styles. The dumps hold no times or versions: equal files are equal states.
 set -euo pipefail
-lmp=${1:?usage: bitwise.sh <lmp> <output folder>}
+lmp=$(realpath "${1:?usage: bitwise.sh <lmp> <output folder>}")
 out=${2:?usage: bitwise.sh <lmp> <output folder>}
 here=$(cd "$(dirname "$0")" && pwd)
 mkdir -p "$out"
+out=$(realpath "$out")
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 export OMP_NUM_THREADS=1 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1

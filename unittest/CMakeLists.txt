@@ -104,19 +104,33 @@ if(PERI_VISCO_STOCK_LAMMPS_TESTS)
   add_test(NAME laminate_autoload_run
     COMMAND ${CMAKE_COMMAND} -E env ${PERI_MPI_ENV} LAMMPS_PLUGIN_PATH=${PERI_PLUGIN_DIR}
             ${STOCK_LMP} -in ${PERI_LAMINATE} -log none -var out ${PERI_RUNS}/autoload)
-  foreach(route plugin autoload)
+  # the plugin as a user builds it alone (plugin/CMakeLists.txt, README), loaded by the stock lmp
+  set(_standalone ${CMAKE_BINARY_DIR}/standalone-plugin)
+  add_test(NAME standalone_plugin_build
+    COMMAND sh -c "${CMAKE_COMMAND} -S ${CMAKE_SOURCE_DIR}/plugin -B ${_standalone} -G '${CMAKE_GENERATOR}' -D LAMMPS_SOURCE_DIR=${LAMMPS_TREE}/src -D CMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} > ${_standalone}.log 2>&1 && ${CMAKE_COMMAND} --build ${_standalone} >> ${_standalone}.log 2>&1 || { tail -30 ${_standalone}.log; exit 1; }")
+  set_tests_properties(standalone_plugin_build PROPERTIES FIXTURES_SETUP standalone_plugin
+    TIMEOUT 900)
+  add_test(NAME laminate_standalone_run
+    COMMAND ${CMAKE_COMMAND} -E env ${PERI_MPI_ENV} ${STOCK_LMP} -in ${PERI_LAMINATE}
+            -log none -var out ${PERI_RUNS}/standalone
+            -var load "plugin load ${_standalone}/peri-visco-plugin.so")
+  foreach(route plugin autoload standalone)
     add_test(NAME laminate_${route}_equals_builtin
       COMMAND ${CMAKE_COMMAND} -E compare_files ${PERI_RUNS}/builtin/final.dump
               ${PERI_RUNS}/${route}/final.dump)
     set_tests_properties(laminate_${route}_equals_builtin PROPERTIES
       FIXTURES_REQUIRED "laminate_builtin;laminate_${route}")
+    set(_needs laminate_folders)
+    if(route STREQUAL "standalone")
+      list(APPEND _needs standalone_plugin)
+    endif()
     set_tests_properties(laminate_${route}_run PROPERTIES FIXTURES_SETUP laminate_${route}
-      FIXTURES_REQUIRED laminate_folders PASS_REGULAR_EXPRESSION "Total wall time"
+      FIXTURES_REQUIRED "${_needs}" PASS_REGULAR_EXPRESSION "Total wall time"
       FAIL_REGULAR_EXPRESSION "ERROR|WARNING")
   endforeach()
 endif()
 add_test(NAME laminate_folders COMMAND ${CMAKE_COMMAND} -E make_directory ${PERI_RUNS}/builtin
-  ${PERI_RUNS}/plugin ${PERI_RUNS}/autoload)
+  ${PERI_RUNS}/plugin ${PERI_RUNS}/autoload ${PERI_RUNS}/standalone)
 set_tests_properties(laminate_folders PROPERTIES FIXTURES_SETUP laminate_folders)
 set_tests_properties(laminate_builtin_run PROPERTIES FIXTURES_SETUP laminate_builtin
   FIXTURES_REQUIRED laminate_folders PASS_REGULAR_EXPRESSION "Total wall time"

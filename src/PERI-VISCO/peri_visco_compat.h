@@ -97,7 +97,10 @@ namespace PeriVisco {
   // compute dilatation/atom takes any peri pair style's dilatation through Pair::extract("theta")
   // in 4 Feb 2025 and 4 Jul 2026; 29 Sep 2021 casts to LAMMPS's own classes by name (the
   // releases between are taken with the 2022 API change, not checked one by one)
-  constexpr bool compute_dilatation_reads_extract() { return PERI_VISCO_NEW_API; }
+  constexpr bool compute_dilatation_reads_extract()
+  {
+    return PERI_VISCO_NEW_API;
+  }
 
   // an occasional full neighbor list for a fix (built on demand with neighbor->build_one)
   template <class Requestor>
@@ -128,7 +131,7 @@ namespace PeriVisco {
 
   // the closest periodic image of a separation; file and line name the caller in the error that
   // newer LAMMPS raises when the separation spans several box lengths
-  inline void minimum_image(const Domain *domain, const std::string &file, int line, double &dx,
+  inline void minimum_image(Domain *domain, const std::string &file, int line, double &dx,
                             double &dy, double &dz)
   {
 #if PERI_VISCO_MINIMUM_IMAGE_FLERR
@@ -162,9 +165,10 @@ namespace PeriVisco {
   // 29 Sep 2021 writes it unflushed and throws, and its main() calls MPI_Abort, which drops
   // what stdio still buffers (all of it when the output goes to a file); newer ones flush first.
   // The error is raised by LAMMPS as always; this only flushes on its way out.
+  // (not [[noreturn]]: the Error::one of 29 Sep 2021 with arguments is not declared so)
   template <typename... Args>
-  [[noreturn]] void error_one(LAMMPS *lmp, const std::string &file, int line,
-                              const std::string &format, Args &&...args)
+  void error_one(LAMMPS *lmp, const std::string &file, int line, const std::string &format,
+                 Args &&...args)
   {
     try {
       lmp->error->one(file, line, format, args...);
