@@ -13,8 +13,9 @@ using namespace PeriTesting;
 
 namespace {
 
-// compute reduce of a local compute: LAMMPS 28 Mar 2023 added 'inputs local' and later ones need
-// it (the reduced values default to per-atom ones); 29 Sep 2021 knows no such keyword
+// compute reduce of a local compute: LAMMPS 4 Feb 2025 and 4 Jul 2026 need 'inputs local' (their
+// reduced values are per-atom ones by default), 29 Sep 2021 knows no such keyword; the 2023
+// feature release that added it is taken as the line (not checked one by one)
 #if LAMMPS_VERSION_NUMBER >= 20230328
 #define COMPUTE_REDUCE_LOCAL " inputs local"
 #else

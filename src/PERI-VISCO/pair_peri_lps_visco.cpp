@@ -786,8 +786,8 @@ void PairPeriLPSVisco::init_style()
   if (!PeriVisco::compute_dilatation_reads_extract() &&
       PeriVisco::find_compute_by_style(lmp, "^dilatation/atom$"))
     error->all(FLERR, "Pair style {}: compute dilatation/atom of this LAMMPS ({}) reads only "
-               "LAMMPS's own peri styles; use LAMMPS 2022 or newer for it", force->pair_style,
-               lmp->version);
+               "LAMMPS's own peri styles; use LAMMPS 4 Feb 2025 or newer for it",
+               force->pair_style, lmp->version);
 
   // the bond family: created on first init, found again after a restart or a re-init
   if (fix_family_id == nullptr) fix_family_id = utils::strdup(FAMILY_FIX_ID);
