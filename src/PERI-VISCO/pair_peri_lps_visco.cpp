@@ -2045,6 +2045,36 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
    end's half as there
 ------------------------------------------------------------------------- */
 
+/* ----------------------------------------------------------------------
+   the virial of one bond, both halves: what Pair::ev_tally(i, i, nlocal, 0, 0, 0, fpair_i, del)
+   and ev_tally(j, j, ...) would add (fpair_j 0 for a ghost j, whose owner tallies its half),
+   as del x del (fpair_i + fpair_j) into the particle's partial sums, and each half to the
+   per-atom sums as ev_tally does. The bond loop tallies every bond so on the steps with a
+   virial, which LAMMPS 2026 asks for on every step of a run whose fix indent follows a
+   variable (its Modify::addstep_compute() adds the step to every compute that depends on
+   time, the thermo's pressure and energy among them): a sum per particle, added to the global
+   one once, keeps the loop from waiting on a chain of adds through every bond. The global
+   virial differs from ev_tally's order of sums in its last digits.
+------------------------------------------------------------------------- */
+
+inline void PairPeriLPSVisco::tally_bond_virial(double *_noalias sum, int i, int j,
+                                                double fpair_i, double fpair_j, double delx,
+                                                double dely, double delz)
+{
+  const double d[6] = {delx * delx, dely * dely, delz * delz, delx * dely, delx * delz,
+                       dely * delz};
+  const double fpair = fpair_i + fpair_j;
+  for (int k = 0; k < 6; k++) sum[k] += d[k] * fpair;
+  if (vflag_atom) {
+    // ev_tally's per-atom halves: 0.5 v twice to each end
+    for (int pass = 0; pass < 2; pass++)
+      for (int k = 0; k < 6; k++) vatom[i][k] += 0.5 * (d[k] * fpair_i);
+    if (fpair_j != 0.0)
+      for (int pass = 0; pass < 2; pass++)
+        for (int k = 0; k < 6; k++) vatom[j][k] += 0.5 * (d[k] * fpair_j);
+  }
+}
+
 template <int VISCO, int EVFLAG>
 PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi,
                                                                     double *f_beyond)
@@ -2088,6 +2118,15 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   // set by compute_dilatation() for this force call
   const bool advance = VISCO && history_advances;
   double dissipated = 0.0;
+  // the global energy and virial summed in copies of their own (the members would be loaded
+  // and stored at each bond), in the order the members would get them; where computes take the
+  // pair tally callbacks (the compute .../tally styles), the calls themselves
+  const bool callbacks = EVFLAG && num_tally_compute > 0;
+  double energy_sum = 0.0, virial_sum[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  if (EVFLAG) {
+    energy_sum = eng_vdwl;
+    for (int k = 0; k < 6; k++) virial_sum[k] = virial[k];
+  }
 
   for (int i = ilo; i < ihi; i++) {
     if (start[i] == start[i + 1]) continue;
@@ -2099,6 +2138,9 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
     // for a bond of i this step; energy and virial are tallied with them
     const bool near_limit_i = EVFLAG || near_limit[i];
     double fx = 0.0, fy = 0.0, fz = 0.0, energy_i = 0.0, dissipated_i = 0.0;
+    // the virial of i's bonds (both halves) and the energy of their local partners' halves,
+    // added to the global sums after them
+    double virial_i[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, energy_partners = 0.0;
     const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
     // the bonds of i with history come first in its list (refresh_bond_cache): bond
     // start[i] + k has history first_history[i] + k
@@ -2165,9 +2207,14 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       double f_i = s * weight[b];
       double f_j = s * weight_j;
       double e_bond = e;
-      if (near_limit_i) {
+      // with the energy and virial tallied (EVFLAG) every particle takes this loop, but only
+      // those that the dilatation pass found near a threshold or in contact need the tests;
+      // the others' extension is the list's (the same bits as from r, but for a viscoelastic
+      // bond's, which may hold e - fold eb)
+      const bool tests_i = near_limit[i] != 0;
+      if (tests_i || (EVFLAG && VISCO && with_history_b)) {
         // the deformed length and extension as the dilatation pass computed them (the same
-        // bits; the list's extension of a viscoelastic bond may hold e - fold eb)
+        // bits)
         const double r = sqrt(delx * delx + dely * dely + delz * delz);
         e_bond = bond_extension(r, bond0);
         if (r < contact_max && r < 0.9 * bond0) {
@@ -2178,8 +2225,26 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
           const double c = contact_coefficient(itype, partner_type[b], r, bond0, energy);
           f_i += c * vfrac[j];
           f_j += c * vfrac[i];
-          if (EVFLAG && eflag_either)
-            ev_tally(i, j, nlocal, 0, energy * vfrac[j], 0.0, 0.0, delx, dely, delz);
+          if (EVFLAG && eflag_either) {
+            const double pair_energy = energy * vfrac[j];
+            if (callbacks) {
+              eng_vdwl = energy_sum;
+              ev_tally(i, j, nlocal, 0, pair_energy, 0.0, 0.0, delx, dely, delz);
+              energy_sum = eng_vdwl;
+            } else {
+              // ev_tally's sums of it (a zero virial changes none)
+              const double half_energy = 0.5 * pair_energy;
+              if (eflag_global) {
+                energy_sum += half_energy;
+                if (local_j) energy_sum += half_energy;
+              }
+              if (eflag_atom) {
+                const double atom_half = 0.5 * (pair_energy + 0.0);
+                eatom[i] += atom_half;
+                if (local_j) eatom[j] += atom_half;
+              }
+            }
+          }
         }
       }
       fx += delx * f_i;
@@ -2196,9 +2261,14 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       // its threshold (or in contact) this step
       if (!near_limit_i) continue;
       if (EVFLAG && vflag_either) {
-        ev_tally(i, i, nlocal, 0, 0.0, 0.0, 0.5 * f_i * vfrac[i], delx, dely, delz);
-        if (local_j)
-          ev_tally(j, j, nlocal, 0, 0.0, 0.0, 0.5 * f_j * vfrac[j], delx, dely, delz);
+        if (callbacks) {
+          ev_tally(i, i, nlocal, 0, 0.0, 0.0, 0.5 * f_i * vfrac[i], delx, dely, delz);
+          if (local_j)
+            ev_tally(j, j, nlocal, 0, 0.0, 0.0, 0.5 * f_j * vfrac[j], delx, dely, delz);
+        } else {
+          tally_bond_virial(virial_i, i, j, 0.5 * f_i * vfrac[i],
+                            local_j ? 0.5 * f_j * vfrac[j] : 0.0, delx, dely, delz);
+        }
       }
       if (slot[b] < 0) continue;
       const int jtype = partner_type[b];
@@ -2217,10 +2287,13 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
         energy_i += 7.5 * ci[INV_M] * w_i * weight[b];
         if (local_j) {
           const double energy_j = 7.5 * cj[INV_M] * w_j * weight_j;
-          if (eflag_global) eng_vdwl += energy_j;
+          // summed over i's bonds, added to the global sum after them
+          if (eflag_global) energy_partners += energy_j;
           if (eflag_atom) eatom[j] += energy_j;
         }
       }
+      // (no bond of a particle away from its thresholds can break this step)
+      if (!tests_i) continue;
       const int broken = failure_i[jtype].check(e_bond, bond0);
       if (broken) {
         // rare, and it writes both ends' family records
@@ -2235,9 +2308,16 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
     fp[3 * i + 2] += fz;
     dissipated += dissipated_i;
     if (EVFLAG && eflag_either) {
-      if (eflag_global) eng_vdwl += energy_i;
+      if (eflag_global) energy_sum += energy_i + energy_partners;
       if (eflag_atom) eatom[i] += energy_i;
     }
+    if (EVFLAG && vflag_global && !callbacks)
+      for (int k = 0; k < 6; k++) virial_sum[k] += virial_i[k];
+  }
+  if (EVFLAG) {
+    eng_vdwl = energy_sum;
+    if (!callbacks)
+      for (int k = 0; k < 6; k++) virial[k] = virial_sum[k];
   }
   return dissipated;
 }
