@@ -1401,9 +1401,7 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
     compute_contact_unbonded(0, nlocal, 0, nall, nullptr, eflag);
     double dissipated;
     if (!ev) dissipated = pair_bond_steps(visco_steps, 0, nlocal, nullptr);
-    else if (visco == 1) dissipated = compute_pair_bonds<1, 1>(0, nlocal, nullptr);
-    else if (visco == 2) dissipated = compute_pair_bonds<2, 1>(0, nlocal, nullptr);
-    else dissipated = compute_pair_bonds<0, 1>(0, nlocal, nullptr);
+    else dissipated = pair_bond_steps_tallied(visco);
     if (tally_dissipation) energy_dissipated += dissipated;
     return;
   }
@@ -2046,33 +2044,21 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
 ------------------------------------------------------------------------- */
 
 /* ----------------------------------------------------------------------
-   the virial of one bond, both halves: what Pair::ev_tally(i, i, nlocal, 0, 0, 0, fpair_i, del)
-   and ev_tally(j, j, ...) would add (fpair_j 0 for a ghost j, whose owner tallies its half),
-   as del x del (fpair_i + fpair_j) into the particle's partial sums, and each half to the
-   per-atom sums as ev_tally does. The bond loop tallies every bond so on the steps with a
-   virial, which LAMMPS 2026 asks for on every step of a run whose fix indent follows a
-   variable (its Modify::addstep_compute() adds the step to every compute that depends on
-   time, the thermo's pressure and energy among them): a sum per particle, added to the global
-   one once, keeps the loop from waiting on a chain of adds through every bond. The global
-   virial differs from ev_tally's order of sums in its last digits.
+   the per-atom virial of one bond's halves, as Pair::ev_tally(i, i, nlocal, 0, 0, 0, fpair_i,
+   del) and ev_tally(j, j, ...) add it (0.5 v twice to each end; fpair_j 0 for a ghost j, whose
+   owner tallies its half). The global virial is summed in the bond loop itself.
 ------------------------------------------------------------------------- */
 
-inline void PairPeriLPSVisco::tally_bond_virial(double *_noalias sum, int i, int j,
-                                                double fpair_i, double fpair_j, double delx,
-                                                double dely, double delz)
+void PairPeriLPSVisco::tally_bond_virial_atom(int i, int j, double fpair_i, double fpair_j,
+                                              double delx, double dely, double delz)
 {
   const double d[6] = {delx * delx, dely * dely, delz * delz, delx * dely, delx * delz,
                        dely * delz};
-  const double fpair = fpair_i + fpair_j;
-  for (int k = 0; k < 6; k++) sum[k] += d[k] * fpair;
-  if (vflag_atom) {
-    // ev_tally's per-atom halves: 0.5 v twice to each end
+  for (int pass = 0; pass < 2; pass++)
+    for (int k = 0; k < 6; k++) vatom[i][k] += 0.5 * (d[k] * fpair_i);
+  if (fpair_j != 0.0)
     for (int pass = 0; pass < 2; pass++)
-      for (int k = 0; k < 6; k++) vatom[i][k] += 0.5 * (d[k] * fpair_i);
-    if (fpair_j != 0.0)
-      for (int pass = 0; pass < 2; pass++)
-        for (int k = 0; k < 6; k++) vatom[j][k] += 0.5 * (d[k] * fpair_j);
-  }
+      for (int k = 0; k < 6; k++) vatom[j][k] += 0.5 * (d[k] * fpair_j);
 }
 
 template <int VISCO, int EVFLAG>
@@ -2140,7 +2126,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
     double fx = 0.0, fy = 0.0, fz = 0.0, energy_i = 0.0, dissipated_i = 0.0;
     // the virial of i's bonds (both halves) and the energy of their local partners' halves,
     // added to the global sums after them
-    double virial_i[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, energy_partners = 0.0;
+    double virial_xx = 0.0, virial_yy = 0.0, virial_zz = 0.0, virial_xy = 0.0,
+           virial_xz = 0.0, virial_yz = 0.0, energy_partners = 0.0;
     const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
     // the bonds of i with history come first in its list (refresh_bond_cache): bond
     // start[i] + k has history first_history[i] + k
@@ -2266,8 +2253,18 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
           if (local_j)
             ev_tally(j, j, nlocal, 0, 0.0, 0.0, 0.5 * f_j * vfrac[j], delx, dely, delz);
         } else {
-          tally_bond_virial(virial_i, i, j, 0.5 * f_i * vfrac[i],
-                            local_j ? 0.5 * f_j * vfrac[j] : 0.0, delx, dely, delz);
+          // the bond's virial, both halves (ev_tally(i, i, ...) and (j, j, ...): 0.5 v twice
+          // each) in i's partial sums
+          const double fpair_i = 0.5 * f_i * vfrac[i];
+          const double fpair_j = local_j ? 0.5 * f_j * vfrac[j] : 0.0;
+          const double fpair = fpair_i + fpair_j;
+          virial_xx += delx * delx * fpair;
+          virial_yy += dely * dely * fpair;
+          virial_zz += delz * delz * fpair;
+          virial_xy += delx * dely * fpair;
+          virial_xz += delx * delz * fpair;
+          virial_yz += dely * delz * fpair;
+          if (vflag_atom) tally_bond_virial_atom(i, j, fpair_i, fpair_j, delx, dely, delz);
         }
       }
       if (slot[b] < 0) continue;
@@ -2311,8 +2308,14 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       if (eflag_global) energy_sum += energy_i + energy_partners;
       if (eflag_atom) eatom[i] += energy_i;
     }
-    if (EVFLAG && vflag_global && !callbacks)
-      for (int k = 0; k < 6; k++) virial_sum[k] += virial_i[k];
+    if (EVFLAG && vflag_global && !callbacks) {
+      virial_sum[0] += virial_xx;
+      virial_sum[1] += virial_yy;
+      virial_sum[2] += virial_zz;
+      virial_sum[3] += virial_xy;
+      virial_sum[4] += virial_xz;
+      virial_sum[5] += virial_yz;
+    }
   }
   if (EVFLAG) {
     eng_vdwl = energy_sum;
@@ -2331,6 +2334,16 @@ PERI_VISCO_SIMD_CLONES double PairPeriLPSVisco::pair_bond_steps(int visco, int i
   if (visco == 1) return compute_pair_bonds<1, 0>(ilo, ihi, f_beyond);
   if (visco == 2) return compute_pair_bonds<2, 0>(ilo, ihi, f_beyond);
   return compute_pair_bonds<0, 0>(ilo, ihi, f_beyond);
+}
+
+// the steps with energy or virial (serial), compiled for each ISA the same way: the general
+// loop with its tallies keeps more of its values in AVX-512's registers
+PERI_VISCO_SIMD_CLONES double PairPeriLPSVisco::pair_bond_steps_tallied(int visco)
+{
+  const int nlocal = atom->nlocal;
+  if (visco == 1) return compute_pair_bonds<1, 1>(0, nlocal, nullptr);
+  if (visco == 2) return compute_pair_bonds<2, 1>(0, nlocal, nullptr);
+  return compute_pair_bonds<0, 1>(0, nlocal, nullptr);
 }
 
 /* ----------------------------------------------------------------------

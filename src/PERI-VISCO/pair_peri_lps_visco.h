@@ -233,11 +233,11 @@ class PairPeriLPSVisco : public Pair {
   void compute_dilatation(int threads);
   template <int VISCO, int EFLAG> void compute_directed_bonds();
   template <int VISCO, int EVFLAG> double compute_pair_bonds(int ilo, int ihi, double *f_beyond);
-  // the virial of a bond's two halves (ev_tally(i, i, ...) and (j, j, ...)) into the bond loop's
-  // partial sums of particle i, and to the per-atom sums
-  inline void tally_bond_virial(double *sum, int i, int j, double fpair_i, double fpair_j,
-                                double delx, double dely, double delz);
+  // the per-atom virial of a bond's two halves, as ev_tally(i, i, ...) and (j, j, ...) add it
+  void tally_bond_virial_atom(int i, int j, double fpair_i, double fpair_j, double delx,
+                              double dely, double delz);
   double pair_bond_steps(int visco, int ilo, int ihi, double *f_beyond);
+  double pair_bond_steps_tallied(int visco);
   void find_partner_slots();
   void report_materials();
   void report_stable_timestep();
