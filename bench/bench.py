@@ -381,6 +381,23 @@ def full_plate_section():
                    "these.\n")
 
 
+# LAMMPS 2026's Modify::addstep_compute() gives every time-dependent compute the steps that a fix
+# with variable arguments asks for: the cylinder's and the block's fix indent (its centre a
+# variable) then has energy and virial tallied on every step, for every style
+tally_note = ""
+if lammps_release.endswith("2026"):
+    tally_note = (
+        f"With LAMMPS {lammps_release} the cylinder and the block tally energy and virial on "
+        "every step, for LAMMPS's styles and ours alike: their fix indent follows a variable, "
+        "it asks Modify::addstep_compute() for each next step, and in this release that step "
+        "goes to every time-dependent compute, the thermo's pressure and energy among them "
+        "(4 Feb 2025 and 29 Sep 2021 gave it only to computes already invoked, so their runs "
+        "tally on the thermo steps alone). LAMMPS's own styles compute their energy terms "
+        "anyway; ours take the "
+        "general bond loop with its tallies on those steps, about 1.7 times an untallied step "
+        "(doc/pair_peri_lps_tc.rst). The beam (fix peri/impactor, no variables) is not "
+        "affected.\n\n")
+
 doc = os.path.join(top, "doc", "performance.md")
 with open(doc, "w") as fp:
     fp.write(
@@ -398,7 +415,7 @@ with open(doc, "w") as fp:
         f"the yardstick of this run, {cyl['peri/lps']['loop']:.1f} s). "
         "OMP_NUM_THREADS=1 unless stated. Bytes per "
         "bond: the largest resident set of the whole process (atoms, lists, LAMMPS) over the "
-        "bonds.\n\n"
+        "bonds.\n\n" + tally_note +
         f"## LAMMPS's examples/peri cylinder\n\n3487 particles, {nbonds:,} bonds, {steps} steps "
         "with the indenter, one core unless stated.\n\n" + cyl_table +
         "\n\nSame physics on both sides: critical stretch 5e-4 in tension only (LAMMPS "
