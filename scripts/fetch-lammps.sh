@@ -76,7 +76,7 @@ apt=(apt-get -o "Dir::Etc::sourcelist=$state/$suite.list" -o Dir::Etc::sourcepar
      -o "Dir::State::Lists=$state/lists-$suite" -o "Dir::Cache=$state/cache")
 mkdir -p "$state/lists-$suite/partial" "$state/cache/archives/partial"
 
-orig() { ls "$download"/lammps_*.orig.tar.* 2>/dev/null | head -1; }
+orig() { ls "$download"/lammps_*.orig.tar.* 2>/dev/null | head -1 || true; }
 if [ -z "$(orig)" ]; then
   echo "fetch-lammps.sh: downloading Debian $suite's LAMMPS source package into $download" >&2
   "${apt[@]}" update >&2

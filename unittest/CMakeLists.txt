@@ -138,7 +138,8 @@ set_tests_properties(laminate_builtin_run PROPERTIES FIXTURES_SETUP laminate_bui
 
 # ---- LAMMPS's own PERI tests with our styles registered ------------------------------------
 # (LAMMPS 2026 ships unittest/force-styles/test_pair_peri.cpp: peri/pmb, peri/lps, peri/ves,
-# peri/eps, their /omp variants); built against the lammps library of this project
+# peri/eps, their /omp variants); built against the lammps library of this project, the one
+# whose lmp lists our styles (lmp_lists_styles)
 set(_lammps_peri_test ${LAMMPS_TREE}/unittest/force-styles/test_pair_peri.cpp)
 if(EXISTS ${_lammps_peri_test})
   add_executable(lammps_test_pair_peri ${_lammps_peri_test})
@@ -149,10 +150,6 @@ if(EXISTS ${_lammps_peri_test})
   add_dependencies(peri-visco-tests lammps_test_pair_peri)
   add_test(NAME lammps_peri_tests COMMAND lammps_test_pair_peri)
   set_tests_properties(lammps_peri_tests PROPERTIES ENVIRONMENT "${PERI_MPI_ENV}")
-  # our styles are in the library the stock ones were tested in
-  add_test(NAME lammps_peri_tests_with_ours COMMAND $<TARGET_FILE:lmp> -h)
-  set_tests_properties(lammps_peri_tests_with_ours PROPERTIES
-    PASS_REGULAR_EXPRESSION "peri/lps-visco.*peri/pmb|peri/pmb.*peri/lps-visco")
 endif()
 
 # ---- an unstable run stops with our message, in the screen file and the log -----------------
