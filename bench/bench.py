@@ -363,13 +363,15 @@ def full_plate_section():
             f"{f['bonds']:,} bonds; the paper's 0.5 ms (6250 steps) run through, or a few "
             "hundred steps of it measured and the rest extrapolated (the steps column says "
             "which). Not rerun by this script (6.5 GB; the whole run 36 minutes).\n\n"
-            "| run | measured | steps | s per step | ns per bond-step and core | set-up s | "
-            "0.5 ms takes | largest resident set |\n|---|---|---|---|---|---|---|---|\n")
+            "| run | measured | LAMMPS | steps | s per step | ns per bond-step and core | set-up s | "
+            "0.5 ms takes | largest resident set |\n|---|---|---|---|---|---|---|---|---|\n")
     for f in rows:
         threads = f.get("threads", 1)
         ns = f["seconds_per_step"] / f["bonds"] * 1e9 * f["np"] * threads
         how = f"{f['np']} rank(s) x {threads} thread(s)"
-        text += (f"| {how} | {f.get('date', 'earlier')} | {f['steps_run']} | "
+        # the measurements stored before the LAMMPS release was recorded were all made with 2021
+        text += (f"| {how} | {f.get('date', 'earlier')} | {f.get('lammps', '29 Sep 2021')} | "
+                 f"{f['steps_run']} | "
                  f"{f['seconds_per_step']:.3f} | {ns:.1f} | {f['setup_s']:.0f} | "
                  f"**{f['estimated_run_s'] / 3600:.2f} h**"
                  f"{'' if f['steps_run'] >= 6250 else ' (extrapolated)'} | "
