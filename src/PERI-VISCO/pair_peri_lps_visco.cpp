@@ -2123,6 +2123,10 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
     // the bond loop's failure and contact tests where the dilatation pass found them needed
     // for a bond of i this step; energy and virial are tallied with them
     const bool near_limit_i = EVFLAG || near_limit[i];
+    // with the energy and virial tallied (EVFLAG) every particle takes the loop below, but only
+    // those that the dilatation pass found near a threshold or in contact need its tests
+    // (r, contact, failure)
+    const bool tests_i = near_limit[i] != 0;
     double fx = 0.0, fy = 0.0, fz = 0.0, energy_i = 0.0, dissipated_i = 0.0;
     // the virial of i's bonds (both halves) and the energy of their local partners' halves,
     // added to the global sums after them
@@ -2194,11 +2198,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       double f_i = s * weight[b];
       double f_j = s * weight_j;
       double e_bond = e;
-      // with the energy and virial tallied (EVFLAG) every particle takes this loop, but only
-      // those that the dilatation pass found near a threshold or in contact need the tests;
       // the others' extension is the list's (the same bits as from r, but for a viscoelastic
       // bond's, which may hold e - fold eb)
-      const bool tests_i = near_limit[i] != 0;
       if (tests_i || (EVFLAG && VISCO && with_history_b)) {
         // the deformed length and extension as the dilatation pass computed them (the same
         // bits)
