@@ -53,24 +53,37 @@ std::string lps_tc_coeff(double s0t, double s0c = 0.0)
 }    // namespace
 
 // LAMMPS's peri/lps with alpha = 0 is the same model with a tension-only critical stretch:
-// same input, same steps, same forces, positions and broken bonds (to round-off).
+// same input, same steps, same forces, positions and broken bonds (to round-off), and the same
+// pressure. Its energy counts half of the deviatoric part (see the doc page); ours, summed per
+// particle from the dilatation pass's sums, equals the per-bond sum of kernel generic
 TEST(PairPeriLPSTC, AgreesWithLammpsPeriLPS)
 {
   const double s0 = 2.0e-3;
-  Instance ours, lammps;
-  ours.commands(pulled_bar(lps_tc_coeff(s0)));
+  const std::string tallies = "compute pea all pe/atom\nthermo_style custom step pe press\n";
+  Instance ours, lammps, generic;
+  ours.commands(pulled_bar(lps_tc_coeff(s0)) + tallies);
+  generic.commands(generic_kernel(pulled_bar(lps_tc_coeff(s0)) + tallies));
   lammps.commands_lammps_peri(
       pulled_bar(fmt::format("pair_style peri/lps\npair_coeff * * {} {} {} {} 0.0\n", K_GLASS,
-                             G_GLASS, HORIZON, s0)));
+                             G_GLASS, HORIZON, s0)) + tallies);
   for (int stage = 0; stage < 3; stage++) {
     ours.command("run 100");
     lammps.command("run 100");
+    generic.command("run 100");
     auto x_ours = ours.gather("x", 3), x_lammps = lammps.gather("x", 3);
     auto f_ours = ours.gather("f", 3), f_lammps = lammps.gather("f", 3);
     auto d_ours = ours.gather("c_d", 1), d_lammps = lammps.gather("c_d", 1);
     EXPECT_LT(max_abs_diff(x_ours, x_lammps), 1.0e-13 * LC) << "after " << (stage + 1) * 100;
     EXPECT_LT(max_abs_diff(f_ours, f_lammps), 1.0e-10 * max_abs(f_lammps));
     EXPECT_LT(max_abs_diff(d_ours, d_lammps), 1.0e-14);
+    EXPECT_NEAR(ours.equal("press"), lammps.equal("press"),
+                1.0e-9 * std::fabs(lammps.equal("press")));
+    auto e_ours = ours.gather("c_pea", 1), e_generic = generic.gather("c_pea", 1);
+    EXPECT_GT(max_abs(e_generic), 0.0);
+    EXPECT_LT(max_abs_diff(e_ours, e_generic), 1.0e-9 * max_abs(e_generic));
+    EXPECT_NEAR(ours.equal("pe"), generic.equal("pe"), 1.0e-10 * std::fabs(generic.equal("pe")));
+    // LAMMPS's energy lies between our volumetric part and our whole energy
+    EXPECT_LT(lammps.equal("pe"), ours.equal("pe"));
   }
   // the test means something only if bonds did break
   auto d = ours.gather("c_d", 1);
@@ -322,6 +335,7 @@ TEST(PairPeriLPSTC, RankCountIndependent)
       "neighbor 1.0e-4 bin\n"
       "neigh_modify every 1 delay 0 check yes\n"
       "velocity all set 100.0 0 0 sum yes units box\n"
+      "thermo_style custom step pe press\n"
       "run 300\n";
   for (const bool generic : {true, false}) {
     const std::string d = generic ? generic_kernel(deck) : deck;
@@ -329,6 +343,7 @@ TEST(PairPeriLPSTC, RankCountIndependent)
     world.commands(d);
     auto x_world = world.gather_by_position("x", 3);
     auto d_world = world.gather_by_position("c_d", 1);
+    const double pe_world = world.equal("pe"), press_world = world.equal("press");
 
     on_serial_instance([&](Instance &serial) {
       serial.commands(d);
@@ -343,6 +358,10 @@ TEST(PairPeriLPSTC, RankCountIndependent)
         EXPECT_LT(max_abs_diff(x_world, x_serial), 1.0e-12 * LC) << world_size() << " ranks";
       }
       EXPECT_EQ(max_abs_diff(d_world, d_serial), 0.0) << world_size() << " ranks";
+      // the energy and pressure of the last step (the pair kernel's energy from per-particle
+      // sums, with partners on other ranks)
+      EXPECT_NEAR(pe_world, serial.equal("pe"), 1.0e-10 * std::fabs(pe_world));
+      EXPECT_NEAR(press_world, serial.equal("press"), 1.0e-9 * std::fabs(press_world));
     });
   }
 }

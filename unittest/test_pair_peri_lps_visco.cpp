@@ -637,11 +637,13 @@ TEST(Laminated, PairKernelEqualsGenericKernel)
                  "fix 1 all nve\n"
                  "compute d all damage/atom\n"
                  "compute p all pair " + style + "\n"
-                 "thermo_style custom step c_p[4]\n"
+                 "compute pea all pe/atom\n"
+                 "thermo_style custom step c_p[4] pe press\n"
                  "thermo 50\n" +
                  pulled_apart());
     return std::make_tuple(lmp.gather_by_position("x", 3), lmp.gather_by_position("c_d", 1),
-                           lmp.equal("c_p[4]"));
+                           lmp.equal("c_p[4]"), lmp.gather_by_position("c_pea", 1),
+                           lmp.equal("pe"), lmp.equal("press"));
   };
   for (const std::string &volumes :
        {std::string(), fmt::format("set type 2 volume {:.17g}\n", 0.8 * LC * LC * LC)}) {
@@ -658,6 +660,13 @@ TEST(Laminated, PairKernelEqualsGenericKernel)
     const double dissipated = std::get<2>(fast);
     EXPECT_GT(dissipated, 0.0);
     EXPECT_NEAR(dissipated, std::get<2>(generic), 1.0e-10 * dissipated);
+    // the strain energy, per particle and in all: from the dilatation pass's sums of the split
+    // and elastic bonds (fast) and per bond half (generic); the pressure
+    const auto &energy = std::get<3>(fast);
+    EXPECT_GT(max_abs(energy), 0.0);
+    EXPECT_LT(max_abs_diff(energy, std::get<3>(generic)), 1.0e-9 * max_abs(energy));
+    EXPECT_NEAR(std::get<4>(fast), std::get<4>(generic), 1.0e-10 * std::fabs(std::get<4>(fast)));
+    EXPECT_NEAR(std::get<5>(fast), std::get<5>(generic), 1.0e-9 * std::fabs(std::get<5>(fast)));
 
     // the /omp style on 3 threads (shares of different sizes, bonds and contact across them,
     // the partners' dashpot sums beyond a thread's share)

@@ -187,8 +187,14 @@ PERI_VISCO_SIMD_CLONES static int lengths_and_terms_history_tallied(LENGTHS_AND_
 struct PartnerTerms {
   const int *partner;
   const double *weight, *weight_partner, *length0, *term, *dashpot_x, *dashpot_y;
+  // ENERGY: the bonds' e and d = e - eb (the first 'with_history'), for the partners' sums
+  // of PeriVisco::DeviatoricEnergySum (serial steps: every local partner is of this share)
+  const double *bond_e, *bond_d;
+  int with_history;
+  double *energy;
 };
 
+template <bool ENERGY>
 static PERI_VISCO_INLINE_BODY double partner_terms(const PartnerTerms &t, int count, int tallied,
                                                    int ihi, int nlocal, double sum,
                                                    double *_noalias dilatation,
@@ -212,6 +218,16 @@ static PERI_VISCO_INLINE_BODY double partner_terms(const PartnerTerms &t, int co
       if (k < tallied)
         add_dashpot(dashpot + DASHPOT_SUMS * j, weight_partner[k], length0[k], dashpot_x[k],
                     dashpot_y[k]);
+      if (ENERGY) {
+        double *_noalias energy_j = t.energy + DEVIATORIC_ENERGY_SUMS * j;
+        const double e = t.bond_e[k];
+        energy_j[ENERGY_E_E] += weight_partner[k] * (e * e);
+        if (k < t.with_history) {
+          const double d = t.bond_d[k];
+          energy_j[ENERGY_D_D] += weight_partner[k] * (d * d);
+          energy_j[ENERGY_R0_D] += weight_partner[k] * (length0[k] * d);
+        }
+      }
     } else if (j < nlocal) {
       dilatation_other[j] += weight_partner[k] * term[k];
       if (k < tallied)
@@ -270,6 +286,9 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   particle_coef = bond_end_coef = nullptr;
   dashpot_coef = nullptr;
   dashpot_sum = nullptr;
+  deviatoric_energy_sum = nullptr;
+  energy_from_sums = false;
+  weight_r0_sq_current = false;
   split_history = false;
   history_advances = false;
   fold_back_extension = false;
@@ -315,6 +334,7 @@ PairPeriLPSVisco::~PairPeriLPSVisco()
   memory->destroy(bond_end_coef);
   memory->destroy(dashpot_coef);
   memory->destroy(dashpot_sum);
+  memory->destroy(deviatoric_energy_sum);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -920,12 +940,14 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
     memory->destroy(bond_end_coef);
     memory->destroy(dashpot_coef);
     memory->destroy(dashpot_sum);
+  memory->destroy(deviatoric_energy_sum);
     nmax = atom->nmax;
     memory->create(theta, nmax, "pair:theta");
     memory->create(particle_coef, nmax, PARTICLE_COEFFICIENTS, "pair:particle_coef");
     memory->create(bond_end_coef, nmax, BOND_END_COEFFICIENTS, "pair:bond_end_coef");
     memory->create(dashpot_coef, nmax, DASHPOT_COEFFICIENTS, "pair:dashpot_coef");
     memory->create(dashpot_sum, nmax, DASHPOT_SUMS, "pair:dashpot_sum");
+    memory->create(deviatoric_energy_sum, nmax, DEVIATORIC_ENERGY_SUMS, "pair:deviatoric_energy_sum");
   }
 
   // before the family exists (the setup of the first run), contact over the whole list
@@ -957,6 +979,9 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   // threads (the /omp styles) on steps without energy or virial, whose tallies are serial
   const int threads = (threads_wanted > 1 && !ev && !generic_kernel) ? threads_wanted : 1;
   partition_threads(threads);
+  // the pair list's deviatoric energy from per-particle sums (deviatoric_energy), but for the
+  // general series, whose halves' history advances in the bond loop
+  energy_from_sums = eflag_either && threads == 1 && (pair_history.empty() || pair_history_split);
   compute_dilatation(threads);
   PeriVisco::forward_comm(lmp, this);
   // after the dilatation pass: the bound needs 1 / m of both ends
@@ -1442,6 +1467,7 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
 void PairPeriLPSVisco::refresh_bond_cache()
 {
   store_bond_history();
+  weight_r0_sq_current = false;
   bond_cache_generation = fix_family->partner_local_generation;
   bonds_broken_in_lists = 0;
   broken_bonds_unhanded = false;
@@ -1559,6 +1585,29 @@ void PairPeriLPSVisco::load_bond_history()
     for_each_history_bond([&](int i, int b, int) { add_dashpot_weight_r0_sq(i, b, 1.0); });
   }
   find_partner_slots();
+}
+
+/* ----------------------------------------------------------------------
+   the sums of w r0^2 over each local particle's intact bonds of the pair list (both ends'
+   weights; PeriVisco::DeviatoricEnergySum): on the first step that tallies energy after the
+   lists were built, then kept by break_pair_bond(). Those of the bonds with the split history
+   are the dashpots' (dashpot_weight_r0_sq)
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::sum_weight_r0_sq()
+{
+  const BondList &l = pair_bonds;
+  const int nlocal = atom->nlocal;
+  const double *weight_partner = l.partner_weight();
+  weight_r0_sq.assign(nlocal, 0.0);
+  for (int i = 0; i < nlocal; i++)
+    for (int b = l.start[i]; b < l.start[i + 1]; b++) {
+      const double r0_sq = l.length0[b] * l.length0[b];
+      const int j = l.partner[b];
+      weight_r0_sq[i] += l.weight[b] * r0_sq;
+      if (j < nlocal) weight_r0_sq[j] += weight_partner[b] * r0_sq;
+    }
+  weight_r0_sq_current = true;
 }
 
 /* ----------------------------------------------------------------------
@@ -1708,6 +1757,7 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
   // operations in the same order as one loop
   double squared_length[TERM_CHUNK], term[TERM_CHUNK];
   double dashpot_x[TERM_CHUNK], dashpot_y[TERM_CHUNK];
+  double bond_e[TERM_CHUNK], bond_d[TERM_CHUNK];
   for (int i = ilo; i < ihi; i++) {
     const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
     const int itype = type[i];
@@ -1749,13 +1799,57 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
             failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
             extension + first + k, inverse_length + first + k, term + k, SplitHistoryChunk());
       }
+      if (energy_from_sums) {
+        // i's parts of its deviatoric energy (bond_e, bond_d for the partners'), SIMD loops
+        const double *_noalias e_list = extension + first;
+        const double *_noalias w = weight + first;
+        const double *_noalias r0 = length0 + first;
+        const double *_noalias eb = split ? history + first_history[i] + first - start[i] : nullptr;
+        double e_e = 0.0, d_d = 0.0, r0_d = 0.0;
+#if defined(_OPENMP)
+#pragma omp simd reduction(+ : e_e, d_d, r0_d)
+#endif
+        for (int k = 0; k < with_history; k++) {
+          // the list's e - fold eb of a bond with history, plus fold eb
+          const double e = e_list[k] + fold_i * eb[k], d = e - eb[k];
+          bond_e[k] = e;
+          bond_d[k] = d;
+          e_e += w[k] * (e * e);
+          d_d += w[k] * (d * d);
+          r0_d += w[k] * (r0[k] * d);
+        }
+#if defined(_OPENMP)
+#pragma omp simd reduction(+ : e_e)
+#endif
+        for (int k = with_history; k < last - first; k++) {
+          const double e = e_list[k];
+          bond_e[k] = e;
+          e_e += w[k] * (e * e);
+        }
+        double *energy_i = deviatoric_energy_sum[i];
+        energy_i[ENERGY_E_E] += e_e;
+        energy_i[ENERGY_D_D] += d_d;
+        energy_i[ENERGY_R0_D] += r0_d;
+      }
       // the partners' terms, and their sums of the dashpots' work (i's are summed in
-      // lengths_and_terms); a broken bond's weights are 0
-      const PartnerTerms partners = {partner_index + first, weight + first,
-                                     weight_partner + first, length0 + first,
-                                     term, dashpot_x, dashpot_y};
-      sum = partner_terms(partners, last - first, tally ? with_history : 0, ihi, nlocal, sum,
-                          dilatation, dilatation_other, dashpot, dashpot_other);
+      // lengths_and_terms) and of their deviatoric energy; a broken bond's weights are 0
+      const PartnerTerms partners = {partner_index + first,
+                                     weight + first,
+                                     weight_partner + first,
+                                     length0 + first,
+                                     term,
+                                     dashpot_x,
+                                     dashpot_y,
+                                     bond_e,
+                                     bond_d,
+                                     with_history,
+                                     energy_from_sums ? deviatoric_energy_sum[0] : nullptr};
+      if (energy_from_sums)
+        sum = partner_terms<true>(partners, last - first, tally ? with_history : 0, ihi, nlocal,
+                                  sum, dilatation, dilatation_other, dashpot, dashpot_other);
+      else
+        sum = partner_terms<false>(partners, last - first, tally ? with_history : 0, ihi, nlocal,
+                                   sum, dilatation, dilatation_other, dashpot, dashpot_other);
     }
     dilatation[i] += sum;
     near_limit[i] = (char) near_limit_i;
@@ -1789,6 +1883,9 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
   }
 
   // pairs: one length per bond, its term to both ends
+  if (energy_from_sums) {
+    std::fill(deviatoric_energy_sum[0], deviatoric_energy_sum[0] + DEVIATORIC_ENERGY_SUMS * nlocal, 0.0);
+  }
   if (threads == 1) {
     dilatation_pairs(0, nlocal, nullptr, nullptr);
   } else {
@@ -1815,6 +1912,18 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
         double *sum = dashpot_sum[0];
         for (int k = DASHPOT_SUMS * klo; k < DASHPOT_SUMS * khi; k++) sum[k] += other_sum[k];
       }
+    }
+  }
+
+  // the pair list's other parts of the deviatoric energy: theta's sum so far (the pair
+  // bonds'), and the sums of w r0^2
+  if (energy_from_sums) {
+    if (!weight_r0_sq_current) sum_weight_r0_sq();
+    for (int i = 0; i < nlocal; i++) {
+      double *energy_i = deviatoric_energy_sum[i];
+      energy_i[ENERGY_R0_E] = theta[i];
+      energy_i[ENERGY_R0_R0] = weight_r0_sq[i];
+      energy_i[ENERGY_R0_R0_BACK] = dashpot_weight_r0_sq.empty() ? 0.0 : dashpot_weight_r0_sq[i];
     }
   }
 
@@ -1964,6 +2073,12 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
   // a bond with the split history leaves its ends' sums of w r0^2 (the dashpots' work)
   if (!dashpot_weight_r0_sq.empty() && b - l.start[i] < history_first[i + 1] - history_first[i])
     add_dashpot_weight_r0_sq(i, b, -1.0);
+  if (weight_r0_sq_current) {
+    // and its ends' sums of w r0^2 of the deviatoric energy (the subtraction of what was added)
+    const double r0_sq = l.length0[b] * l.length0[b];
+    weight_r0_sq[i] -= l.weight[b] * r0_sq;
+    if (j < atom->nlocal) weight_r0_sq[j] -= l.partner_weight()[b] * r0_sq;
+  }
   l.slot[b] = -1 - l.slot[b];
   l.weight[b] = 0.0;
   if (!l.weight_partner.empty()) l.weight_partner[b] = 0.0;
@@ -1985,16 +2100,17 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
 
 struct QuietBonds {
   const int *partner;
-  const double *length0, *extension, *inverse_length, *weight, *weight_partner;
+  const double *length0, *extension, *inverse_length, *weight, *weight_partner, *vfrac;
 };
 
-template <bool BACK>
+template <bool BACK, bool VIRIAL = false>
 static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i, int b0, int b1,
                                                      const double *_noalias back_extension,
                                                      const double *_noalias end_coef,
                                                      const double *_noalias xp, int nlocal,
                                                      int ihi, double *_noalias fp,
-                                                     double *_noalias f_other, double *f_i)
+                                                     double *_noalias f_other, double *f_i,
+                                                     double *virial_i = nullptr)
 {
   const int *_noalias partner_index = l.partner;
   const double *_noalias length0 = l.length0;
@@ -2003,8 +2119,15 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
   const double *_noalias weight = l.weight;
   const double *_noalias weight_partner = l.weight_partner;
   const double *bi = end_coef + BOND_END_COEFFICIENTS * i;
+  const double *_noalias vfrac = l.vfrac;
   const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
   double fx = f_i[0], fy = f_i[1], fz = f_i[2];
+  double vxx = 0.0, vyy = 0.0, vzz = 0.0, vxy = 0.0, vxz = 0.0, vyz = 0.0;
+  if (VIRIAL) {
+    vxx = virial_i[0], vyy = virial_i[1], vzz = virial_i[2];
+    vxy = virial_i[3], vxz = virial_i[4], vyz = virial_i[5];
+  }
+  const double volume_i = VIRIAL ? vfrac[i] : 0.0;
   for (int b = b0; b < b1; b++) {
     const int j = partner_index[b];
     const double *bj = end_coef + BOND_END_COEFFICIENTS * j;
@@ -2027,10 +2150,26 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
       f_partner[1] -= dely * force_j;
       f_partner[2] -= delz * force_j;
     }
+    if (VIRIAL) {
+      // both halves' virial, as the general loop sums it (ev_tally(i, i, ...) and (j, j, ...))
+      const double fpair_i = 0.5 * force_i * volume_i;
+      const double fpair_j = j < nlocal ? 0.5 * force_j * vfrac[j] : 0.0;
+      const double fpair = fpair_i + fpair_j;
+      vxx += delx * delx * fpair;
+      vyy += dely * dely * fpair;
+      vzz += delz * delz * fpair;
+      vxy += delx * dely * fpair;
+      vxz += delx * delz * fpair;
+      vyz += dely * delz * fpair;
+    }
   }
   f_i[0] = fx;
   f_i[1] = fy;
   f_i[2] = fz;
+  if (VIRIAL) {
+    virial_i[0] = vxx, virial_i[1] = vyy, virial_i[2] = vzz;
+    virial_i[3] = vxy, virial_i[4] = vxz, virial_i[5] = vyz;
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -2096,8 +2235,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   // the history bonds' e is e - fold eb (lengths_and_terms); the failure test and the
   // energy take e from r. The split history's dashpots' work is summed by the dilatation pass
   const bool fold = VISCO == 1 && fold_back_extension;
-  const QuietBonds quiet = {partner_index,  length0, extension, inverse_length,
-                            weight, pair_bonds.partner_weight()};
+  const QuietBonds quiet = {partner_index, length0, extension, inverse_length,
+                            weight,        pair_bonds.partner_weight(), vfrac};
 
   const int per_bond = fix_family->history_per_bond;
   const int stride_half = per_bond / 2;
@@ -2108,6 +2247,12 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   // and stored at each bond), in the order the members would get them; where computes take the
   // pair tally callbacks (the compute .../tally styles), the calls themselves
   const bool callbacks = EVFLAG && num_tally_compute > 0;
+  // the deviatoric energy per bond for the general series only: the others' comes from the
+  // dilatation pass's sums (deviatoric_energy, with the volumetric one per particle)
+  const bool energy_per_bond = EVFLAG && eflag_either && VISCO == 2;
+  // with the energy and virial tallied, the particles away from their thresholds take the
+  // quiet loop with its virial, where no per-atom virial or tally callback is asked for
+  const bool quiet_tallied = EVFLAG && VISCO < 2 && !callbacks && !vflag_atom;
   double energy_sum = 0.0, virial_sum[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   if (EVFLAG) {
     energy_sum = eng_vdwl;
@@ -2122,11 +2267,11 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
     const TensionCompressionFailure *failure_i = failure[itype];
     // the bond loop's failure and contact tests where the dilatation pass found them needed
     // for a bond of i this step; energy and virial are tallied with them
-    const bool near_limit_i = EVFLAG || near_limit[i];
-    // with the energy and virial tallied (EVFLAG) every particle takes the loop below, but only
-    // those that the dilatation pass found near a threshold or in contact need its tests
-    // (r, contact, failure)
+    // with the energy and virial tallied (EVFLAG) and no quiet loop for them, every particle
+    // takes the loop below, but only those that the dilatation pass found near a threshold or
+    // in contact need its tests (r, contact, failure)
     const bool tests_i = near_limit[i] != 0;
+    const bool near_limit_i = tests_i || (EVFLAG && !quiet_tallied);
     double fx = 0.0, fy = 0.0, fz = 0.0, energy_i = 0.0, dissipated_i = 0.0;
     // the virial of i's bonds (both halves) and the energy of their local partners' halves,
     // added to the global sums after them
@@ -2143,14 +2288,26 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
 
     if (VISCO < 2 && !near_limit_i) {
       // the bonds with the split history's eb (first in i's list), then the others: one sum
-      // of i's force in bond order, as in the loop below
+      // of i's force in bond order, as in the loop below; the virial where it is tallied, in
+      // the loop's order
       const bool back = VISCO == 1 && !fold;
+      const int b_back = back ? history_end : start[i];
       double f_i[3] = {0.0, 0.0, 0.0};
-      if (back)
-        quiet_pair_forces<true>(quiet, i, start[i], history_end, history_i, end_coef, xp, nlocal,
-                                ihi, fp, f_other, f_i);
-      quiet_pair_forces<false>(quiet, i, back ? history_end : start[i], start[i + 1], nullptr,
-                               end_coef, xp, nlocal, ihi, fp, f_other, f_i);
+      if (EVFLAG && vflag_global) {
+        double v[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+        if (back)
+          quiet_pair_forces<true, true>(quiet, i, start[i], history_end, history_i, end_coef, xp,
+                                        nlocal, ihi, fp, f_other, f_i, v);
+        quiet_pair_forces<false, true>(quiet, i, b_back, start[i + 1], nullptr, end_coef, xp,
+                                       nlocal, ihi, fp, f_other, f_i, v);
+        for (int k = 0; k < 6; k++) virial_sum[k] += v[k];
+      } else {
+        if (back)
+          quiet_pair_forces<true>(quiet, i, start[i], history_end, history_i, end_coef, xp,
+                                  nlocal, ihi, fp, f_other, f_i);
+        quiet_pair_forces<false>(quiet, i, b_back, start[i + 1], nullptr, end_coef, xp, nlocal,
+                                 ihi, fp, f_other, f_i);
+      }
       fp[3 * i] += f_i[0];
       fp[3 * i + 1] += f_i[1];
       fp[3 * i + 2] += f_i[2];
@@ -2200,7 +2357,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       double e_bond = e;
       // the others' extension is the list's (the same bits as from r, but for a viscoelastic
       // bond's, which may hold e - fold eb)
-      if (tests_i || (EVFLAG && VISCO && with_history_b)) {
+      if (tests_i || (energy_per_bond && with_history_b)) {
         // the deformed length and extension as the dilatation pass computed them (the same
         // bits)
         const double r = sqrt(delx * delx + dely * dely + delz * delz);
@@ -2270,7 +2427,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       }
       if (slot[b] < 0) continue;
       const int jtype = partner_type[b];
-      if (EVFLAG && eflag_either) {
+      if (energy_per_bond) {
         // deviatoric strain energy density of each half (Silling et al. 2007, Eq. 95)
         const double *cj = coef + PARTICLE_COEFFICIENTS * j;
         const double ed_i = e_bond - ci[THETA3] * bond0, ed_j = e_bond - cj[THETA3] * bond0;
@@ -2481,7 +2638,13 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
           w_vol += 0.5 * mi.volumetric_prony[k].fraction * mi.bulk * x_k * x_k;
         }
       }
-      const double w = w_vol + energy_dev;
+      double w = w_vol + energy_dev;
+      if (energy_from_sums) {
+        // the pair list's bonds of i (both of its lists' halves are i's energy)
+        const DeviatoricHalf &h = half[itype];
+        w += deviatoric_energy(deviatoric_energy_sum[i], ci[THETA3], ci[THETA3_BACK], h.long_term_shear,
+                               h.single_modulus, ci[INV_M]);
+      }
       if (eflag_global) eng_vdwl += w;
       if (eflag_atom) eatom[i] += w;
     }
@@ -2608,13 +2771,14 @@ void PairPeriLPSVisco::read_restart(FILE *fp)
 
 double PairPeriLPSVisco::memory_usage()
 {
-  // theta, particle_coef, bond_end_coef, dashpot_coef, dashpot_sum
+  // theta, particle_coef, bond_end_coef, dashpot_coef, dashpot_sum, deviatoric_energy_sum
   double bytes = (1.0 + PARTICLE_COEFFICIENTS + BOND_END_COEFFICIENTS + DASHPOT_COEFFICIENTS +
-                  DASHPOT_SUMS) * nmax * sizeof(double);
+                  DASHPOT_SUMS + DEVIATORIC_ENERGY_SUMS) * nmax * sizeof(double);
   for (const auto &v : thread_force) bytes += v.capacity() * sizeof(double);
   for (const auto &v : thread_theta) bytes += v.capacity() * sizeof(double);
   for (const auto &v : thread_dashpot_sum) bytes += v.capacity() * sizeof(double);
-  bytes += (pair_history.capacity() + dashpot_weight_r0_sq.capacity()) * sizeof(double) +
+  bytes += (pair_history.capacity() + dashpot_weight_r0_sq.capacity() + weight_r0_sq.capacity()) *
+          sizeof(double) +
       (history_first.capacity() + history_partner_slot.capacity() + contact_start.capacity() +
        contact_partner.capacity() + contact_mark.capacity()) * sizeof(int) +
       contact_reference_x.capacity() * sizeof(double) +

@@ -113,6 +113,15 @@ class PairPeriLPSVisco : public Pair {
   // dashpots' work of the step, formed per particle once its theta is known
   double **dashpot_sum;
   std::vector<std::vector<double>> thread_dashpot_sum;
+  // on a step that tallies energy, the pair list's elastic and split bonds' parts of each
+  // local particle's deviatoric energy (PeriVisco::DeviatoricEnergySum), summed by the
+  // dilatation pass to both ends; the energy is formed per particle with the volumetric one
+  bool energy_from_sums;
+  double **deviatoric_energy_sum;
+  // their sums of w r0^2 over all pair bonds, per local particle (sum_weight_r0_sq)
+  std::vector<double> weight_r0_sq;
+  bool weight_r0_sq_current;
+  void sum_weight_r0_sq();
   bool history_advances;     // this force call advances the history (not a second one)
   // per type G_1 / G; true when every bond with a viscoelastic end has the same at both ends:
   // the dilatation pass folds eb into the extension (e - G_1 / G eb), the bond loop's force

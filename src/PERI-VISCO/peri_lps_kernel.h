@@ -232,6 +232,36 @@ namespace PeriVisco {
          d[DASHPOT_Y] * (sum[SUM_R0_X] - d[DASHPOT_X] * sum[SUM_R0_R0]));
   }
 
+  // The deviatoric strain energy of one particle's halves of its bonds (Silling et al. 2007,
+  // Eq. 95, with the Prony split: 7.5 w / m [G_inf ed^2 + G_1 (ed - eb_i)^2] per half, as
+  // DeviatoricHalf::energy_one_term), summed over the bonds in the same way as the dashpots'
+  // work: with ed = e - r0 theta / 3 and ed - eb_i = (e - eb) - r0 (theta / 3 - thb),
+  //   sum w ed^2 = sum w e^2 - 2 (theta / 3) sum w r0 e + (theta / 3)^2 sum w r0^2,
+  // and the same in d = e - eb and theta / 3 - thb over the bonds with the split history. So
+  // the dilatation pass, where e and eb are formed and theta is not yet known, sums the bonds'
+  // parts per particle (to both ends of a bond: the first three, per step), and the particle's
+  // energy follows from them once theta is known (sum w r0 e is theta's own sum, the sums of
+  // w r0^2 move only when a bond breaks): on the steps that tally energy, the bond loop
+  // computes no energy of the pair list's elastic or split bonds.
+  enum DeviatoricEnergySum {
+    ENERGY_E_E = 0,       // sum w e^2
+    ENERGY_D_D,           // sum w d^2, d = e - eb, over the bonds with the split history
+    ENERGY_R0_D,          // sum w r0 d over those
+    ENERGY_R0_E,          // sum w r0 e
+    ENERGY_R0_R0,         // sum w r0^2
+    ENERGY_R0_R0_BACK,    // sum w r0^2 over the bonds with the split history
+    DEVIATORIC_ENERGY_SUMS
+  };
+  inline double deviatoric_energy(const double *sum, double theta3, double back_theta3,
+                                  double long_term_shear, double single_modulus, double inv_m)
+  {
+    const double q = theta3 - back_theta3;
+    const double elastic =
+        sum[ENERGY_E_E] - theta3 * (2.0 * sum[ENERGY_R0_E] - theta3 * sum[ENERGY_R0_R0]);
+    const double back = sum[ENERGY_D_D] - q * (2.0 * sum[ENERGY_R0_D] - q * sum[ENERGY_R0_R0_BACK]);
+    return 7.5 * inv_m * (long_term_shear * elastic + single_modulus * back);
+  }
+
 }    // namespace PeriVisco
 }    // namespace LAMMPS_NS
 
