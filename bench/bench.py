@@ -31,6 +31,17 @@ import time
 top = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 here = os.path.join(top, "bench")
 lmp = os.path.join(top, "build", "lmp")
+# options as the usage says, anything else refused (not run as if it were none)
+args = sys.argv[1:]
+while args:
+    option = args.pop(0)
+    if option in ("-h", "--help"):
+        print(__doc__)
+        sys.exit(0)
+    if option in ("--lmp", "--other-lmp") and args and not args[0].startswith("--"):
+        args.pop(0)
+    elif option != "--quick":
+        sys.exit(f"bench.py: unknown or incomplete option '{option}'\n{__doc__}")
 if "--lmp" in sys.argv:
     lmp = os.path.abspath(sys.argv[sys.argv.index("--lmp") + 1])
 other_lmp = None
@@ -395,9 +406,9 @@ if lammps_release.endswith("2026"):
         "goes to every time-dependent compute, the thermo's pressure and energy among them "
         "(4 Feb 2025 and 29 Sep 2021 gave it only to computes already invoked, so their runs "
         "tally on the thermo steps alone). LAMMPS's own styles compute their energy terms "
-        "anyway; ours take the "
-        "general bond loop with its tallies on those steps, about 1.7 times an untallied step "
-        "(doc/pair_peri_lps_tc.rst). The beam (fix peri/impactor, no variables) is not "
+        "anyway; ours form the strain energy per particle from sums of the dilatation pass "
+        "and the virial in the quiet bond loop, a tallied step about 1.5 times an untallied "
+        "one (doc/pair_peri_lps_tc.rst). The beam (fix peri/impactor, no variables) is not "
         "affected.\n\n")
 
 doc = os.path.join(top, "doc", "performance.md")
