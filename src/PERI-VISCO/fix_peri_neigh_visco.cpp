@@ -12,7 +12,7 @@
 #include "memory.h"
 #include "neigh_list.h"
 #include "neighbor.h"
-#include "pair_peri_lps_visco.h"
+#include "pair.h"
 #include "peri_lps_kernel.h"
 #include "peri_visco_compat.h"
 #include "update.h"
@@ -32,20 +32,20 @@ using namespace PeriVisco;
 /* ---------------------------------------------------------------------- */
 
 FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
-    FixPeriNeigh(lmp, narg, arg), pair(nullptr), history_per_bond(0), history_per_atom(0),
-    history_split_offset(0),
-    atom_history(nullptr), breaks(nullptr), history_step(-1), partner_local(nullptr),
-    partner_local_valid(false), partner_local_generation(0), neighbor_refreshes(0),
-    atom_index_generation(0), local_count(-1), unstable_step_distance(0.0)
+    FixPeriNeigh(lmp, narg, arg), history_per_bond(0), history_per_atom(0),
+    history_split_offset(0), atom_history(nullptr), breaks(nullptr), history_step(-1),
+    partner_local(nullptr), partner_local_valid(false), partner_local_generation(0),
+    neighbor_refreshes(0), atom_index_generation(0), local_count(-1), owner(nullptr),
+    unstable_step_distance(0.0)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix PERI_NEIGH/VISCO command: it takes no arguments");
-  pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);
-  if (pair == nullptr)
+  owner = dynamic_cast<BondFamilyOwner *>(force->pair);
+  if (owner == nullptr)
     error->all(FLERR, "Fix PERI_NEIGH/VISCO is created by pair style peri/lps-visco or "
                "peri/lps-tc; it cannot be used with pair style {}", force->pair_style);
 
   // none for purely elastic scenes (PairPeriLPSVisco::history_layout)
-  pair->history_layout(history_per_bond, history_per_atom, history_split_offset);
+  owner->history_layout(history_per_bond, history_per_atom, history_split_offset);
 
   // the base constructor allocated its own arrays; add ours at the same size
   grow_arrays(atom->nmax);
@@ -89,7 +89,7 @@ int FixPeriNeighVisco::setmask()
 
 void FixPeriNeighVisco::store_pair_history()
 {
-  if (pair) pair->store_bond_history();
+  if (owner) owner->store_bond_history();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -116,8 +116,8 @@ void FixPeriNeighVisco::setup(int /*vflag*/)
   MPI_Allreduce(present.data(), present_all.data(), atom->ntypes + 1, MPI_INT, MPI_MAX, world);
   unstable_step_distance = HUGE_VAL;
   for (int t = 1; t <= atom->ntypes; t++)
-    if (present_all[t] && pair->material_of_type(t).horizon > 0.0)
-      unstable_step_distance = MIN(unstable_step_distance, pair->material_of_type(t).horizon);
+    if (present_all[t] && owner->type_horizon(t) > 0.0)
+      unstable_step_distance = MIN(unstable_step_distance, owner->type_horizon(t));
 }
 
 void FixPeriNeighVisco::min_setup(int vflag)
@@ -173,7 +173,7 @@ void FixPeriNeighVisco::post_integrate()
                "above the stable bound? see the stable time step report)",
                force->pair_style, (tagint) who[0], update->ntimestep);
   const double moved = sqrt(fastest.speed_sq) * dt;
-  const double bound = MIN(pair->stable_timestep_silling(), pair->stable_timestep_wave());
+  const double bound = owner->stable_timestep_bound();
   std::string cause;
   if (bound > 0.0 && bound < HUGE_VAL && dt > bound)
     cause = fmt::format("the time step {:.4g} s is {:.3g} times the stable bound {:.4g} s that "
@@ -216,7 +216,7 @@ void FixPeriNeighVisco::build_family()
     std::vector<std::pair<tagint, int>> found;
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const double delta = pair->bond_horizon(type[i], type[j]);
+      const double delta = owner->bond_horizon(type[i], type[j]);
       if (delta <= 0.0) continue;
       const double delx = x[i][0] - x[j][0];
       const double dely = x[i][1] - x[j][1];
@@ -264,7 +264,7 @@ void FixPeriNeighVisco::build_family()
   memory->destroy(partner_local);
   grow_arrays(atom->nmax);
 
-  const double half_lc = pair->lattice_half_spacing();
+  const double half_lc = owner->lattice_half_spacing();
   bigint nbonds = 0;
   for (int i = 0; i < nlocal; i++) {
     npartner[i] = 0;
@@ -281,13 +281,13 @@ void FixPeriNeighVisco::build_family()
       vinter[i] += vfrac[j];
       // m_i = sum_j omega r0^2 V_j beta (Silling et al. 2007, Eq. 92)
       const double beta =
-          partial_volume_factor(bond0, pair->bond_horizon(type[i], type[j]), half_lc);
+          partial_volume_factor(bond0, owner->bond_horizon(type[i], type[j]), half_lc);
       wvolume[i] += influence(bond0) * bond0 * bond0 * vfrac[j] * beta;
     }
     // history only where a bond has a viscoelastic half
-    bool visco = history_per_bond > 0 && pair->material_of_type(type[i]).is_viscoelastic();
+    bool visco = history_per_bond > 0 && owner->type_viscoelastic(type[i]);
     for (int j : family_j[i])
-      visco = visco || (history_per_bond > 0 && pair->material_of_type(type[j]).is_viscoelastic());
+      visco = visco || (history_per_bond > 0 && owner->type_viscoelastic(type[j]));
     bond_history[i].assign(visco ? npartner[i] * history_per_bond : 0, 0.0);
     for (int k = 0; k < BREAK_RECORD_SIZE; k++) breaks[i][k] = 0.0;
     breaks[i][FIRST_BREAK_TIME] = -1.0;
@@ -326,7 +326,7 @@ void FixPeriNeighVisco::break_bond(int i, int jj, int kind, double partner_volum
 
 double FixPeriNeighVisco::lattice_spacing() const
 {
-  return 2.0 * pair->lattice_half_spacing();
+  return 2.0 * owner->lattice_half_spacing();
 }
 
 /* ----------------------------------------------------------------------
@@ -388,10 +388,11 @@ int FixPeriNeighVisco::refresh_partner_local()
 
 void FixPeriNeighVisco::check_history_layout()
 {
-  pair = dynamic_cast<PairPeriLPSVisco *>(force->pair);
-  if (pair == nullptr) error->all(FLERR, "Fix PERI_NEIGH/VISCO needs pair style peri/lps-visco");
+  owner = dynamic_cast<BondFamilyOwner *>(force->pair);
+  if (owner == nullptr)
+    error->all(FLERR, "Fix PERI_NEIGH/VISCO needs pair style peri/lps-visco or peri/lps-tc");
   int per_bond, per_atom, split_offset;
-  pair->history_layout(per_bond, per_atom, split_offset);
+  owner->history_layout(per_bond, per_atom, split_offset);
   if (per_bond == history_per_bond && per_atom == history_per_atom) return;
   if (!first)
     error->all(FLERR, "Pair style {}: the materials now need {} history values per bond and {} "
@@ -512,10 +513,9 @@ int FixPeriNeighVisco::unpack_exchange(int nlocal, double *buf)
 void FixPeriNeighVisco::write_restart(FILE *fp)
 {
   store_pair_history();
-  double mine[4] = {pair->bonds_broken_tension, pair->bonds_broken_compression, pair->bonds_lost,
-                    pair->energy_dissipated};
-  double total[4];
-  MPI_Allreduce(mine, total, 4, MPI_DOUBLE, MPI_SUM, world);
+  double mine[BondFamilyOwner::RESTART_TOTALS], total[BondFamilyOwner::RESTART_TOTALS];
+  owner->restart_totals(mine);
+  MPI_Allreduce(mine, total, BondFamilyOwner::RESTART_TOTALS, MPI_DOUBLE, MPI_SUM, world);
   double list[9] = {(double) first, (double) maxpartner, (double) history_per_bond,
                     (double) history_per_atom, (double) history_step,
                     total[0], total[1], total[2], total[3]};
@@ -541,12 +541,8 @@ void FixPeriNeighVisco::restart(char *buf)
                "before the split history hold 4 per bond and none per particle for one shared "
                "Prony term)", per_bond, per_atom, force->pair_style, history_per_bond,
                history_per_atom);
-  if (comm->me == 0) {
-    pair->bonds_broken_tension = list[5];
-    pair->bonds_broken_compression = list[6];
-    pair->bonds_lost = list[7];
-    pair->energy_dissipated = list[8];
-  }
+  // the totals summed over the processes that wrote them, kept by rank 0
+  if (comm->me == 0) owner->set_restart_totals(list + 5);
   memory->destroy(partner);
   memory->destroy(r0);
   memory->destroy(partner_local);

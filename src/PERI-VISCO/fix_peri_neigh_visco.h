@@ -12,12 +12,11 @@ FixStyle(PERI_NEIGH/VISCO,FixPeriNeighVisco);
 #define LMP_FIX_PERI_NEIGH_VISCO_H
 
 #include "fix_peri_neigh.h"
+#include "peri_bond_family_owner.h"
 
 #include <vector>
 
 namespace LAMMPS_NS {
-
-class PairPeriLPSVisco;
 
 // The bond family of the PERI-VISCO pair styles. It is a FixPeriNeigh, so LAMMPS's own
 // compute damage/atom reads it (partner tags, 0 for a broken bond, vinter), but it builds the
@@ -28,11 +27,11 @@ class PairPeriLPSVisco;
 // viscoelastic history (see PairPeriLPSVisco::history_layout) with the atoms, through
 // bond compaction and in restart files; the pair style's pair kernel keeps its own copy and
 // stores it back when atoms are about to move (exchange, sorting) or be written. Created
-// by the pair style; not meant to be given in an input script.
+// by the pair style; not meant to be given in an input script. It knows its pair style only
+// as a PeriVisco::BondFamilyOwner (peri_bond_family_owner.h); the pair style reads and writes
+// the family's state below, through no friendship.
 
 class FixPeriNeighVisco : public FixPeriNeigh {
-  friend class PairPeriLPSVisco;
-
  public:
   FixPeriNeighVisco(class LAMMPS *, int, char **);
   ~FixPeriNeighVisco() override;
@@ -79,8 +78,13 @@ class FixPeriNeighVisco : public FixPeriNeigh {
          BREAK_RECORD_SIZE };
   bool has_bond_history(int i) const { return !bond_history[i].empty(); }
 
- protected:
-  PairPeriLPSVisco *pair;
+  // ---- the family's state, read and written by the pair style that owns it ----
+  // LAMMPS's FixPeriNeigh arrays: partners' tags (0: broken), reference lengths r0, weighted
+  // volumes m, partner counts
+  using FixPeriNeigh::npartner;
+  using FixPeriNeigh::partner;
+  using FixPeriNeigh::r0;
+  using FixPeriNeigh::wvolume;
   // doubles of viscoelastic history per bond (PairPeriLPSVisco::history_layout: the split
   // history's [e_old, eb], or both halves' [ed_old, eb_1 .. eb_n]), 0: elastic
   int history_per_bond;
@@ -107,14 +111,18 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   std::vector<tagint> index_tag;
   int local_count;
 
+  int refresh_partner_local();    // returns the number of partners lost (bonds broken)
+  // the owner must need the history layout that the family was built (or restarted) with
+  void check_history_layout();
+
+ protected:
+  PeriVisco::BondFamilyOwner *owner;
   // the smallest horizon of the particle types present: a particle that moves that far in one
   // step has left its family behind (post_integrate), set at each run's setup
   double unstable_step_distance;
 
-  int refresh_partner_local();    // returns the number of partners lost (bonds broken)
-  // the pair style's copy of the viscoelastic history back into the family (when it is read)
+  // the owner's copy of the viscoelastic history back into the family (when it is read)
   void store_pair_history();
-  void check_history_layout();
   void build_family();
   void update_maxexchange();
 };

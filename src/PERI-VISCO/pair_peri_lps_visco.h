@@ -12,6 +12,7 @@ PairStyle(peri/lps-visco,PairPeriLPSVisco);
 #define LMP_PAIR_PERI_LPS_VISCO_H
 
 #include "pair.h"
+#include "peri_bond_family_owner.h"
 #include "peri_lps_kernel.h"
 #include "peri_material.h"
 #include "peri_pair_search.h"
@@ -35,9 +36,7 @@ namespace LAMMPS_NS {
 // bond between two local particles once for both ends (the pair list); 'kernel generic' from
 // each end, in the family's order (decomposition-independent sums).
 
-class PairPeriLPSVisco : public Pair {
-  friend class FixPeriNeighVisco;
-
+class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
  public:
   PairPeriLPSVisco(class LAMMPS *);
   ~PairPeriLPSVisco() override;
@@ -53,15 +52,26 @@ class PairPeriLPSVisco : public Pair {
   double memory_usage() override;
   void *extract(const char *, int &) override;
 
-  // rules of the bond family, used by FixPeriNeighVisco
-  double bond_horizon(int itype, int jtype) const { return horizon_pair[itype][jtype]; }
+  // rules of the bond family (PeriVisco::BondFamilyOwner, asked by FixPeriNeighVisco)
+  double bond_horizon(int itype, int jtype) const override { return horizon_pair[itype][jtype]; }
+  double type_horizon(int itype) const override { return material_of_type(itype).horizon; }
+  bool type_viscoelastic(int itype) const override
+  {
+    return material_of_type(itype).is_viscoelastic();
+  }
   int deviatoric_terms_max() const;
   int volumetric_terms_max() const;
   // the history the materials need: values per bond and per particle, and where the split
   // history's [theta_old / 3, thb] begins in a particle's (after the volumetric terms)
   bool history_splits() const;
-  void history_layout(int &per_bond, int &per_atom, int &split_offset) const;
-  double lattice_half_spacing() const;
+  void history_layout(int &per_bond, int &per_atom, int &split_offset) const override;
+  double lattice_half_spacing() const override;
+  double stable_timestep_bound() const override
+  {
+    return dt_stable_silling < dt_stable_wave ? dt_stable_silling : dt_stable_wave;
+  }
+  void restart_totals(double *totals) const override;
+  void set_restart_totals(const double *totals) override;
   // smallest stable time step over the particles (Silling & Askari 2005) and over the
   // materials (dilatational wave, paper Eq. 27), from the last report; 0 before the first
   double stable_timestep_silling() const { return dt_stable_silling; }
@@ -72,89 +82,45 @@ class PairPeriLPSVisco : public Pair {
   static double report_fix_timestep(LAMMPS *lmp, const std::string &fix, const std::string &what,
                                     double dt_alone);
   // the family's copies of the viscoelastic history brought up to date (see pair_history)
-  void store_bond_history();
+  void store_bond_history() override;
   const PeriVisco::Material &material_of_type(int itype) const
   {
     return materials[type_material[itype]];
   }
 
  protected:
+  // ---- the materials (pair_peri_lps_visco_materials.cpp; PeriVisco::Material) ----
   enum InterfaceMode { UNSET = 0, SAME, BONDED, NONE };
-
   bool viscoelastic_allowed;    // false for peri/lps-tc
-  bool use_threads;             // the /omp styles: the bond loops on comm->nthreads threads
   double default_horizon;       // pair_style ... horizon <delta>, 0: none
   double lattice_spacing;       // lc, from the lattice command or a restart file
   std::vector<PeriVisco::Material> materials;
   int *type_material;    // material index of each atom type, -1: not set
   int **interface_mode;
   double **interface_s0t, **interface_s0c;    // failure of bonds between types, 0: default
+  void allocate();
+  void set_material(int itype, int index);
+  void parse_material_arguments(int narg, char **arg, int first, PeriVisco::Material &m);
+  void read_material_file_coeff(int narg, char **arg);
+  FILE *open_material_file(const std::string &name);
+  void report_materials();
 
-  // tables derived in init_one()
+  // ---- the per-type tables, derived in init_one() (pair_peri_lps_visco.cpp) ----
   double **horizon_pair;    // horizon of bonds between the types, 0: no bonds
   double **cut;
+  // the failure rule of bonds between the types (PeriVisco::TensionCompressionFailure)
   PeriVisco::TensionCompressionFailure **failure;
   // per atom type i: the smallest 0.999 s0t and 0.999 s0c of its bonds (the thresholds of
   // TensionCompressionFailure::check(e, r0)), to tell the bonds that cannot break this step
   std::vector<double> failure_screen_tension, failure_screen_compression;
+  // the contact law between the types (PeriVisco::ShortRangeContact)
   PeriVisco::ShortRangeContact **contact;
 
-  // per-type relaxation steps for the current dt
-  std::vector<std::vector<PeriVisco::RelaxationStep>> deviatoric_step, volumetric_step;
-  std::vector<std::vector<double>> deviatoric_modulus;    // G_k of each material's terms
-  std::vector<PeriVisco::DeviatoricHalf> deviatoric_half;  // per atom type, into the above
-  // every viscoelastic material has one deviatoric Prony term, all with the same relaxation
-  // time: the history splits into [e_old, eb] per bond and [theta_old / 3, thb] per particle
-  // (PeriVisco::bond_force_state); split_step is that term's relaxation step
-  bool split_history;
-  PeriVisco::RelaxationStep split_step;
-  // the dilatation pass advances it, and sums each end's PeriVisco::DashpotSum over its bonds
-  // of the pair list (per local particle, a thread's for the particles beyond its share): the
-  // dashpots' work of the step, formed per particle once its theta is known
-  double **dashpot_sum;
-  std::vector<std::vector<double>> thread_dashpot_sum;
-  // on a step that tallies energy, the pair list's elastic and split bonds' parts of each
-  // local particle's deviatoric energy (PeriVisco::DeviatoricEnergySum), summed by the
-  // dilatation pass to both ends; the energy is formed per particle with the volumetric one
-  bool energy_from_sums;
-  double **deviatoric_energy_sum;
-  // their sums of w r0^2 over all pair bonds, per local particle (sum_weight_r0_sq)
-  std::vector<double> weight_r0_sq;
-  bool weight_r0_sq_current;
-  void sum_weight_r0_sq();
-  bool history_advances;     // this force call advances the history (not a second one)
-  // per type G_1 / G; true when every bond with a viscoelastic end has the same at both ends:
-  // the dilatation pass folds eb into the extension (e - G_1 / G eb), the bond loop's force
-  // state is then that of an elastic bond
-  std::vector<double> back_fraction;
-  bool fold_back_extension;
-  // the pair list's copy of the history is split (eb per bond), with these folds per type
-  bool pair_history_split;
-  std::vector<double> history_fold;
-  // pair_style ... dissipation auto|yes|no: the dashpots' work tallied with a compute pair,
-  // always, never; tally_dissipation: in this run; steps_untallied: the history has advanced
-  // on steps without the tally (a compute pair defined later then warns)
-  enum { DISSIPATION_AUTO = 0, DISSIPATION_YES, DISSIPATION_NO };
-  int dissipation_setting;
-  bool tally_dissipation, steps_untallied;
-  double relaxation_dt;
-
+  // ---- the bond family (FixPeriNeighVisco, created by init_style) ----
   class FixPeriNeighVisco *fix_family;
   char *fix_family_id;
-  // dilatation of each local particle (extract "theta")
-  double *theta;
-  // per local particle, from the dilatation pass: 1 where one of its pair-list bonds may break
-  // or has a contact this step (the force pass then takes the loop with those tests)
-  std::vector<char> bonds_near_limit;
-  // per particle, local and ghost (forward communicated): PeriVisco::ParticleCoefficient,
-  // theta / 3, 1 / m (0: no bonds), 3 p / m (the bulk term) and thb (the split history's, 0
-  // without it); PeriVisco::BondEndCoefficient, A = 3 p / m - b theta / 3 + g thb,
-  // b = 15 G / m (instantaneous deviatoric stiffness) and g = 15 G_1 / m: what the force pass
-  // gathers of a bond's ends
-  double **particle_coef, **bond_end_coef;
-  // per local particle with the split history, PeriVisco::DashpotCoefficient: its part of the
-  // dashpots' work over the step
-  double **dashpot_coef;
+
+  // ---- the compact bond lists (pair_peri_lps_visco_bonds.cpp) ----
   // A compact list of the intact bonds of the local particles (CSR: the bonds of i are
   // start[i] .. start[i + 1]), rebuilt when the local partner indices change (reneighbouring):
   // partner's local index, its slot jj in i's family (-1 - jj once broken), partner type,
@@ -179,6 +145,36 @@ class PairPeriLPSVisco : public Pair {
   // ghost (its owner computes the other end). kernel generic: every bond in directed_bonds,
   // once from each end, each particle summing its own in the family's order
   BondList pair_bonds, directed_bonds;
+  bool generic_kernel;    // pair_style ... kernel generic: every bond from both ends, one loop
+  // the family's counts that the bond lists and the contact pairs follow
+  bigint bond_cache_generation, contact_generation, lists_reneighbouring;
+  size_t bonds_broken_in_lists;    // entries broken since the lists were built
+  bool broken_bonds_unhanded;      // some not yet handed to the contact list
+  void refresh_bond_cache();
+  void break_bond(int i, int b, int kind, double partner_volume);
+  void break_pair_bond(int i, int b, int kind);
+  void hand_broken_bonds_to_contact();
+
+  // ---- the viscoelastic history (pair_peri_lps_visco_history.cpp) ----
+  // per-type relaxation steps for the current dt
+  std::vector<std::vector<PeriVisco::RelaxationStep>> deviatoric_step, volumetric_step;
+  std::vector<std::vector<double>> deviatoric_modulus;    // G_k of each material's terms
+  std::vector<PeriVisco::DeviatoricHalf> deviatoric_half;  // per atom type, into the above
+  double relaxation_dt;
+  // every viscoelastic material has one deviatoric Prony term, all with the same relaxation
+  // time: the history splits into [e_old, eb] per bond and [theta_old / 3, thb] per particle
+  // (PeriVisco::bond_force_state); split_step is that term's relaxation step
+  bool split_history;
+  PeriVisco::RelaxationStep split_step;
+  bool history_advances;     // this force call advances the history (not a second one)
+  // per type G_1 / G; true when every bond with a viscoelastic end has the same at both ends:
+  // the dilatation pass folds eb into the extension (e - G_1 / G eb), the bond loop's force
+  // state is then that of an elastic bond
+  std::vector<double> back_fraction;
+  bool fold_back_extension;
+  // the pair list's copy of the history is split (eb per bond), with these folds per type
+  bool pair_history_split;
+  std::vector<double> history_fold;
   // the viscoelastic history of the pair list's bonds, [i's half, j's half] per bond in list
   // order, so that the steps stream through it; the family's copies (carried with the atoms,
   // written to restart files) are loaded from it and brought up to date by
@@ -187,17 +183,77 @@ class PairPeriLPSVisco : public Pair {
   // the bonds of i with history are history_first[i] .. history_first[i + 1] - 1 in it; the
   // partner's slot of i in its own family for each (-1: a ghost partner, or none)
   std::vector<int> history_first, history_partner_slot;
-  // the split history's sum of w r0^2 over each local particle's bonds with history
-  std::vector<double> dashpot_weight_r0_sq;
-  void add_dashpot_weight_r0_sq(int i, int b, double sign);
-  template <typename F> void for_each_history_bond(F f) const;
   bool pair_history_unstored;
+  void update_relaxation_steps();
   void load_bond_history();
+  void find_partner_slots();
+  template <typename F> void for_each_history_bond(F f) const;
   bool deviatoric_half_empty(int itype, int jtype) const
   {
     return materials[type_material[itype]].deviatoric_prony.empty() &&
         materials[type_material[jtype]].deviatoric_prony.empty();
   }
+  // pair_style ... dissipation auto|yes|no: the dashpots' work tallied with a compute pair,
+  // always, never; tally_dissipation: in this run; steps_untallied: the history has advanced
+  // on steps without the tally (a compute pair defined later then warns)
+  enum { DISSIPATION_AUTO = 0, DISSIPATION_YES, DISSIPATION_NO };
+  int dissipation_setting;
+  bool tally_dissipation, steps_untallied;
+  // the split history's sum of w r0^2 over each local particle's bonds with history
+  std::vector<double> dashpot_weight_r0_sq;
+  void add_dashpot_weight_r0_sq(int i, int b, double sign);
+
+  // ---- the dilatation pass (pair_peri_lps_visco_dilatation.cpp) ----
+  int nmax;
+  // dilatation of each local particle (extract "theta")
+  double *theta;
+  // per local particle, from the dilatation pass: 1 where one of its pair-list bonds may break
+  // or has a contact this step (the force pass then takes the loop with those tests)
+  std::vector<char> bonds_near_limit;
+  // per particle, local and ghost (forward communicated): PeriVisco::ParticleCoefficient,
+  // theta / 3, 1 / m (0: no bonds), 3 p / m (the bulk term) and thb (the split history's, 0
+  // without it); PeriVisco::BondEndCoefficient, A = 3 p / m - b theta / 3 + g thb,
+  // b = 15 G / m (instantaneous deviatoric stiffness) and g = 15 G_1 / m: what the force pass
+  // gathers of a bond's ends
+  double **particle_coef, **bond_end_coef;
+  // the dilatation pass advances the split history, and sums each end's
+  // PeriVisco::DashpotSum over its bonds of the pair list (per local particle, a thread's for
+  // the particles beyond its share): the dashpots' work of the step, formed per particle once
+  // its theta is known with its PeriVisco::DashpotCoefficient
+  double **dashpot_sum, **dashpot_coef;
+  std::vector<std::vector<double>> thread_dashpot_sum;
+  // on a step that tallies energy, the pair list's elastic and split bonds' parts of each
+  // local particle's deviatoric energy (PeriVisco::DeviatoricEnergySum), summed by the
+  // dilatation pass to both ends; the energy is formed per particle with the volumetric one
+  bool energy_from_sums;
+  double **deviatoric_energy_sum;
+  // their sums of w r0^2 over all pair bonds, per local particle (sum_weight_r0_sq)
+  std::vector<double> weight_r0_sq;
+  bool weight_r0_sq_current;
+  void sum_weight_r0_sq();
+  void dilatation_pairs(int ilo, int ihi, double *theta_beyond, double *sum_beyond);
+  void compute_dilatation(int threads);
+
+  // ---- the force pass (pair_peri_lps_visco_forces.cpp) ----
+  // threads of the bond loops: 1, or comm->nthreads in the /omp styles; each thread takes the
+  // particles thread_first[t] .. thread_first[t + 1] - 1 and keeps what it adds to others
+  bool use_threads;    // the /omp styles: the bond loops on comm->nthreads threads
+  int threads_wanted;
+  std::vector<int> thread_first;
+  std::vector<std::vector<double>> thread_force, thread_theta;
+  void partition_threads(int threads);
+  void compute_pair_forces(int threads, int eflag);
+  template <int VISCO, int EFLAG> void compute_directed_bonds();
+  template <int VISCO, int EVFLAG> double compute_pair_bonds(int ilo, int ihi, double *f_beyond);
+  // the per-atom virial of a bond's two halves, as ev_tally(i, i, ...) and (j, j, ...) add it
+  void tally_bond_virial_atom(int i, int j, double fpair_i, double fpair_j, double delx,
+                              double dely, double delz);
+  double pair_bond_steps(int visco, int ilo, int ihi, double *f_beyond);
+  double pair_bond_steps_tallied(int visco);
+  // per-process running totals, summed by compute pair (pvector)
+  double bonds_broken_tension, bonds_broken_compression, bonds_lost, energy_dissipated;
+
+  // ---- short-range contact (pair_peri_lps_visco_contact.cpp) ----
   // the short-range contact's pairs that are not intact bonds (CSR over the local particles,
   // refresh_contact_pairs); intact bonds take their contact in the bond loops, where the
   // deformed length is known
@@ -209,50 +265,28 @@ class PairPeriLPSVisco : public Pair {
   double contact_skin;
   void refresh_contact_pairs(bool exclude_bonded);
   bool contact_pairs_current() const;
-  // the family's counts that the bond lists and the contact pairs follow
-  bigint bond_cache_generation, contact_generation, lists_reneighbouring;
-  bool generic_kernel;    // pair_style ... kernel generic: every bond from both ends, one loop
-  void refresh_bond_cache();
-  void break_bond(int i, int b, int kind, double partner_volume);
-  void break_pair_bond(int i, int b, int kind);
-  size_t bonds_broken_in_lists;    // entries broken since the lists were built
-  bool broken_bonds_unhanded;      // some not yet handed to the contact list
-  void hand_broken_bonds_to_contact();
-  int nmax;
-
-  // per-process running totals, summed by compute pair (pvector)
-  double bonds_broken_tension, bonds_broken_compression, bonds_lost, energy_dissipated;
-
-  void allocate();
-  void set_material(int itype, int index);
-  void parse_material_arguments(int narg, char **arg, int first, PeriVisco::Material &m);
-  void read_material_file_coeff(int narg, char **arg);
-  FILE *open_material_file(const std::string &name);
-  void update_relaxation_steps();
   void compute_contact_unbonded(int ilo, int ihi, int jlo, int jhi, double *f_other, int eflag);
-  // threads of the bond loops: 1, or comm->nthreads in the /omp styles; each thread takes the
-  // particles thread_first[t] .. thread_first[t + 1] - 1 and keeps what it adds to others
-  int threads_wanted;
-  std::vector<int> thread_first;
-  std::vector<std::vector<double>> thread_force, thread_theta;
-  void partition_threads(int threads);
-  void compute_pair_forces(int threads, int eflag);
-  void dilatation_pairs(int ilo, int ihi, double *theta_beyond, double *sum_beyond);
-  double contact_coefficient(int itype, int jtype, double r, double r0_ref, double &energy) const;
-  void compute_dilatation(int threads);
-  template <int VISCO, int EFLAG> void compute_directed_bonds();
-  template <int VISCO, int EVFLAG> double compute_pair_bonds(int ilo, int ihi, double *f_beyond);
-  // the per-atom virial of a bond's two halves, as ev_tally(i, i, ...) and (j, j, ...) add it
-  void tally_bond_virial_atom(int i, int j, double fpair_i, double fpair_j, double delx,
-                              double dely, double delz);
-  double pair_bond_steps(int visco, int ilo, int ihi, double *f_beyond);
-  double pair_bond_steps_tallied(int visco);
-  void find_partner_slots();
-  void report_materials();
+  // the contact force coefficient c of two particles at distance r whose reference distance
+  // is r0_ref (i gets c V_j (x_i - x_j), j the opposite with V_i), 0 when they are not in
+  // contact; energy: the contact energy of i's side per V_j, stiffness (r - d)^2 / (2 delta).
+  // Here, so that the bond loops inline it
+  double contact_coefficient(int itype, int jtype, double r, double r0_ref, double &energy) const
+  {
+    const double d_contact = 0.9 * r0_ref < 1.35 * lattice_spacing ? 0.9 * r0_ref
+                                                                   : 1.35 * lattice_spacing;
+    energy = 0.0;
+    if (r >= d_contact || r <= 0.0) return 0.0;
+    const PeriVisco::ShortRangeContact &c = contact[itype][jtype];
+    const double dr = r - d_contact;
+    energy = 0.5 * c.stiffness * dr * dr / c.horizon;
+    return c.coefficient(r, d_contact);
+  }
+
+  // ---- the stable time step and the checks of a run (pair_peri_lps_visco_timestep.cpp) ----
+  double dt_stable_silling, dt_stable_wave, dt_reported;
   void report_stable_timestep();
   void check_densities();
   void check_finite();
-  double dt_stable_silling, dt_stable_wave, dt_reported;
 };
 
 }    // namespace LAMMPS_NS

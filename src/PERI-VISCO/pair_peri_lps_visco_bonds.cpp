@@ -1,0 +1,208 @@
+/* ----------------------------------------------------------------------
+   PERI-VISCO package for LAMMPS.
+
+   pair peri/lps-visco and peri/lps-tc: the compact bond lists built from the bond family
+   (FixPeriNeighVisco), and what a broken bond changes in them.
+------------------------------------------------------------------------- */
+
+#include "pair_peri_lps_visco.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "compute.h"
+#include "domain.h"
+#include "error.h"
+#include "fix_peri_neigh_visco.h"
+#include "force.h"
+#include "lattice.h"
+#include "math_const.h"
+#include "memory.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "peri_visco_compat.h"
+#include "tokenizer.h"
+#include "update.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
+using namespace LAMMPS_NS;
+using namespace PeriVisco;
+
+/* ---------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::BondList::resize(int nlocal, size_t count, bool pairs,
+                                        bool partner_weights)
+{
+  start.resize(nlocal + 1);
+  partner.resize(count);
+  slot.resize(count);
+  partner_type.resize(count);
+  length0.resize(count);
+  weight.resize(count);
+  weight_partner.resize(partner_weights ? count : 0);
+  // no capacity kept: the plate's lists are hundreds of MB
+  if (!partner_weights) weight_partner.shrink_to_fit();
+  length.resize(pairs ? 0 : count);
+  extension.resize(pairs ? count : 0);
+  inverse_length.resize(count);
+}
+
+/* ----------------------------------------------------------------------
+   the compact bond lists: the intact bonds of each local particle with what depends only on
+   the reference configuration (the influence function, the partial-volume factor and the
+   partner's volume in one weight) computed once per reneighbouring, not per step, and the
+   partner's local index looked up once (not atom->map() per bond and step).
+   With kernel fast a bond between two local particles is listed once, so that its deformed
+   length, extension, force and history are computed once for both ends (Newton's third law);
+   with kernel generic every bond is listed from both ends.
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::refresh_bond_cache()
+{
+  store_bond_history();
+  weight_r0_sq_current = false;
+  bond_cache_generation = fix_family->partner_local_generation;
+  bonds_broken_in_lists = 0;
+  broken_bonds_unhanded = false;
+  const int nlocal = atom->nlocal;
+  const int *type = atom->type;
+  const double *vfrac = atom->vfrac;
+  const double half_lc = lattice_half_spacing();
+  const int *npartner = fix_family->npartner;
+  tagint **partner = fix_family->partner;
+  int **local = fix_family->partner_local;
+  double **r0 = fix_family->r0;
+
+  // 1: listed once per pair; 0: from both ends (kernel generic); -1: not listed here
+  auto kind = [&](int i, int jj) {
+    const int j = local[i][jj];
+    if (partner[i][jj] == 0 || j < 0) return -1;
+    if (generic_kernel) return 0;
+    return (j >= nlocal || i < j) ? 1 : -1;
+  };
+
+  // a pair list whose bonds all join particles of the same volume has the same weight at both
+  // ends, omega beta V_j = omega beta V_i: it keeps one (8 bytes per bond less to stream in
+  // each pass)
+  size_t count[2] = {0, 0};
+  bool same_volumes = true;
+  for (int i = 0; i < nlocal; i++)
+    for (int jj = 0; jj < npartner[i]; jj++) {
+      const int k = kind(i, jj);
+      if (k >= 0) count[k]++;
+      if (k == 1 && vfrac[local[i][jj]] != vfrac[i]) same_volumes = false;
+    }
+  directed_bonds.resize(nlocal, count[0], false, false);
+  pair_bonds.resize(nlocal, count[1], true, !same_volumes);
+
+  size_t next[2] = {0, 0};
+  BondList *lists[2] = {&directed_bonds, &pair_bonds};
+  for (int i = 0; i < nlocal; i++) {
+    for (int k = 0; k < 2; k++) lists[k]->start[i] = (int) next[k];
+    // the pair list takes i's bonds with a viscoelastic half first, the elastic ones after
+    // them, so that the force pass's SIMD loop finds the history bonds of a particle together
+    // (and their history in the same order); the list from both ends keeps the family's order
+    for (int pass = 0; pass < 2; pass++) {
+      for (int jj = 0; jj < npartner[i]; jj++) {
+        const int k = kind(i, jj);
+        if (k < 0) continue;
+        // pass 0: the list from both ends, the pair list's bonds with a viscoelastic half;
+        // pass 1: the pair list's elastic bonds
+        const bool second = k == 1 && deviatoric_half_empty(type[i], type[local[i][jj]]);
+        if (second != (pass == 1)) continue;
+        BondList &l = *lists[k];
+        const size_t b = next[k]++;
+        const int j = local[i][jj];
+        const double bond0 = r0[i][jj];
+        const double omega_beta = influence(bond0) *
+            partial_volume_factor(bond0, horizon_pair[type[i]][type[j]], half_lc);
+        l.partner[b] = j;
+        l.slot[b] = jj;
+        l.partner_type[b] = type[j];
+        l.length0[b] = bond0;
+        l.weight[b] = omega_beta * vfrac[j];
+        if (k == 1 && !same_volumes) l.weight_partner[b] = omega_beta * vfrac[i];
+      }
+    }
+  }
+  for (int k = 0; k < 2; k++) lists[k]->start[nlocal] = (int) next[k];
+  load_bond_history();
+}
+
+/* ----------------------------------------------------------------------
+   the bond lists keep a bond broken since they were built (no weight, a negative slot), and
+   its contact in the bond loop; the contact list just rebuilt holds it too (it excludes only
+   intact bonds): a zero reference length takes it out of the bond loop's contact test
+   (r < 0.9 r0), so that the pair's contact is counted once. Its other uses of r0 are
+   multiplied by its zero weight or skipped for its slot.
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::hand_broken_bonds_to_contact()
+{
+  if (!broken_bonds_unhanded) return;
+  broken_bonds_unhanded = false;
+  for (BondList *l : {&pair_bonds, &directed_bonds})
+    for (size_t b = 0; b < l->slot.size(); b++)
+      if (l->slot[b] < 0) l->length0[b] = 0.0;
+}
+
+/* ----------------------------------------------------------------------
+   bond b (of particle i) breaks: the family records it (damage, break records), the compact
+   list keeps it with no weight and a negative slot, so that it neither acts nor breaks again.
+   A bond of the pair list breaks at both ends when both are local.
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::break_bond(int i, int b, int kind, double partner_volume)
+{
+  fix_family->break_bond(i, directed_bonds.slot[b], kind, partner_volume);
+  directed_bonds.slot[b] = -1 - directed_bonds.slot[b];
+  directed_bonds.weight[b] = 0.0;
+  bonds_broken_in_lists++;
+  broken_bonds_unhanded = true;
+  if (kind == 1) bonds_broken_tension += 0.5;
+  else bonds_broken_compression += 0.5;
+}
+
+void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
+{
+  BondList &l = pair_bonds;
+  const int j = l.partner[b];
+  const double *vfrac = atom->vfrac;
+  fix_family->break_bond(i, l.slot[b], kind, vfrac[j]);
+  double halves = 0.5;
+  if (j < atom->nlocal) {
+    // the partner's slot of i: searched only when a bond breaks
+    const int *local_j = fix_family->partner_local[j];
+    const tagint *partner_j = fix_family->partner[j];
+    for (int kk = 0; kk < fix_family->npartner[j]; kk++)
+      if (local_j[kk] == i && partner_j[kk] != 0) {
+        fix_family->break_bond(j, kk, kind, vfrac[i]);
+        halves += 0.5;
+        break;
+      }
+  }
+  // a bond with the split history leaves its ends' sums of w r0^2 (the dashpots' work)
+  if (!dashpot_weight_r0_sq.empty() && b - l.start[i] < history_first[i + 1] - history_first[i])
+    add_dashpot_weight_r0_sq(i, b, -1.0);
+  if (weight_r0_sq_current) {
+    // and its ends' sums of w r0^2 of the deviatoric energy (the subtraction of what was added)
+    const double r0_sq = l.length0[b] * l.length0[b];
+    weight_r0_sq[i] -= l.weight[b] * r0_sq;
+    if (j < atom->nlocal) weight_r0_sq[j] -= l.partner_weight()[b] * r0_sq;
+  }
+  l.slot[b] = -1 - l.slot[b];
+  l.weight[b] = 0.0;
+  if (!l.weight_partner.empty()) l.weight_partner[b] = 0.0;
+  bonds_broken_in_lists++;
+  broken_bonds_unhanded = true;
+  if (kind == 1) bonds_broken_tension += halves;
+  else bonds_broken_compression += halves;
+}

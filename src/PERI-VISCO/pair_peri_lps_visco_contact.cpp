@@ -1,0 +1,211 @@
+/* ----------------------------------------------------------------------
+   PERI-VISCO package for LAMMPS.
+
+   pair peri/lps-visco and peri/lps-tc: short-range contact between particles that are not
+   bonded (the pair search, when to refresh it, the forces); bonded pairs pressed together take
+   theirs in the bond loops (PeriVisco::ShortRangeContact, contact_coefficient()).
+------------------------------------------------------------------------- */
+
+#include "pair_peri_lps_visco.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "compute.h"
+#include "domain.h"
+#include "error.h"
+#include "fix_peri_neigh_visco.h"
+#include "force.h"
+#include "lattice.h"
+#include "math_const.h"
+#include "memory.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "peri_visco_compat.h"
+#include "tokenizer.h"
+#include "update.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
+using namespace LAMMPS_NS;
+using namespace PeriVisco;
+
+/* ----------------------------------------------------------------------
+   the contact loop's pairs: those closer than the contact distance plus contact_skin without an
+   intact bond between them (all of them when there are no bonds yet: exclude_bonded false),
+   found by the package's own binned search, with the positions they were found at. They stay
+   complete until two particles (local or ghost: the loop sees both) have moved contact_skin
+   together from there (contact_pairs_current), or other atoms sit at the indices. In intact
+   material every pair that near is an intact bond, which takes its contact in the bond loops,
+   where its deformed length is known: the contact loop goes through the few pairs at cracks
+   and surfaces. Each pair once: a
+   pair of local particles from the lower index, a pair with a ghost from its local end (on one
+   of the two processes that see it, when Newton's third law is on), as the pair list lists
+   bonds, so that i's intact bonds among them are those of i's own list
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::refresh_contact_pairs(bool exclude_bonded)
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const double *xp = atom->x[0];
+  const bool ghost_pairs_once = force->newton_pair;
+  // one lattice spacing (not more than the neighbor skin, which the ghosts reach beyond the
+  // contact distance). A wider skin refreshes less often but searches and loops over more
+  // pairs; of 0.5, 1 and 1.5 lc, 1 was the fastest on the LAMMPS cylinder
+  contact_skin = MIN(neighbor->skin, lattice_spacing);
+  contact_generation = fix_family->atom_index_generation;
+
+  const int bad = contact_search.bin(xp, nall, 1.35 * lattice_spacing + contact_skin);
+  if (bad >= 0)
+    PeriVisco::error_one(lmp, FLERR, "Pair style {}: atom {} has a non-finite position",
+                         force->pair_style, atom->tag[bad]);
+  // neigh_modify exclude (type and group pairs), as LAMMPS's lists take it (NPair::exclusion):
+  // contact is off between them
+  const int *type = atom->type;
+  const int *mask = atom->mask;
+  const Neighbor *nb = neighbor;
+  auto excluded = [type, mask, nb](int a, int b) {
+    if (nb->nex_type && nb->ex_type[type[a]][type[b]]) return true;
+    for (int m = 0; m < nb->nex_group; m++)
+      if (((mask[a] & nb->ex1_bit[m]) && (mask[b] & nb->ex2_bit[m])) ||
+          ((mask[a] & nb->ex2_bit[m]) && (mask[b] & nb->ex1_bit[m])))
+        return true;
+    return false;
+  };
+  const bool excluding = neighbor->exclude;
+  // the pairs near enough, by the particle that takes them: local ones by the lower index
+  contact_found.clear();
+  contact_search.for_each_pair([&](int a, int b) {
+    if (a > b) std::swap(a, b);
+    if (a >= nlocal) return;
+    if (b >= nlocal && ghost_pairs_once && !PeriVisco::ghost_above(xp + 3 * b, xp + 3 * a))
+      return;
+    if (excluding && excluded(a, b)) return;
+    contact_found.emplace_back(a, b);
+  });
+  contact_start.assign(nlocal + 1, 0);
+  for (const auto &p : contact_found) contact_start[p.first + 1]++;
+  for (int i = 0; i < nlocal; i++) contact_start[i + 1] += contact_start[i];
+  contact_partner.resize(contact_found.size());
+  {
+    // contact_mark's storage as the counting sort's next free place per particle, before the
+    // marks below
+    std::vector<int> &fill = contact_mark;
+    fill.assign(contact_start.begin(), contact_start.end() - 1);
+    for (const auto &p : contact_found) contact_partner[fill[p.first]++] = p.second;
+  }
+  // less i's intact bonds, which take their contact in the bond loops: those i lists (a bond
+  // broken since the lists were built has a negative slot)
+  contact_mark.assign(nall, -1);
+  int *mark = contact_mark.data();
+  int *found = contact_partner.data();
+  int kept = 0;
+  for (int i = 0; i < nlocal; i++) {
+    const int first = contact_start[i], last = contact_start[i + 1];
+    contact_start[i] = kept;
+    if (first == last) continue;
+    for (const BondList *l : {&pair_bonds, &directed_bonds}) {
+      if (!exclude_bonded || l->start.empty()) continue;
+      const int *partner = l->partner.data(), *slot = l->slot.data();
+      for (int b = l->start[i]; b < l->start[i + 1]; b++)
+        if (slot[b] >= 0) mark[partner[b]] = i;
+    }
+    for (int k = first; k < last; k++)
+      if (mark[found[k]] != i) found[kept++] = found[k];
+  }
+  contact_start[nlocal] = kept;
+  contact_partner.resize(kept);
+  contact_reference_x.assign(xp, xp + 3 * nall);
+  // the bonds broken since the lists were built are contact pairs now
+  hand_broken_bonds_to_contact();
+}
+
+// false once the two particles that moved most since refresh_contact_pairs() have moved
+// contact_skin or more together: a pair left out was at least the contact distance plus the
+// skin apart then, so it cannot have come nearer than the contact distance before. One fast
+// particle alone (a fragment flying off) refreshes them after the whole skin, not half of it
+bool PairPeriLPSVisco::contact_pairs_current() const
+{
+  const int nall = atom->nlocal + atom->nghost;
+  if (fix_family->atom_index_generation != contact_generation) return false;
+  if ((int) contact_reference_x.size() != 3 * nall) return false;
+  const double *xp = atom->x[0];
+  const double *x_ref = contact_reference_x.data();
+  // the two largest squared displacements
+  double first_sq = 0.0, second_sq = 0.0;
+  for (int k = 0; k < nall; k++) {
+    const double dx = xp[3 * k] - x_ref[3 * k];
+    const double dy = xp[3 * k + 1] - x_ref[3 * k + 1];
+    const double dz = xp[3 * k + 2] - x_ref[3 * k + 2];
+    const double moved_sq = dx * dx + dy * dy + dz * dz;
+    if (moved_sq > second_sq) {
+      second_sq = MIN(moved_sq, first_sq);
+      first_sq = MAX(moved_sq, first_sq);
+    }
+  }
+  return sqrt(first_sq) + sqrt(second_sq) < contact_skin;
+}
+
+/* ----------------------------------------------------------------------
+   short-range contact over the pairs without an intact bond (see refresh_contact_pairs), of
+   the particles ilo .. ihi - 1; forces on particles jlo .. jhi - 1 go to f, the others to
+   f_other (a thread's own array)
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::compute_contact_unbonded(int ilo, int ihi, int jlo, int jhi,
+                                                double *f_other, int eflag)
+{
+  double *fp = atom->f[0];
+  double **x = atom->x;
+  double **x0 = atom->x0;
+  double *vfrac = atom->vfrac;
+  int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+  const int periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
+  const double contact_max = 1.35 * lattice_spacing;
+  const int *start = contact_start.data();
+  const int *partner_index = contact_partner.data();
+
+  for (int i = ilo; i < ihi; i++) {
+    const int itype = type[i];
+    for (int k = start[i]; k < start[i + 1]; k++) {
+      const int j = partner_index[k];
+      const double delx = x[i][0] - x[j][0];
+      const double dely = x[i][1] - x[j][1];
+      const double delz = x[i][2] - x[j][2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      if (rsq >= contact_max * contact_max) continue;
+      double delx0 = x0[i][0] - x0[j][0];
+      double dely0 = x0[i][1] - x0[j][1];
+      double delz0 = x0[i][2] - x0[j][2];
+      if (periodic) PeriVisco::minimum_image(domain, FLERR, delx0, dely0, delz0);
+      double energy;
+      const double coeff = contact_coefficient(
+          itype, type[j], sqrt(rsq), sqrt(delx0 * delx0 + dely0 * dely0 + delz0 * delz0), energy);
+      if (coeff == 0.0) continue;
+      const double fi = coeff * vfrac[j];
+      fp[3 * i] += delx * fi;
+      fp[3 * i + 1] += dely * fi;
+      fp[3 * i + 2] += delz * fi;
+      if (newton_pair || j < nlocal) {
+        const double fj = coeff * vfrac[i];
+        double *f_j = (j >= jlo && j < jhi) ? fp + 3 * j : f_other + 3 * j;
+        f_j[0] -= delx * fj;
+        f_j[1] -= dely * fj;
+        f_j[2] -= delz * fj;
+      }
+      if (evflag)
+        ev_tally(i, j, nlocal, newton_pair, eflag ? energy * vfrac[j] : 0.0, 0.0, fi * vfrac[i],
+                 delx, dely, delz);
+    }
+  }
+}

@@ -1,0 +1,686 @@
+/* ----------------------------------------------------------------------
+   PERI-VISCO package for LAMMPS.
+
+   pair peri/lps-visco and peri/lps-tc: the force pass, the second of a step's two passes over
+   the bonds: the LPS force states (Silling et al. 2007, Eq. 96, with the Prony split), the
+   failure test, bonded contact, energy and virial; on threads in the /omp styles.
+------------------------------------------------------------------------- */
+
+#include "pair_peri_lps_visco.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "compute.h"
+#include "domain.h"
+#include "error.h"
+#include "fix_peri_neigh_visco.h"
+#include "force.h"
+#include "lattice.h"
+#include "math_const.h"
+#include "memory.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "peri_visco_compat.h"
+#include "tokenizer.h"
+#include "update.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+#include "peri_simd.h"
+
+using namespace LAMMPS_NS;
+using namespace PeriVisco;
+
+/* ----------------------------------------------------------------------
+   the share of each thread: consecutive particles with about the same number of pair bonds
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::partition_threads(int threads)
+{
+  const int nlocal = atom->nlocal;
+  const std::vector<int> &start = pair_bonds.start;
+  thread_first.assign(threads + 1, nlocal);
+  thread_first[0] = 0;
+  const double total = start.empty() ? 0.0 : start[nlocal];
+  for (int t = 1; t < threads; t++) {
+    const int target = (int) (total * t / threads);
+    thread_first[t] = (int) (std::lower_bound(start.begin(), start.begin() + nlocal, target) -
+                             start.begin());
+  }
+  if (threads > 1) {
+    const int nall = nlocal + atom->nghost;
+    thread_force.resize(threads);
+    thread_theta.resize(threads);
+    thread_dashpot_sum.resize(threads);
+    for (int t = 0; t < threads; t++) {
+      if ((int) thread_force[t].size() < 3 * nall) thread_force[t].resize(3 * nmax);
+      if ((int) thread_theta[t].size() < nlocal) thread_theta[t].resize(nmax);
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   contact and the pair list's bond forces, on 'threads' threads: each writes the particles of
+   its own share directly and the others into its own array, added up after
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  // 0: no history, 1: the split history (one shared Prony term: [e_old, eb] per bond, no loop
+  // over terms), 2: the general series (both halves' history)
+  const int visco = pair_history.empty() ? 0 : pair_history_split ? 1 : 2;
+  const bool ev = eflag || vflag_either;
+  // the split history folded into the extensions (its dashpots' work is summed by the
+  // dilatation pass): the viscoelastic bonds are elastic ones to the bond loop (energy and
+  // virial aside)
+  const int visco_steps = (visco == 1 && fold_back_extension) ? 0 : visco;
+  if (threads == 1) {
+    compute_contact_unbonded(0, nlocal, 0, nall, nullptr, eflag);
+    double dissipated;
+    if (!ev) dissipated = pair_bond_steps(visco_steps, 0, nlocal, nullptr);
+    else dissipated = pair_bond_steps_tallied(visco);
+    if (tally_dissipation) energy_dissipated += dissipated;
+    return;
+  }
+  double dissipated_all = 0.0;
+#if defined(_OPENMP)
+#pragma omp parallel num_threads(threads) reduction(+ : dissipated_all)
+#endif
+  {
+    const int t = thread_number();
+    const int ilo = thread_first[t], ihi = thread_first[t + 1];
+    double *own = thread_force[t].data();
+    std::fill(own, own + 3 * nall, 0.0);
+    compute_contact_unbonded(ilo, ihi, ilo, ihi, own, 0);
+    dissipated_all += pair_bond_steps(visco_steps, ilo, ihi, own);
+#if defined(_OPENMP)
+#pragma omp barrier
+#endif
+    double *fp = atom->f[0];
+    const int klo = (int) ((long) nall * t / threads), khi = (int) ((long) nall * (t + 1) / threads);
+    for (int s = 0; s < threads; s++) {
+      const double *other = thread_force[s].data();
+      for (int k = 3 * klo; k < 3 * khi; k++) fp[k] += other[k];
+    }
+  }
+  if (tally_dissipation) energy_dissipated += dissipated_all;
+}
+
+/* ----------------------------------------------------------------------
+   the force states of particle i's bonds b0 .. b1 of the pair list where the dilatation pass
+   found none near a threshold or in contact (most particles, most steps): the forces of
+   compute_pair_bonds() and nothing else, the same operations in the same order, added to i's
+   own force f_i. BACK: the bonds' back extensions eb (the split history not folded into e),
+   back_extension[b - b0]. A loop of its own, so that the registers go to what it reads (in
+   one loop with the failure, contact and history paths the compiler spilled and reloaded its
+   array pointers on every bond)
+------------------------------------------------------------------------- */
+
+struct QuietBonds {
+  const int *partner;
+  const double *length0, *extension, *inverse_length, *weight, *weight_partner, *vfrac;
+};
+
+template <bool BACK, bool VIRIAL = false>
+static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i, int b0, int b1,
+                                                     const double *_noalias back_extension,
+                                                     const double *_noalias end_coef,
+                                                     const double *_noalias xp, int nlocal,
+                                                     int ihi, double *_noalias fp,
+                                                     double *_noalias f_other, double *f_i,
+                                                     double *virial_i = nullptr)
+{
+  const int *_noalias partner_index = l.partner;
+  const double *_noalias length0 = l.length0;
+  const double *_noalias extension = l.extension;
+  const double *_noalias inverse_length = l.inverse_length;
+  const double *_noalias weight = l.weight;
+  const double *_noalias weight_partner = l.weight_partner;
+  const double *bi = end_coef + BOND_END_COEFFICIENTS * i;
+  const double *_noalias vfrac = l.vfrac;
+  const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
+  double fx = f_i[0], fy = f_i[1], fz = f_i[2];
+  double vxx = 0.0, vyy = 0.0, vzz = 0.0, vxy = 0.0, vxz = 0.0, vyz = 0.0;
+  if (VIRIAL) {
+    vxx = virial_i[0], vyy = virial_i[1], vzz = virial_i[2];
+    vxy = virial_i[3], vxz = virial_i[4], vyz = virial_i[5];
+  }
+  const double volume_i = VIRIAL ? vfrac[i] : 0.0;
+  for (int b = b0; b < b1; b++) {
+    const int j = partner_index[b];
+    const double *bj = end_coef + BOND_END_COEFFICIENTS * j;
+    const double delx = xi - xp[3 * j];
+    const double dely = yi - xp[3 * j + 1];
+    const double delz = zi - xp[3 * j + 2];
+    const double bond0 = length0[b], e = extension[b];
+    const double t = BACK ? bond_force_state(bond0, e, back_extension[b - b0], bi, bj)
+                          : bond_force_state(bond0, e, bi, bj);
+    const double s = -t * inverse_length[b];
+    const double force_i = s * weight[b];
+    const double force_j = s * weight_partner[b];
+    fx += delx * force_i;
+    fy += dely * force_i;
+    fz += delz * force_i;
+    if (j < nlocal) {
+      // j > i: a later particle of this share, one beyond it (another thread's)
+      double *f_partner = (j < ihi) ? fp + 3 * j : f_other + 3 * j;
+      f_partner[0] -= delx * force_j;
+      f_partner[1] -= dely * force_j;
+      f_partner[2] -= delz * force_j;
+    }
+    if (VIRIAL) {
+      // both halves' virial, as the general loop sums it (ev_tally(i, i, ...) and (j, j, ...))
+      const double fpair_i = 0.5 * force_i * volume_i;
+      const double fpair_j = j < nlocal ? 0.5 * force_j * vfrac[j] : 0.0;
+      const double fpair = fpair_i + fpair_j;
+      vxx += delx * delx * fpair;
+      vyy += dely * dely * fpair;
+      vzz += delz * delz * fpair;
+      vxy += delx * dely * fpair;
+      vxz += delx * delz * fpair;
+      vyz += dely * delz * fpair;
+    }
+  }
+  f_i[0] = fx;
+  f_i[1] = fy;
+  f_i[2] = fz;
+  if (VIRIAL) {
+    virial_i[0] = vxx, virial_i[1] = vyy, virial_i[2] = vzz;
+    virial_i[3] = vxy, virial_i[4] = vxz, virial_i[5] = vyz;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   the bonds of the pair list: the same force state as the general loop below, computed once
+   for both ends,
+     f_i += -(t_ij + t_ji) w_i / r (x_i - x_j),  f_j -= -(t_ij + t_ji) w_j / r (x_i - x_j),
+   w_i = omega beta V_j, w_j = omega beta V_i, with t_ij + t_ji = PeriVisco::bond_force_state
+   (VISCO 1: with the split history's eb advanced once per bond; VISCO 2: both halves of the
+   general series advanced once and kept in both ends' copies); energy and virial of each
+   end's half as there
+------------------------------------------------------------------------- */
+
+/* ----------------------------------------------------------------------
+   the per-atom virial of one bond's halves, as Pair::ev_tally(i, i, nlocal, 0, 0, 0, fpair_i,
+   del) and ev_tally(j, j, ...) add it (0.5 v twice to each end; fpair_j 0 for a ghost j, whose
+   owner tallies its half). The global virial is summed in the bond loop itself.
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::tally_bond_virial_atom(int i, int j, double fpair_i, double fpair_j,
+                                              double delx, double dely, double delz)
+{
+  const double d[6] = {delx * delx, dely * dely, delz * delz, delx * dely, delx * delz,
+                       dely * delz};
+  for (int pass = 0; pass < 2; pass++)
+    for (int k = 0; k < 6; k++) vatom[i][k] += 0.5 * (d[k] * fpair_i);
+  if (fpair_j != 0.0)
+    for (int pass = 0; pass < 2; pass++)
+      for (int k = 0; k < 6; k++) vatom[j][k] += 0.5 * (d[k] * fpair_j);
+}
+
+template <int VISCO, int EVFLAG>
+PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi,
+                                                                    double *f_beyond)
+{
+  // _noalias (LAMMPS's restrict): the force and history stores do not alias what the loop
+  // reads, so that the compiler keeps the particle's coefficients and positions in registers
+  double *_noalias fp = atom->f[0];
+  double *_noalias f_other = f_beyond;
+  const double *_noalias xp = atom->x[0];
+  const double *vfrac = atom->vfrac;
+  const int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const double *_noalias coef = particle_coef[0];
+  const double *_noalias end_coef = bond_end_coef[0];
+  const int *_noalias start = pair_bonds.start.data();
+  const int *_noalias partner_index = pair_bonds.partner.data();
+  const int *_noalias slot = pair_bonds.slot.data();
+  const int *_noalias history_partner = history_partner_slot.data();
+  const int *_noalias first_history = history_first.data();
+  double *_noalias history = pair_history.data();
+  const int *_noalias partner_type = pair_bonds.partner_type.data();
+  const double *_noalias length0 = pair_bonds.length0.data();
+  const double *_noalias weight = pair_bonds.weight.data();
+  // the member's own pointer, the partner's weight chosen per bond (a restrict pointer chosen by
+  // a condition loses its restrict, see partner_terms); quiet_pair_forces takes the pointer
+  const double *_noalias weight_partner = pair_bonds.weight_partner.data();
+  const bool same_weights = pair_bonds.weight_partner.empty();
+  const double *_noalias extension = pair_bonds.extension.data();
+  const char *near_limit = bonds_near_limit.data();
+  const double *_noalias inverse_length = pair_bonds.inverse_length.data();
+  const double contact_max = 1.35 * lattice_spacing;
+  const DeviatoricHalf *half = deviatoric_half.data();
+  // the history bonds' e is e - fold eb (lengths_and_terms); the failure test and the
+  // energy take e from r. The split history's dashpots' work is summed by the dilatation pass
+  const bool fold = VISCO == 1 && fold_back_extension;
+  const QuietBonds quiet = {partner_index, length0, extension, inverse_length,
+                            weight,        pair_bonds.partner_weight(), vfrac};
+
+  const int per_bond = fix_family->history_per_bond;
+  const int stride_half = per_bond / 2;
+  // set by compute_dilatation() for this force call
+  const bool advance = VISCO && history_advances;
+  double dissipated = 0.0;
+  // the global energy and virial summed in copies of their own (the members would be loaded
+  // and stored at each bond), in the order the members would get them; where computes take the
+  // pair tally callbacks (the compute .../tally styles), the calls themselves
+  const bool callbacks = EVFLAG && num_tally_compute > 0;
+  // the deviatoric energy per bond for the general series only: the others' comes from the
+  // dilatation pass's sums (deviatoric_energy, with the volumetric one per particle)
+  const bool energy_per_bond = EVFLAG && eflag_either && VISCO == 2;
+  // with the energy and virial tallied, the particles away from their thresholds take the
+  // quiet loop with its virial, where no per-atom virial or tally callback is asked for
+  const bool quiet_tallied = EVFLAG && VISCO < 2 && !callbacks && !vflag_atom;
+  double energy_sum = 0.0, virial_sum[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  if (EVFLAG) {
+    energy_sum = eng_vdwl;
+    for (int k = 0; k < 6; k++) virial_sum[k] = virial[k];
+  }
+
+  for (int i = ilo; i < ihi; i++) {
+    if (start[i] == start[i + 1]) continue;
+    const double *ci = coef + PARTICLE_COEFFICIENTS * i;
+    const double *bi = end_coef + BOND_END_COEFFICIENTS * i;
+    const int itype = type[i];
+    const TensionCompressionFailure *failure_i = failure[itype];
+    // the bond loop's failure and contact tests where the dilatation pass found them needed
+    // for a bond of i this step; energy and virial are tallied with them
+    // with the energy and virial tallied (EVFLAG) and no quiet loop for them, every particle
+    // takes the loop below, but only those that the dilatation pass found near a threshold or
+    // in contact need its tests (r, contact, failure)
+    const bool tests_i = near_limit[i] != 0;
+    const bool near_limit_i = tests_i || (EVFLAG && !quiet_tallied);
+    double fx = 0.0, fy = 0.0, fz = 0.0, energy_i = 0.0, dissipated_i = 0.0;
+    // the virial of i's bonds (both halves) and the energy of their local partners' halves,
+    // added to the global sums after them
+    double virial_xx = 0.0, virial_yy = 0.0, virial_zz = 0.0, virial_xy = 0.0,
+           virial_xz = 0.0, virial_yz = 0.0, energy_partners = 0.0;
+    const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
+    // the bonds of i with history come first in its list (refresh_bond_cache): bond
+    // start[i] + k has history first_history[i] + k
+    const int with_history = VISCO ? first_history[i + 1] - first_history[i] : 0;
+    const int history_end = start[i] + with_history;
+    // the split history: eb per bond; the general one: both halves per bond
+    const int stride = VISCO == 1 ? 1 : per_bond;
+    double *_noalias history_i = VISCO ? history + (size_t) first_history[i] * stride : nullptr;
+
+    if (VISCO < 2 && !near_limit_i) {
+      // the bonds with the split history's eb (first in i's list), then the others: one sum
+      // of i's force in bond order, as in the loop below; the virial where it is tallied, in
+      // the loop's order
+      const bool back = VISCO == 1 && !fold;
+      const int b_back = back ? history_end : start[i];
+      double f_i[3] = {0.0, 0.0, 0.0};
+      if (EVFLAG && vflag_global) {
+        double v[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+        if (back)
+          quiet_pair_forces<true, true>(quiet, i, start[i], history_end, history_i, end_coef, xp,
+                                        nlocal, ihi, fp, f_other, f_i, v);
+        quiet_pair_forces<false, true>(quiet, i, b_back, start[i + 1], nullptr, end_coef, xp,
+                                       nlocal, ihi, fp, f_other, f_i, v);
+        for (int k = 0; k < 6; k++) virial_sum[k] += v[k];
+      } else {
+        if (back)
+          quiet_pair_forces<true>(quiet, i, start[i], history_end, history_i, end_coef, xp,
+                                  nlocal, ihi, fp, f_other, f_i);
+        quiet_pair_forces<false>(quiet, i, b_back, start[i + 1], nullptr, end_coef, xp, nlocal,
+                                 ihi, fp, f_other, f_i);
+      }
+      fp[3 * i] += f_i[0];
+      fp[3 * i + 1] += f_i[1];
+      fp[3 * i + 2] += f_i[2];
+      continue;
+    }
+    for (int b = start[i]; b < start[i + 1]; b++) {
+      const int j = partner_index[b];
+      const double *bj = end_coef + BOND_END_COEFFICIENTS * j;
+      const double delx = xi - xp[3 * j];
+      const double dely = yi - xp[3 * j + 1];
+      const double delz = zi - xp[3 * j + 2];
+      const double bond0 = length0[b];
+      const double e = extension[b];
+      // j's weight omega beta V_i
+      const double weight_j = same_weights ? weight[b] : weight_partner[b];
+      const bool local_j = j < nlocal;
+      const bool with_history_b = VISCO && b < history_end;
+      double *h = with_history_b ? history_i + (size_t) (b - start[i]) * stride : nullptr;
+      double t;
+      if (VISCO == 1 && with_history_b && !fold) {
+        // the split history, advanced by the dilatation pass (a broken bond's too: nothing
+        // reads it, its weights are 0): the bond's back extension (folded into e there when
+        // both ends have the same G_1 / G: the elastic expression below)
+        t = bond_force_state(bond0, e, h[0], bi, bj);
+      } else if (VISCO == 2 && with_history_b && slot[b] >= 0) {
+        // the general series, [i's half, j's half]; the dissipation of j's half here too
+        // when j is local
+        const int jtype = partner_type[b];
+        const double *cj = coef + PARTICLE_COEFFICIENTS * j;
+        const double scale_i = 15.0 * ci[INV_M] * weight[b];
+        const int n = first_history[i] + b - start[i];
+        const double scale_j = history_partner[n] >= 0 ? 15.0 * cj[INV_M] * weight_j : 0.0;
+        double t_i = ci[BULK_TERM] * bond0 + bi[SHEAR_TERM] * (e - ci[THETA3] * bond0);
+        double t_j = cj[BULK_TERM] * bond0 + bj[SHEAR_TERM] * (e - cj[THETA3] * bond0);
+        t_i -= 15.0 * ci[INV_M] *
+            half[itype].advance(h, e - ci[THETA3] * bond0, advance, scale_i, dissipated_i);
+        t_j -= 15.0 * cj[INV_M] *
+            half[jtype].advance(h + stride_half, e - cj[THETA3] * bond0, advance, scale_j,
+                                dissipated_i);
+        t = t_i + t_j;
+      } else {
+        t = bond_force_state(bond0, e, bi, bj);
+      }
+      const double s = -t * inverse_length[b];
+      double f_i = s * weight[b];
+      double f_j = s * weight_j;
+      double e_bond = e;
+      // the others' extension is the list's (the same bits as from r, but for a viscoelastic
+      // bond's, which may hold e - fold eb)
+      if (tests_i || (energy_per_bond && with_history_b)) {
+        // the deformed length and extension as the dilatation pass computed them (the same
+        // bits)
+        const double r = sqrt(delx * delx + dely * dely + delz * delz);
+        e_bond = bond_extension(r, bond0);
+        if (r < contact_max && r < 0.9 * bond0) {
+          // a bonded pair pressed together also gets the short-range contact force (as any
+          // two particles do), along the bond like its own; its energy here, its virial with
+          // the bond's
+          double energy;
+          const double c = contact_coefficient(itype, partner_type[b], r, bond0, energy);
+          f_i += c * vfrac[j];
+          f_j += c * vfrac[i];
+          if (EVFLAG && eflag_either) {
+            const double pair_energy = energy * vfrac[j];
+            if (callbacks) {
+              eng_vdwl = energy_sum;
+              ev_tally(i, j, nlocal, 0, pair_energy, 0.0, 0.0, delx, dely, delz);
+              energy_sum = eng_vdwl;
+            } else {
+              // ev_tally's sums of it (a zero virial changes none)
+              const double half_energy = 0.5 * pair_energy;
+              if (eflag_global) {
+                energy_sum += half_energy;
+                if (local_j) energy_sum += half_energy;
+              }
+              if (eflag_atom) {
+                const double atom_half = 0.5 * (pair_energy + 0.0);
+                eatom[i] += atom_half;
+                if (local_j) eatom[j] += atom_half;
+              }
+            }
+          }
+        }
+      }
+      fx += delx * f_i;
+      fy += dely * f_i;
+      fz += delz * f_i;
+      if (local_j) {
+        // j > i: a later particle of this share, one beyond it (another thread's)
+        double *f_partner = (j < ihi) ? fp + 3 * j : f_other + 3 * j;
+        f_partner[0] -= delx * f_j;
+        f_partner[1] -= dely * f_j;
+        f_partner[2] -= delz * f_j;
+      }
+      // the failure test (and energy) only where the dilatation pass found a bond of i near
+      // its threshold (or in contact) this step
+      if (!near_limit_i) continue;
+      if (EVFLAG && vflag_either) {
+        if (callbacks) {
+          ev_tally(i, i, nlocal, 0, 0.0, 0.0, 0.5 * f_i * vfrac[i], delx, dely, delz);
+          if (local_j)
+            ev_tally(j, j, nlocal, 0, 0.0, 0.0, 0.5 * f_j * vfrac[j], delx, dely, delz);
+        } else {
+          // the bond's virial, both halves (ev_tally(i, i, ...) and (j, j, ...): 0.5 v twice
+          // each) in i's partial sums
+          const double fpair_i = 0.5 * f_i * vfrac[i];
+          const double fpair_j = local_j ? 0.5 * f_j * vfrac[j] : 0.0;
+          const double fpair = fpair_i + fpair_j;
+          virial_xx += delx * delx * fpair;
+          virial_yy += dely * dely * fpair;
+          virial_zz += delz * delz * fpair;
+          virial_xy += delx * dely * fpair;
+          virial_xz += delx * delz * fpair;
+          virial_yz += dely * delz * fpair;
+          if (vflag_atom) tally_bond_virial_atom(i, j, fpair_i, fpair_j, delx, dely, delz);
+        }
+      }
+      if (slot[b] < 0) continue;
+      const int jtype = partner_type[b];
+      if (energy_per_bond) {
+        // deviatoric strain energy density of each half (Silling et al. 2007, Eq. 95)
+        const double *cj = coef + PARTICLE_COEFFICIENTS * j;
+        const double ed_i = e_bond - ci[THETA3] * bond0, ed_j = e_bond - cj[THETA3] * bond0;
+        double w_i, w_j;
+        if (VISCO == 1 && h) {
+          w_i = half[itype].energy_one_term(ed_i, h[0] - bond0 * ci[THETA3_BACK]);
+          w_j = half[jtype].energy_one_term(ed_j, h[0] - bond0 * cj[THETA3_BACK]);
+        } else {
+          w_i = half[itype].energy(h, ed_i);
+          w_j = half[jtype].energy(h ? h + stride_half : nullptr, ed_j);
+        }
+        energy_i += 7.5 * ci[INV_M] * w_i * weight[b];
+        if (local_j) {
+          const double energy_j = 7.5 * cj[INV_M] * w_j * weight_j;
+          // summed over i's bonds, added to the global sum after them
+          if (eflag_global) energy_partners += energy_j;
+          if (eflag_atom) eatom[j] += energy_j;
+        }
+      }
+      // (no bond of a particle away from its thresholds can break this step)
+      if (!tests_i) continue;
+      const int broken = failure_i[jtype].check(e_bond, bond0);
+      if (broken) {
+        // rare, and it writes both ends' family records
+#if defined(_OPENMP)
+#pragma omp critical(peri_visco_break_bond)
+#endif
+        break_pair_bond(i, b, broken);
+      }
+    }
+    fp[3 * i] += fx;
+    fp[3 * i + 1] += fy;
+    fp[3 * i + 2] += fz;
+    dissipated += dissipated_i;
+    if (EVFLAG && eflag_either) {
+      if (eflag_global) energy_sum += energy_i + energy_partners;
+      if (eflag_atom) eatom[i] += energy_i;
+    }
+    if (EVFLAG && vflag_global && !callbacks) {
+      virial_sum[0] += virial_xx;
+      virial_sum[1] += virial_yy;
+      virial_sum[2] += virial_zz;
+      virial_sum[3] += virial_xy;
+      virial_sum[4] += virial_xz;
+      virial_sum[5] += virial_yz;
+    }
+  }
+  if (EVFLAG) {
+    eng_vdwl = energy_sum;
+    if (!callbacks)
+      for (int k = 0; k < 6; k++) virial[k] = virial_sum[k];
+  }
+  return dissipated;
+}
+
+// the steps without energy or virial, the bond loop compiled for each ISA of the SIMD clones:
+// the scalar loop gains from AVX's three-operand forms and AVX-512's 32 registers (fewer
+// copies and spills), and the clones give the same bits (no FMA, see above)
+PERI_VISCO_SIMD_CLONES double PairPeriLPSVisco::pair_bond_steps(int visco, int ilo, int ihi,
+                                                                double *f_beyond)
+{
+  if (visco == 1) return compute_pair_bonds<1, 0>(ilo, ihi, f_beyond);
+  if (visco == 2) return compute_pair_bonds<2, 0>(ilo, ihi, f_beyond);
+  return compute_pair_bonds<0, 0>(ilo, ihi, f_beyond);
+}
+
+// the steps with energy or virial (serial), compiled for each ISA the same way: the general
+// loop with its tallies keeps more of its values in AVX-512's registers
+PERI_VISCO_SIMD_CLONES double PairPeriLPSVisco::pair_bond_steps_tallied(int visco)
+{
+  const int nlocal = atom->nlocal;
+  if (visco == 1) return compute_pair_bonds<1, 1>(0, nlocal, nullptr);
+  if (visco == 2) return compute_pair_bonds<2, 1>(0, nlocal, nullptr);
+  return compute_pair_bonds<0, 1>(0, nlocal, nullptr);
+}
+
+/* ----------------------------------------------------------------------
+   bond forces, viscoelastic history and failure. Scalar force state of one half:
+     t_ij = omega / m_i [3 p_i r0 + 15 (G_i ed_i - sum_k G_ik eb_ik)],  ed_i = e - theta_i r0 / 3
+   (LPS, Silling et al. 2007 Eq. 96; Prony/SLS split of the deviatoric part, Mitchell 2011;
+   paper Eqs. 13-19). Force density on i: (t_ij + t_ji) V_j beta along the bond.
+   Written with the particle coefficients a = 3 p / m, b = 15 G / m and the bond weight
+   w = omega beta V_j: f = -(a_i r0 + b_i ed_i - (15 / m_i) sum_k G_ik eb_ik + (j's half)) w / r.
+   Bonds listed from both ends (a viscoelastic half, or kernel generic) take this loop; the
+   elastic pairs take compute_pair_bonds().
+------------------------------------------------------------------------- */
+
+template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
+{
+  double **f = atom->f;
+  double **x = atom->x;
+  double *vfrac = atom->vfrac;
+  int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  double **coef = particle_coef;
+  double **end_coef = bond_end_coef;
+  const int *start = directed_bonds.start.data();
+  const int *partner_index = directed_bonds.partner.data();
+  int *slot = directed_bonds.slot.data();
+  const int *partner_type = directed_bonds.partner_type.data();
+  const double *length0 = directed_bonds.length0.data();
+  double *weight = directed_bonds.weight.data();
+  const double *length = directed_bonds.length.data();
+  const double *inverse_length = directed_bonds.inverse_length.data();
+
+  const double contact_max = 1.35 * lattice_spacing;
+  const DeviatoricHalf *half = deviatoric_half.data();
+  const bool bond_visco = VISCO && fix_family->history_per_bond > 0;
+  const int per_bond = fix_family->history_per_bond;
+  const int stride_half = per_bond / 2;
+  // set by compute_dilatation() for this force call
+  const bool advance = VISCO && history_advances;
+  double dissipated = 0.0;
+
+  for (int i = 0; i < nlocal; i++) {
+    const double *ci = coef[i], *bi = end_coef[i];
+    if (ci[INV_M] == 0.0) continue;
+    // the volumetric energy below is per particle, also of particles with pair bonds only
+    if (!EFLAG && start[i] == start[i + 1]) continue;
+    const int itype = type[i];
+    const int imat = type_material[itype];
+    const Material &mi = materials[imat];
+    const bool bond_visco_i = bond_visco && fix_family->has_bond_history(i);
+    const PeriVisco::TensionCompressionFailure *failure_i = failure[itype];
+    double fx = f[i][0], fy = f[i][1], fz = f[i][2];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+
+    double energy_dev = 0.0;
+    for (int b = start[i]; b < start[i + 1]; b++) {
+      const int j = partner_index[b];
+      const double *cj = coef[j], *bj = end_coef[j];
+      if (cj[INV_M] == 0.0) continue;
+      const int jj = slot[b] >= 0 ? slot[b] : -1 - slot[b];
+      const int jtype = partner_type[b];
+
+      const double delx = xi - x[j][0];
+      const double dely = yi - x[j][1];
+      const double delz = zi - x[j][2];
+      const double r = length[b];
+      const double bond0 = length0[b];
+      const double e = bond_extension(r, bond0);
+      const double w = weight[b];
+
+      const double ed_i = e - ci[THETA3] * bond0;
+      const double ed_j = e - cj[THETA3] * bond0;
+      double t;
+      double *h = nullptr;
+      if (bond_visco_i && slot[b] >= 0) h = fix_family->bond_history[i].data() + jj * per_bond;
+      if (h && split_history) {
+        // the split history [e_old, eb] (i's copy); the dissipation of i's own half only
+        const double e_old = h[0], eb_old = h[1];
+        const double eb = advance ? split_step.advance(e_old, e, eb_old) : eb_old;
+        if (advance && tally_dissipation)
+          dissipated += dashpot_work(bond0, (e_old - eb_old) + (e - eb), eb - eb_old, w,
+                                     dashpot_coef[i]);
+        h[0] = e;
+        h[1] = eb;
+        t = bond_force_state(bond0, e, eb, bi, bj);
+      } else if (h) {
+        // h[0..stride_half): i's half [ed_old, eb_1..], then j's half; the dissipation of
+        // i's own half only
+        double t_i = ci[BULK_TERM] * bond0 + bi[SHEAR_TERM] * ed_i;
+        double t_j = cj[BULK_TERM] * bond0 + bj[SHEAR_TERM] * ed_j;
+        t_i -= 15.0 * ci[INV_M] *
+            half[itype].advance(h, ed_i, advance, 15.0 * ci[INV_M] * w, dissipated);
+        t_j -= 15.0 * cj[INV_M] * half[jtype].advance(h + stride_half, ed_j, advance, 0.0, dissipated);
+        t = t_i + t_j;
+      } else {
+        t = bond_force_state(bond0, e, bi, bj);
+      }
+
+      double fbond = -t * w * inverse_length[b];
+      if (r < contact_max && r < 0.9 * bond0) {
+        // contact of a bonded pair pressed together, i's side (j takes its own), along the bond
+        double energy;
+        fbond += contact_coefficient(itype, jtype, r, bond0, energy) * vfrac[j];
+        if (EFLAG) ev_tally(i, i, nlocal, 0, 0.5 * energy * vfrac[j], 0.0, 0.0, delx, dely, delz);
+      }
+      fx += delx * fbond;
+      fy += dely * fbond;
+      fz += delz * fbond;
+
+      // deviatoric strain energy density of i's half (Silling et al. 2007, Eq. 95)
+      if (EFLAG && slot[b] >= 0) {
+        const double w_i = (h && split_history)
+            ? half[itype].energy_one_term(ed_i, h[1] - bond0 * ci[THETA3_BACK])
+            : half[itype].energy(h, ed_i);
+        energy_dev += 7.5 * ci[INV_M] * w_i * w;
+      }
+      if (vflag_either) ev_tally(i, i, nlocal, 0, 0.0, 0.0, 0.5 * fbond * vfrac[i], delx, dely, delz);
+
+      if (slot[b] < 0) continue;
+      const int broken = failure_i[jtype].check(e, bond0);
+      if (broken) break_bond(i, b, broken, vfrac[j]);
+    }
+    f[i][0] = fx;
+    f[i][1] = fy;
+    f[i][2] = fz;
+
+    if (EFLAG) {
+      // volumetric strain energy density
+      const double theta_i = theta[i];
+      double w_vol = 0.5 * mi.long_term_bulk() * theta_i * theta_i;
+      if (!mi.volumetric_prony.empty()) {
+        const double *h = fix_family->atom_history[i];
+        for (size_t k = 0; k < mi.volumetric_prony.size(); k++) {
+          const double x_k = theta_i - h[1 + k];
+          w_vol += 0.5 * mi.volumetric_prony[k].fraction * mi.bulk * x_k * x_k;
+        }
+      }
+      double w = w_vol + energy_dev;
+      if (energy_from_sums) {
+        // the pair list's bonds of i (both of its lists' halves are i's energy)
+        const DeviatoricHalf &h = half[itype];
+        w += deviatoric_energy(deviatoric_energy_sum[i], ci[THETA3], ci[THETA3_BACK],
+                               h.long_term_shear, h.single_modulus, ci[INV_M]);
+      }
+      if (eflag_global) eng_vdwl += w;
+      if (eflag_atom) eatom[i] += w;
+    }
+  }
+  if (tally_dissipation) energy_dissipated += dissipated;
+}
+
+// the four forms that compute() calls
+template void PairPeriLPSVisco::compute_directed_bonds<0, 0>();
+template void PairPeriLPSVisco::compute_directed_bonds<0, 1>();
+template void PairPeriLPSVisco::compute_directed_bonds<1, 0>();
+template void PairPeriLPSVisco::compute_directed_bonds<1, 1>();
