@@ -3,9 +3,13 @@
 
 #include "peri_testing.h"
 
+#include "atom.h"
+#include "fix_peri_neigh_visco.h"
 #include "force.h"
+#include "modify.h"
 #include "pair_peri_lps_visco.h"
 
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -90,6 +94,69 @@ TEST(PairPeriLPSTC, AgreesWithLammpsPeriLPS)
   double total = 0.0;
   for (double v : d) total += v;
   EXPECT_GT(total, 1.0);
+}
+
+// The bond-based PMB law (law pmb, peri_pmb_law.h), a material law added to the shared LPS
+// bond loops through per-particle coefficients: the same motion, forces, broken bonds, energy
+// and pressure as LAMMPS's own peri/pmb (micromodulus c = 18 K / (pi delta^4), alpha = 0), with
+// the pair kernel and with kernel generic, and its reported stable time step is the PMB bond's
+// (Silling & Askari 2005, Eq. 13, with c)
+TEST(PairPeriLPSTC, PmbLawAgreesWithLammpsPeriPMB)
+{
+  const double s0 = 2.0e-3, K = 20.0e9;
+  const double c = 18.0 * K / (M_PI * std::pow(HORIZON, 4));
+  const std::string tallies = "compute pea all pe/atom\nthermo_style custom step pe press\n";
+  const std::string ours_pair = fmt::format(
+      "pair_style peri/lps-tc\npair_coeff * * law pmb bulk {} horizon {} s0t {}\n", K, HORIZON,
+      s0);
+  for (const bool generic : {false, true}) {
+    SCOPED_TRACE(generic ? "kernel generic" : "pair kernel");
+    Instance ours, lammps;
+    const std::string deck = pulled_bar(ours_pair) + tallies;
+    ours.commands(generic ? generic_kernel(deck) : deck);
+    lammps.commands_lammps_peri(
+        pulled_bar(fmt::format("pair_style peri/pmb\npair_coeff * * {:.17g} {} {} 0.0\n", c,
+                               HORIZON, s0)) + tallies);
+    for (int stage = 0; stage < 3; stage++) {
+      ours.command("run 100");
+      lammps.command("run 100");
+      auto x_ours = ours.gather("x", 3), x_lammps = lammps.gather("x", 3);
+      auto f_ours = ours.gather("f", 3), f_lammps = lammps.gather("f", 3);
+      auto d_ours = ours.gather("c_d", 1), d_lammps = lammps.gather("c_d", 1);
+      auto e_ours = ours.gather("c_pea", 1), e_lammps = lammps.gather("c_pea", 1);
+      EXPECT_LT(max_abs_diff(x_ours, x_lammps), 1.0e-13 * LC) << "after " << (stage + 1) * 100;
+      EXPECT_LT(max_abs_diff(f_ours, f_lammps), 1.0e-10 * max_abs(f_lammps));
+      EXPECT_LT(max_abs_diff(d_ours, d_lammps), 1.0e-14);
+      EXPECT_GT(max_abs(e_lammps), 0.0);
+      EXPECT_LT(max_abs_diff(e_ours, e_lammps), 1.0e-9 * max_abs(e_lammps));
+      EXPECT_NEAR(ours.equal("pe"), lammps.equal("pe"), 1.0e-10 * std::fabs(lammps.equal("pe")));
+      EXPECT_NEAR(ours.equal("press"), lammps.equal("press"),
+                  1.0e-9 * std::fabs(lammps.equal("press")));
+    }
+    double total = 0.0;
+    for (double v : ours.gather("c_d", 1)) total += v;
+    EXPECT_GT(total, 1.0) << "bonds should have broken";
+  }
+  // the Silling bound with the PMB bond's stiffness c: dt = sqrt(2 rho / sum_j V_j c / r0),
+  // smallest over the particles (a corner's), against the same sum formed here
+  Instance ours;
+  ours.commands(pulled_bar(ours_pair));
+  auto *pair = dynamic_cast<LAMMPS_NS::PairPeriLPSVisco *>(ours.lmp->force->pair);
+  ASSERT_NE(pair, nullptr);
+  auto *modify = ours.lmp->modify;
+  auto *family = dynamic_cast<LAMMPS_NS::FixPeriNeighVisco *>(
+      modify->fix[modify->find_fix("PERI_NEIGH_VISCO")]);
+  ASSERT_NE(family, nullptr);
+  auto *atom = ours.lmp->atom;
+  double bound = HUGE_VAL;
+  for (int i = 0; i < atom->nlocal; i++) {
+    double sum = 0.0;
+    for (int jj = 0; jj < family->bond_count(i); jj++)
+      if (family->bond_partner(i, jj) != 0)
+        sum += atom->vfrac[family->local_partner(i, jj)] * c / family->bond_length0(i, jj);
+    if (sum > 0.0) bound = std::fmin(bound, std::sqrt(2.0 * atom->rmass[i] / sum));
+  }
+  EXPECT_NEAR(pair->stable_timestep_silling(), bound, 1.0e-12 * bound);
 }
 
 // Two blocks with a gap wider than the horizon (no bonds between them) thrown at each other:
@@ -367,9 +434,10 @@ TEST(PairPeriLPSTC, RankCountIndependent)
 }
 
 // write_restart / read_restart and continue: the same as the uninterrupted run
-TEST(PairPeriLPSTC, RestartContinues)
+// (the LPS glass, and a PMB material, whose restart file says 'law pmb')
+static void restart_continues(const std::string &pair_lines)
 {
-  const std::string deck = pulled_bar(lps_tc_coeff(2.0e-3), 30.0) + "run 150\n";
+  const std::string deck = pulled_bar(pair_lines, 30.0) + "run 150\n";
   char file[64];
   snprintf(file, sizeof(file), "peri_tc_restart_%d.bin", world_size());
   std::vector<double> x_full, d_full;
@@ -396,6 +464,17 @@ TEST(PairPeriLPSTC, RestartContinues)
     EXPECT_LT(max_abs_diff(d, d_full), 1.0e-12);
   }
   if (world_rank() == 0) remove(file);
+}
+
+TEST(PairPeriLPSTC, RestartContinues)
+{
+  restart_continues(lps_tc_coeff(2.0e-3));
+}
+
+TEST(PairPeriLPSTC, PmbRestartContinues)
+{
+  restart_continues(fmt::format("pair_style peri/lps-tc\npair_coeff * * law pmb bulk {} "
+                                "horizon {} s0t 2.0e-3\n", K_GLASS, HORIZON));
 }
 
 // the stable time step: the Silling-Askari bound of an interior particle is close to its

@@ -559,8 +559,10 @@ void PairPeriLPSVisco::unpack_forward_comm(int n, int first, double *buf)
 
 static std::string material_to_keywords(const Material &m)
 {
-  std::string s = fmt::format("bulk {:.17g} shear {:.17g} horizon {:.17g}", m.bulk, m.shear,
-                              m.horizon);
+  // a PMB material's shear modulus follows from its bulk modulus
+  std::string s = m.law == LAW_PMB
+      ? fmt::format("law pmb bulk {:.17g} horizon {:.17g}", m.bulk, m.horizon)
+      : fmt::format("bulk {:.17g} shear {:.17g} horizon {:.17g}", m.bulk, m.shear, m.horizon);
   if (m.density > 0.0) s += fmt::format(" density {:.17g}", m.density);
   if (m.critical_stretch_tension > 0.0) s += fmt::format(" s0t {:.17g}", m.critical_stretch_tension);
   if (m.critical_stretch_compression > 0.0)

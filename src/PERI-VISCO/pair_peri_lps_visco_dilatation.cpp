@@ -34,6 +34,7 @@
 #if defined(_OPENMP)
 #include <omp.h>
 #endif
+#include "peri_pmb_law.h"
 #include "peri_simd.h"
 
 using namespace LAMMPS_NS;
@@ -476,16 +477,24 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
     }
   }
 
+  // each particle's coefficients of its bonds' force states (the constitutive law's part per
+  // particle, PeriVisco::BondEndCoefficient): the LPS material's, or the bond-based PMB
+  // material's (peri_pmb_law.h: no dilatation term, no pressure, b = c / 2 through its 1 / m)
   for (int i = 0; i < nlocal; i++) {
     const int itype = type[i];
+    const Material &m = materials[type_material[itype]];
+    const bool pmb = m.law == LAW_PMB;
     // 0 marks a particle without bonds
-    const double inv_m = (wvolume[i] > 0.0) ? 1.0 / wvolume[i] : 0.0;
-    const double theta3 = theta[i] * inv_m;
-    theta[i] = 3.0 * theta3;
+    const double inv_m_family = (wvolume[i] > 0.0) ? 1.0 / wvolume[i] : 0.0;
+    // theta of every particle (extract "theta"); a PMB particle's law does not use it
+    theta[i] *= inv_m_family;
+    const double theta3 = pmb ? 0.0 : theta[i];
+    theta[i] *= 3.0;
+    const double inv_m =
+        pmb ? pmb_inverse_weighted_volume(m.bulk, m.horizon, wvolume[i] > 0.0) : inv_m_family;
 
     // volumetric Prony terms: history per particle [theta_old, theta_b,1 ... theta_b,n]
-    const Material &m = materials[type_material[itype]];
-    double p = m.bulk * theta[i];
+    double p = pmb ? 0.0 : m.bulk * theta[i];
     if (!m.volumetric_prony.empty()) {
       double *h = fix_family->atom_history[i];
       const auto &steps = volumetric_step[type_material[itype]];

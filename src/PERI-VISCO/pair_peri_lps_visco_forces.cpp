@@ -655,9 +655,10 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
     f[i][2] = fz;
 
     if (EFLAG) {
-      // volumetric strain energy density
+      // volumetric strain energy density (none in the bond-based PMB law, whose energy is its
+      // bonds', the deviatoric expression with theta / 3 = 0: peri_pmb_law.h)
       const double theta_i = theta[i];
-      double w_vol = 0.5 * mi.long_term_bulk() * theta_i * theta_i;
+      double w_vol = mi.law == LAW_PMB ? 0.0 : 0.5 * mi.long_term_bulk() * theta_i * theta_i;
       if (!mi.volumetric_prony.empty()) {
         const double *h = fix_family->atom_history[i];
         for (size_t k = 0; k < mi.volumetric_prony.size(); k++) {

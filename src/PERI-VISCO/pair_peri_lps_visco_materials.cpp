@@ -20,6 +20,7 @@
 #include "modify.h"
 #include "neigh_list.h"
 #include "neighbor.h"
+#include "peri_pmb_law.h"
 #include "peri_visco_compat.h"
 #include "tokenizer.h"
 #include "update.h"
@@ -48,7 +49,7 @@ static bool is_material_keyword(const std::string &w)
   static const char *keys[] = {"density", "bulk",   "shear",   "youngs",      "E",
                                "poisson", "nu",     "horizon", "s0t",         "sigma_t",
                                "G0",      "s0c",    "sigma_c", "unbreakable", "lambda",
-                               "tau",     "prony",  "prony_bulk", "wlf"};
+                               "tau",     "prony",  "prony_bulk", "wlf", "law"};
   for (const char *k : keys)
     if (w == k) return true;
   return false;
@@ -257,6 +258,8 @@ void PairPeriLPSVisco::report_materials()
                        m.horizon,
                        m.critical_stretch_tension > 0.0 ? fmt::format("{:.6g}", m.critical_stretch_tension) : "none",
                        m.critical_stretch_compression > 0.0 ? fmt::format("{:.6g}", m.critical_stretch_compression) : "none");
+    if (m.law == LAW_PMB)
+      msg += fmt::format(" law pmb (bond-based, c {:.6g})", pmb_micromodulus(m.bulk, m.horizon));
     for (const auto &t : m.deviatoric_prony)
       msg += fmt::format(" prony {:.6g} {:.6g}", t.fraction, t.tau * m.wlf.shift_factor());
     for (const auto &t : m.volumetric_prony)

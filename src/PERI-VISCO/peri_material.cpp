@@ -8,6 +8,8 @@
 
 #include "peri_material.h"
 
+#include "peri_pmb_law.h"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -38,7 +40,7 @@ static bool to_number(const std::string &word, double &value)
 bool parse_material_keywords(const std::vector<std::string> &words, Material &m,
                              std::string &message)
 {
-  bool has_ks = false, has_enu = false;
+  bool has_ks = false, has_enu = false, has_shear = false;
   double youngs = 0.0, poisson = 0.0;
   bool has_lambda = false, has_tau = false;
   double lambda = 0.0, tau = 0.0;
@@ -75,6 +77,7 @@ bool parse_material_keywords(const std::vector<std::string> &words, Material &m,
       if (!values(1, v)) return false;
       (key == "bulk" ? m.bulk : m.shear) = v[0];
       has_ks = true;
+      if (key == "shear") has_shear = true;
       used = 2;
     } else if (key == "youngs" || key == "E") {
       if (!values(1, v)) return false;
@@ -110,6 +113,18 @@ bool parse_material_keywords(const std::vector<std::string> &words, Material &m,
         return false;
       }
       ++compression_specs;
+      used = 2;
+    } else if (key == "law") {
+      if (i + 1 >= n) {
+        message = "keyword 'law' needs a value (lps or pmb)";
+        return false;
+      }
+      if (words[i + 1] == "lps") m.law = LAW_LPS;
+      else if (words[i + 1] == "pmb") m.law = LAW_PMB;
+      else {
+        message = "keyword 'law': '" + words[i + 1] + "' is not lps or pmb";
+        return false;
+      }
       used = 2;
     } else if (key == "unbreakable") {
       unbreakable = true;
@@ -158,6 +173,23 @@ bool parse_material_keywords(const std::vector<std::string> &words, Material &m,
     message = "give either 'bulk'/'shear' or 'youngs'/'poisson', not both";
     return false;
   }
+  if (m.law == LAW_PMB) {
+    // a bond-based material has Poisson's ratio 1/4: its shear modulus follows from K
+    if (has_shear) {
+      message = "'law pmb': a bond-based material's shear modulus is 3 K / 5 (Poisson's ratio "
+                "1/4), give 'bulk' without 'shear'";
+      return false;
+    }
+    if (has_enu && poisson != 0.25) {
+      message = "'law pmb': a bond-based material has Poisson's ratio 1/4, got " +
+          std::to_string(poisson);
+      return false;
+    }
+    if (has_lambda || !m.deviatoric_prony.empty() || !m.volumetric_prony.empty()) {
+      message = "'law pmb' is elastic: no Prony terms ('lambda'/'tau', 'prony', 'prony_bulk')";
+      return false;
+    }
+  }
   if (has_enu) {
     if (!(poisson > -1.0 && poisson < 0.5)) {
       message = "'poisson' must be in (-1, 0.5), got " + std::to_string(poisson);
@@ -203,6 +235,7 @@ bool parse_material_keywords(const std::vector<std::string> &words, Material &m,
 bool finalize_material(Material &m, std::string &message, bool need_horizon)
 {
   std::ostringstream out;
+  if (m.law == LAW_PMB) m.shear = pmb_shear_modulus(m.bulk);
   if (!(m.bulk > 0.0)) {
     out << "bulk modulus must be > 0, got " << m.bulk;
   } else if (!(m.shear > 0.0)) {
@@ -231,6 +264,11 @@ bool finalize_material(Material &m, std::string &message, bool need_horizon)
   // paper Eq. 22: s0 = sigma / E
   if (m.sigma_t > 0.0) m.critical_stretch_tension = m.sigma_t / m.youngs();
   if (m.sigma_c > 0.0) m.critical_stretch_compression = m.sigma_c / m.youngs();
+  // bond-based critical stretch from the fracture energy (Silling & Askari 2005)
+  if (m.law == LAW_PMB && m.fracture_energy > 0.0 && m.horizon > 0.0) {
+    m.critical_stretch_tension = pmb_critical_stretch(m.fracture_energy, m.bulk, m.horizon);
+    return true;
+  }
   // ordinary state-based critical stretch from the fracture energy (Madenci & Oterkus 2014):
   // s0 = sqrt(G0 / ((3 G + (3/4)^4 (K - 5 G / 3)) delta))
   if (m.fracture_energy > 0.0 && m.horizon > 0.0) {

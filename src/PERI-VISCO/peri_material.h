@@ -29,10 +29,16 @@ namespace PeriVisco {
     double shift_factor() const;
   };
 
+  // The bond law of a material's particles (doc/design.md): the ordinary state-based LPS
+  // material (Silling et al. 2007; the default), or the bond-based prototype microelastic
+  // brittle material (PMB, Silling & Askari 2005; peri_pmb_law.h), elastic only
+  enum BondLaw { LAW_LPS = 0, LAW_PMB };
+
   // A peridynamic material in SI units. Elastic constants are the instantaneous ones; the
   // long-term shear modulus is shear * (1 - sum of deviatoric Prony fractions).
   struct Material {
     std::string name;
+    int law = LAW_LPS;    // BondLaw; a PMB material's shear modulus is 3 K / 5
     double density = 0.0;               // kg/m^3 (0: not given)
     double bulk = 0.0;                  // K, Pa
     double shear = 0.0;                 // G, Pa
