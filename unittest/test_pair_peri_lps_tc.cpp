@@ -63,7 +63,10 @@ std::string lps_tc_coeff(double s0t, double s0c = 0.0)
 TEST(PairPeriLPSTC, AgreesWithLammpsPeriLPS)
 {
   const double s0 = 2.0e-3;
-  const std::string tallies = "compute pea all pe/atom\nthermo_style custom step pe press\n";
+  // pe/atom through a thermo output of the last step, so that LAMMPS tallies it there (29 Sep
+  // 2021 tallies per-atom energy only on steps a compute asked for)
+  const std::string tallies = "compute pea all pe/atom\ncompute pesum all reduce sum c_pea\n"
+                              "thermo_style custom step pe press c_pesum\n";
   Instance ours, lammps, generic;
   ours.commands(pulled_bar(lps_tc_coeff(s0)) + tallies);
   generic.commands(generic_kernel(pulled_bar(lps_tc_coeff(s0)) + tallies));
@@ -105,7 +108,10 @@ TEST(PairPeriLPSTC, PmbLawAgreesWithLammpsPeriPMB)
 {
   const double s0 = 2.0e-3, K = 20.0e9;
   const double c = 18.0 * K / (M_PI * std::pow(HORIZON, 4));
-  const std::string tallies = "compute pea all pe/atom\nthermo_style custom step pe press\n";
+  // pe/atom through a thermo output of the last step, so that LAMMPS tallies it there (29 Sep
+  // 2021 tallies per-atom energy only on steps a compute asked for)
+  const std::string tallies = "compute pea all pe/atom\ncompute pesum all reduce sum c_pea\n"
+                              "thermo_style custom step pe press c_pesum\n";
   const std::string ours_pair = fmt::format(
       "pair_style peri/lps-tc\npair_coeff * * law pmb bulk {} horizon {} s0t {}\n", K, HORIZON,
       s0);

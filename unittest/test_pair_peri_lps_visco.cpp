@@ -638,7 +638,8 @@ TEST(Laminated, PairKernelEqualsGenericKernel)
                  "compute d all damage/atom\n"
                  "compute p all pair " + style + "\n"
                  "compute pea all pe/atom\n"
-                 "thermo_style custom step c_p[4] pe press\n"
+                 "compute pesum all reduce sum c_pea\n"
+                 "thermo_style custom step c_p[4] pe press c_pesum\n"
                  "thermo 50\n" +
                  pulled_apart());
     return std::make_tuple(lmp.gather_by_position("x", 3), lmp.gather_by_position("c_d", 1),

@@ -9,30 +9,13 @@
 
 #include "atom.h"
 #include "comm.h"
-#include "compute.h"
-#include "domain.h"
 #include "error.h"
-#include "fix_peri_neigh_visco.h"
 #include "force.h"
-#include "lattice.h"
-#include "math_const.h"
-#include "memory.h"
-#include "modify.h"
-#include "neigh_list.h"
-#include "neighbor.h"
 #include "peri_pmb_law.h"
 #include "peri_visco_compat.h"
 #include "tokenizer.h"
-#include "update.h"
 
-#include <algorithm>
-#include <cmath>
 #include <cstring>
-#include <sstream>
-
-#if defined(_OPENMP)
-#include <omp.h>
-#endif
 
 using namespace LAMMPS_NS;
 using namespace PeriVisco;
