@@ -174,7 +174,10 @@ static PERI_VISCO_INLINE_BODY double partner_terms(const PartnerTerms &t, int co
     sum += weight[k] * term[k];
     // j > i: a later particle, of this share or beyond it
     if (j < ihi) {
-      dilatation[j] += weight_partner[k] * term[k];
+      // with ENERGY theta's sum goes to the partner's row of energy sums (ENERGY_R0_E: one
+      // cache line per partner for all its sums), copied to theta after the pass
+      if (ENERGY) t.energy[DEVIATORIC_ENERGY_SUMS * j + ENERGY_R0_E] += weight_partner[k] * term[k];
+      else dilatation[j] += weight_partner[k] * term[k];
       if (k < tallied)
         add_dashpot(dashpot + DASHPOT_SUMS * j, weight_partner[k], length0[k], dashpot_x[k],
                     dashpot_y[k]);
@@ -355,7 +358,8 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
         sum = partner_terms<false>(partners, last - first, tally ? with_history : 0, ihi, nlocal,
                                    sum, dilatation, dilatation_other, dashpot, dashpot_other);
     }
-    dilatation[i] += sum;
+    if (energy_from_sums) deviatoric_energy_sum[i][ENERGY_R0_E] += sum;
+    else dilatation[i] += sum;
     near_limit[i] = (char) near_limit_i;
   }
 }
@@ -420,13 +424,13 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
     }
   }
 
-  // the pair list's other parts of the deviatoric energy: theta's sum so far (the pair
-  // bonds'), and the sums of w r0^2
+  // theta's sum so far (the pair bonds'), which the pass kept with the energy sums, and the
+  // pair list's other parts of the deviatoric energy, the sums of w r0^2
   if (energy_from_sums) {
     if (!weight_r0_sq_current) sum_weight_r0_sq();
     for (int i = 0; i < nlocal; i++) {
       double *energy_i = deviatoric_energy_sum[i];
-      energy_i[ENERGY_R0_E] = theta[i];
+      theta[i] = energy_i[ENERGY_R0_E];
       energy_i[ENERGY_R0_R0] = weight_r0_sq[i];
       energy_i[ENERGY_R0_R0_BACK] = dashpot_weight_r0_sq.empty() ? 0.0 : dashpot_weight_r0_sq[i];
     }

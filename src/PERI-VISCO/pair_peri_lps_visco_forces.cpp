@@ -134,7 +134,9 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
     vxx = virial_i[0], vyy = virial_i[1], vzz = virial_i[2];
     vxy = virial_i[3], vxz = virial_i[4], vyz = virial_i[5];
   }
-  const double volume_i = VIRIAL ? vfrac[i] : 0.0;
+  // the bond's force on i times V_i: both halves' virial with a local partner (f_i V_i =
+  // f_j V_j: w_i V_i = w_j V_j = omega beta V_i V_j), i's half with a ghost's
+  const double volume_i = VIRIAL ? vfrac[i] : 0.0, half_volume_i = 0.5 * volume_i;
   for (int b = b0; b < b1; b++) {
     const int j = partner_index[b];
     const double *bj = end_coef + BOND_END_COEFFICIENTS * j;
@@ -158,10 +160,9 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
       f_partner[2] -= delz * force_j;
     }
     if (VIRIAL) {
-      // both halves' virial, as the general loop sums it (ev_tally(i, i, ...) and (j, j, ...))
-      const double fpair_i = 0.5 * force_i * volume_i;
-      const double fpair_j = j < nlocal ? 0.5 * force_j * vfrac[j] : 0.0;
-      const double fpair = fpair_i + fpair_j;
+      // both halves' virial, as ev_tally(i, i, ...) and (j, j, ...) would add them, without
+      // the partner's volume (a load of another cache line per bond)
+      const double fpair = force_i * (j < nlocal ? volume_i : half_volume_i);
       vxx += delx * delx * fpair;
       vyy += dely * dely * fpair;
       vzz += delz * delz * fpair;
@@ -419,17 +420,17 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
             ev_tally(j, j, nlocal, 0, 0.0, 0.0, 0.5 * f_j * vfrac[j], delx, dely, delz);
         } else {
           // the bond's virial, both halves (ev_tally(i, i, ...) and (j, j, ...): 0.5 v twice
-          // each) in i's partial sums
-          const double fpair_i = 0.5 * f_i * vfrac[i];
-          const double fpair_j = local_j ? 0.5 * f_j * vfrac[j] : 0.0;
-          const double fpair = fpair_i + fpair_j;
+          // each) in i's partial sums, f_i V_i = f_j V_j as in quiet_pair_forces
+          const double fpair = f_i * (local_j ? vfrac[i] : 0.5 * vfrac[i]);
           virial_xx += delx * delx * fpair;
           virial_yy += dely * dely * fpair;
           virial_zz += delz * delz * fpair;
           virial_xy += delx * dely * fpair;
           virial_xz += delx * delz * fpair;
           virial_yz += dely * delz * fpair;
-          if (vflag_atom) tally_bond_virial_atom(i, j, fpair_i, fpair_j, delx, dely, delz);
+          if (vflag_atom)
+            tally_bond_virial_atom(i, j, 0.5 * f_i * vfrac[i],
+                                   local_j ? 0.5 * f_j * vfrac[j] : 0.0, delx, dely, delz);
         }
       }
       if (slot[b] < 0) continue;

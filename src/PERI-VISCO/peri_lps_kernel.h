@@ -244,13 +244,14 @@ namespace PeriVisco {
   // w r0^2 move only when a bond breaks): on the steps that tally energy, the bond loop
   // computes no energy of the pair list's elastic or split bonds.
   enum DeviatoricEnergySum {
-    ENERGY_E_E = 0,       // sum w e^2
+    ENERGY_R0_E = 0,      // sum w r0 e (theta's own sum)
+    ENERGY_E_E,           // sum w e^2
     ENERGY_D_D,           // sum w d^2, d = e - eb, over the bonds with the split history
     ENERGY_R0_D,          // sum w r0 d over those
-    ENERGY_R0_E,          // sum w r0 e
     ENERGY_R0_R0,         // sum w r0^2
     ENERGY_R0_R0_BACK,    // sum w r0^2 over the bonds with the split history
-    DEVIATORIC_ENERGY_SUMS
+    // a row of 64 bytes, one cache line: the dilatation pass adds to a partner's first four
+    DEVIATORIC_ENERGY_SUMS = 8
   };
   inline double deviatoric_energy(const double *sum, double theta3, double back_theta3,
                                   double long_term_shear, double single_modulus, double inv_m)
