@@ -44,9 +44,9 @@ set(ENABLE_TESTING OFF CACHE BOOL "" FORCE)
 set(FFT KISS CACHE STRING "" FORCE)   # no style here uses an FFT
 
 set(PERI_VISCO_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/src/PERI-VISCO)
-file(GLOB PERI_VISCO_SOURCES ${PERI_VISCO_SOURCE_DIR}/[^.]*.cpp)
+file(GLOB PERI_VISCO_SOURCES CONFIGURE_DEPENDS ${PERI_VISCO_SOURCE_DIR}/[^.]*.cpp)
 list(FILTER PERI_VISCO_SOURCES EXCLUDE REGEX "peri_visco_plugin\\.cpp$")
-file(GLOB PERI_VISCO_HEADERS ${PERI_VISCO_SOURCE_DIR}/[^.]*.h)
+file(GLOB PERI_VISCO_HEADERS CONFIGURE_DEPENDS ${PERI_VISCO_SOURCE_DIR}/[^.]*.h)
 
 # Register our style headers in LAMMPS's global style lists before its CMakeLists generates
 # style_*.h; this is the same global property its RegisterStyles() appends to.

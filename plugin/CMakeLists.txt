@@ -46,7 +46,7 @@ else()
 endif()
 
 set(PERI_VISCO_SOURCE_DIR ${PERI_VISCO_TOP}/src/PERI-VISCO)
-file(GLOB PERI_VISCO_PLUGIN_SOURCES ${PERI_VISCO_SOURCE_DIR}/[^.]*.cpp)
+file(GLOB PERI_VISCO_PLUGIN_SOURCES CONFIGURE_DEPENDS ${PERI_VISCO_SOURCE_DIR}/[^.]*.cpp)
 
 add_library(peri-visco-plugin MODULE ${PERI_VISCO_PLUGIN_SOURCES})
 # LAMMPS 2025 and later need C++17; older trees take it as well
