@@ -108,6 +108,8 @@ def git_commit():
 
 lammps_release = lammps_version()
 print(f"LAMMPS {lammps_release}: {lmp}", flush=True)
+# the commit checked out when the run began (a commit made during the run is not what ran)
+peri_visco_commit = git_commit()
 other_release = lammps_version(other_lmp) if other_lmp else None
 if other_lmp:
     print(f"and LAMMPS {other_release}: {other_lmp}", flush=True)
@@ -416,7 +418,7 @@ with open(doc, "w") as fp:
     fp.write(
         "# Performance\n\nRegenerate with `bench/bench.py` (after `scripts/build.sh`; 40-55 "
         f"minutes). Measured {time.strftime('%Y-%m-%d')} with LAMMPS {lammps_release} (every "
-        f"table: LAMMPS's styles and ours in the same lmp, PERI-VISCO {git_commit()}) on "
+        f"table: LAMMPS's styles and ours in the same lmp, PERI-VISCO {peri_visco_commit}) on "
         "this project's 2-core machine "
         "(a virtual machine whose speed drifts by up to 30 % over minutes, and differs between "
         "its two cores by up to 1.5x: every one-core run is pinned to the same core (the "
