@@ -129,11 +129,10 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
   const double *_noalias vfrac = l.vfrac;
   const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
   double fx = f_i[0], fy = f_i[1], fz = f_i[2];
-  double vxx = 0.0, vyy = 0.0, vzz = 0.0, vxy = 0.0, vxz = 0.0, vyz = 0.0;
-  if (VIRIAL) {
-    vxx = virial_i[0], vyy = virial_i[1], vzz = virial_i[2];
-    vxy = virial_i[3], vxz = virial_i[4], vyz = virial_i[5];
-  }
+  // the virial's partial sums in a local copy (registers), stored back after the bonds
+  double v[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  if (VIRIAL)
+    for (int k = 0; k < 6; k++) v[k] = virial_i[k];
   // the bond's force on i times V_i: both halves' virial with a local partner (f_i V_i =
   // f_j V_j: w_i V_i = w_j V_j = omega beta V_i V_j), i's half with a ghost's
   const double volume_i = VIRIAL ? vfrac[i] : 0.0, half_volume_i = 0.5 * volume_i;
@@ -162,22 +161,14 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
     if (VIRIAL) {
       // both halves' virial, as ev_tally(i, i, ...) and (j, j, ...) would add them, without
       // the partner's volume (a load of another cache line per bond)
-      const double fpair = force_i * (j < nlocal ? volume_i : half_volume_i);
-      vxx += delx * delx * fpair;
-      vyy += dely * dely * fpair;
-      vzz += delz * delz * fpair;
-      vxy += delx * dely * fpair;
-      vxz += delx * delz * fpair;
-      vyz += dely * delz * fpair;
+      add_bond_virial(v, delx, dely, delz, force_i * (j < nlocal ? volume_i : half_volume_i));
     }
   }
   f_i[0] = fx;
   f_i[1] = fy;
   f_i[2] = fz;
-  if (VIRIAL) {
-    virial_i[0] = vxx, virial_i[1] = vyy, virial_i[2] = vzz;
-    virial_i[3] = vxy, virial_i[4] = vxz, virial_i[5] = vyz;
-  }
+  if (VIRIAL)
+    for (int k = 0; k < 6; k++) virial_i[k] = v[k];
 }
 
 /* ----------------------------------------------------------------------
@@ -283,8 +274,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
     double fx = 0.0, fy = 0.0, fz = 0.0, energy_i = 0.0, dissipated_i = 0.0;
     // the virial of i's bonds (both halves) and the energy of their local partners' halves,
     // added to the global sums after them
-    double virial_xx = 0.0, virial_yy = 0.0, virial_zz = 0.0, virial_xy = 0.0,
-           virial_xz = 0.0, virial_yz = 0.0, energy_partners = 0.0;
+    double virial_i[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, energy_partners = 0.0;
     const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
     // the bonds of i with history come first in its list (refresh_bond_cache): bond
     // start[i] + k has history first_history[i] + k
@@ -421,13 +411,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
         } else {
           // the bond's virial, both halves (ev_tally(i, i, ...) and (j, j, ...): 0.5 v twice
           // each) in i's partial sums, f_i V_i = f_j V_j as in quiet_pair_forces
-          const double fpair = f_i * (local_j ? vfrac[i] : 0.5 * vfrac[i]);
-          virial_xx += delx * delx * fpair;
-          virial_yy += dely * dely * fpair;
-          virial_zz += delz * delz * fpair;
-          virial_xy += delx * dely * fpair;
-          virial_xz += delx * delz * fpair;
-          virial_yz += dely * delz * fpair;
+          add_bond_virial(virial_i, delx, dely, delz,
+                          f_i * (local_j ? vfrac[i] : 0.5 * vfrac[i]));
           if (vflag_atom)
             tally_bond_virial_atom(i, j, 0.5 * f_i * vfrac[i],
                                    local_j ? 0.5 * f_j * vfrac[j] : 0.0, delx, dely, delz);
@@ -475,12 +460,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       if (eflag_atom) eatom[i] += energy_i;
     }
     if (EVFLAG && vflag_global && !callbacks) {
-      virial_sum[0] += virial_xx;
-      virial_sum[1] += virial_yy;
-      virial_sum[2] += virial_zz;
-      virial_sum[3] += virial_xy;
-      virial_sum[4] += virial_xz;
-      virial_sum[5] += virial_yz;
+      for (int k = 0; k < 6; k++) virial_sum[k] += virial_i[k];
     }
   }
   if (EVFLAG) {

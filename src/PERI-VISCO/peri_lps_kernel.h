@@ -232,6 +232,18 @@ namespace PeriVisco {
          d[DASHPOT_Y] * (sum[SUM_R0_X] - d[DASHPOT_X] * sum[SUM_R0_R0]));
   }
 
+  // one bond's virial, fpair times the outer product of its bond vector (the order of
+  // Pair::v_tally: xx, yy, zz, xy, xz, yz), added to a particle's partial sums
+  inline void add_bond_virial(double *virial, double delx, double dely, double delz, double fpair)
+  {
+    virial[0] += delx * delx * fpair;
+    virial[1] += dely * dely * fpair;
+    virial[2] += delz * delz * fpair;
+    virial[3] += delx * dely * fpair;
+    virial[4] += delx * delz * fpair;
+    virial[5] += dely * delz * fpair;
+  }
+
   // The deviatoric strain energy of one particle's halves of its bonds (Silling et al. 2007,
   // Eq. 95, with the Prony split: 7.5 w / m [G_inf ed^2 + G_1 (ed - eb_i)^2] per half, as
   // DeviatoricHalf::energy_one_term), summed over the bonds in the same way as the dashpots'
