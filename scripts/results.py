@@ -4,21 +4,32 @@ difference, the resolution and the run time, with the pictures.
 
     /usr/bin/python3 scripts/results.py          # the report from the stored results
                                                  # (doc/results/<case>/*.json, *.png)
-    /usr/bin/python3 scripts/results.py --run    # run every study first (about 2 h on one core
-                                                 # of this machine), then the report
+    /usr/bin/python3 scripts/results.py --run    # run every study first, then the report
+    /usr/bin/python3 scripts/results.py --run --jobs 2 [--only beam,plate] [--skip-full]
+
+--run takes about 2 h of one core and the full plate's 36 min on both (--skip-full leaves it
+out); --jobs N runs N studies at once (each on one core; the full plate runs alone at the end).
+This script alone writes doc/results/: every study writes its stored result there only when
+told to (--out); by default each writes next to the runs it reads. A run folder is reused only
+when it was made by today's commit, executable and input (examples/pdcases.py, reusable()).
 
 The studies (each can be run alone, see its docstring):
   examples/creep-plate/creep.py          creep and recovery against the analytic solution
   examples/lg-beam/convergence.py        the beam at dx 3, 2, 1.5, 1 mm, m 3 and 4, four dt
   examples/lg-beam/plot.py               the beam at the paper's resolution (the dx 1.5 mm run)
   examples/lg-beam-sweeps                PVB and top-glass thickness sweeps
-  examples/lg-plate                      the plate, coarse default (dx 1 mm)
+  examples/lg-plate                      the plate, coarse default (dx 1 mm), and the paper's
+                                         resolution (measure_full.py)
+  examples/spread.py                     the beam and the coarse plate under perturbations
+  examples/results_check.py              the coarse runs CI compares with doc/results/coarse/
 """
 import argparse
+import concurrent.futures
 import math
 import os
 import subprocess
 import sys
+import time
 
 TOP = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(TOP, "examples"))
@@ -28,38 +39,153 @@ RESULTS = os.path.join(TOP, "doc", "results")
 PY = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
 
 
-def run(args, cwd):
-    print("+", " ".join(args), flush=True)
-    subprocess.run(args, cwd=cwd, check=True)
+EX = os.path.join(TOP, "examples")
+LOGS = os.path.join(EX, "runs-results")
 
 
-def run_studies(glass_sweeps):
-    ex = os.path.join(TOP, "examples")
-    run([PY, "creep.py"], os.path.join(ex, "creep-plate"))
-    run([PY, "convergence.py"], os.path.join(ex, "lg-beam"))
-    beam = os.path.join(ex, "lg-beam", "runs")
-    run([PY, "plot.py", os.path.join(beam, "dx1.5mm-m3"), os.path.join(RESULTS, "lg-beam")],
-        os.path.join(ex, "lg-beam"))
-    strong = os.path.join(beam, "dx1.5mm-m3-glass-1e-3")
-    if not os.path.exists(os.path.join(strong, "history.dat")):
-        pdcases.run_lammps(os.path.join(ex, "lg-beam"), "in.lg-beam", {"glass": "glass-1e-3"}, strong)
-    run([PY, "plot.py", strong, os.path.join(RESULTS, "lg-beam-glass-1e-3")],
-        os.path.join(ex, "lg-beam"))
-    sweeps = os.path.join(ex, "lg-beam-sweeps")
-    for dx, dt, root, results in ((1.0e-3, 1.2e-7, "dx1mm", "lg-beam-sweeps"),
-                                  (1.5e-3, 1.2e-7, "dx1.5mm", "lg-beam-sweeps-dx1.5mm")):
-        pdcases.run_lammps(sweeps, "in.lg-beam-sweeps", {"glass": glass_sweeps, "dt": dt, "dx": dx,
-                                                         "root": root}, os.path.join(sweeps, root))
-        run([PY, "plot.py", "--dx", str(dx), "--root", os.path.join(sweeps, root), "--out",
-             os.path.join(RESULTS, results)], sweeps)
-    plate = os.path.join(ex, "lg-plate", "runs", "dx1mm")
-    pdcases.run_lammps(os.path.join(ex, "lg-plate"), "in.lg-plate", {}, plate)
-    run([PY, "plot.py", "--run", plate], os.path.join(ex, "lg-plate"))
+def run(args, cwd, log):
+    print("+", " ".join(args), flush=True, file=log)
+    log.flush()
+    subprocess.run(args, cwd=cwd, check=True, stdout=log, stderr=subprocess.STDOUT)
+
+
+def lammps_once(folder, infile, variables, out, log, nprocs=1):
+    """A run through pdcases, unless today's commit, executable and input already made it."""
+    if pdcases.reusable(out, folder, infile, variables, nprocs):
+        print(f"reused {out}", file=log, flush=True)
+        return
+    print(f"+ lmp -in {infile} {variables} -> {out}", file=log, flush=True)
+    pdcases.run_lammps(folder, infile, variables, out, nprocs=nprocs)
+
+
+def study_creep(log, _):
+    run([PY, "creep.py", "--out", os.path.join(RESULTS, "creep-plate")],
+        os.path.join(EX, "creep-plate"), log)
+
+
+def study_beam(log, _):
+    beam = os.path.join(EX, "lg-beam")
+    run([PY, "convergence.py", "--out", os.path.join(RESULTS, "lg-beam")], beam, log)
+    run([PY, "plot.py", os.path.join(beam, "runs", "dx1.5mm-m3"), os.path.join(RESULTS, "lg-beam")],
+        beam, log)
+
+
+def study_beam_strong(log, _):
+    beam = os.path.join(EX, "lg-beam")
+    strong = os.path.join(beam, "runs", "dx1.5mm-m3-glass-1e-3")
+    lammps_once(beam, "in.lg-beam", {"glass": "glass-1e-3"}, strong, log)
+    run([PY, "plot.py", strong, os.path.join(RESULTS, "lg-beam-glass-1e-3")], beam, log)
+
+
+def study_sweeps(dx, root, results):
+    def study(log, args):
+        sweeps = os.path.join(EX, "lg-beam-sweeps")
+        folder = os.path.join(sweeps, "runs", root)
+        lammps_once(sweeps, "in.lg-beam-sweeps", {"glass": args.glass_sweeps, "dt": 1.2e-7,
+                                                  "dx": dx, "root": folder}, folder, log)
+        run([PY, "plot.py", "--dx", str(dx), "--root", folder, "--out",
+             os.path.join(RESULTS, results)], sweeps, log)
+    return study
+
+
+def study_plate(log, _):
+    plate = os.path.join(EX, "lg-plate")
+    folder = os.path.join(plate, "runs", "dx1mm")
+    lammps_once(plate, "in.lg-plate", {}, folder, log)
+    run([PY, "plot.py", "--run", folder, "--out", os.path.join(RESULTS, "lg-plate")], plate, log)
+
+
+def study_spread(scene):
+    def study(log, _):
+        run([PY, "spread.py", scene, "--out", os.path.join(RESULTS, "spread", scene)], EX, log)
+    return study
+
+
+def study_coarse(log, _):
+    for case in ("lg-beam", "lg-plate", "lg-beam-sweeps", "creep-plate"):
+        folder = os.path.join(EX, "runs-results", "coarse", case)
+        run([PY, "results_check.py", "run", case, folder], EX, log)
+        run([PY, "results_check.py", "store", case, folder,
+             os.path.join(RESULTS, "coarse", case + ".json")], EX, log)
+
+
+def study_full_plate(log, _):
+    """The paper's resolution (both cores): the whole 0.5 ms on 2 ranks with its outputs, then
+    250 steps on 1 rank x 2 threads for the comparison in doc/performance.md."""
+    plate = os.path.join(EX, "lg-plate")
+    run([PY, "measure_full.py", "--np", "2", "--steps", "6250", "--out",
+         os.path.join(RESULTS, "lg-plate", "full-resolution.json")], plate, log)
+    run([PY, "plot.py", "--run", os.path.join(plate, "runs", "full-dx0.3mm"), "--dx", "0.3e-3",
+         "--out", os.path.join(RESULTS, "lg-plate-dx0.3mm")], plate, log)
+    run([PY, "measure_full.py", "--np", "1", "--threads", "2", "--steps", "250", "--out",
+         os.path.join(RESULTS, "lg-plate", "full-resolution-threads.json")], plate, log)
+
+
+# name: (study, estimated minutes on one core today, for the order of the queue)
+STUDIES = {
+    "sweeps-dx1mm": (study_sweeps(1.0e-3, "dx1mm", "lg-beam-sweeps"), 40),
+    "beam": (study_beam, 25),
+    "creep": (study_creep, 20),
+    "spread-plate": (study_spread("plate"), 20),
+    "sweeps-dx1.5mm": (study_sweeps(1.5e-3, "dx1.5mm", "lg-beam-sweeps-dx1.5mm"), 7),
+    "spread-beam": (study_spread("beam"), 7),
+    "plate": (study_plate, 3),
+    "beam-strong": (study_beam_strong, 1),
+    "coarse": (study_coarse, 1),
+}
+
+
+def run_studies(args):
+    """Every study (or those named by --only), --jobs at a time, the longest first; the full
+    plate alone at the end. Each study's output goes to examples/runs-results/<name>.log."""
+    os.makedirs(LOGS, exist_ok=True)
+    names = [n for n in STUDIES if not args.only or n in args.only]
+    full = not args.skip_full and (not args.only or "full-plate" in args.only)
+
+    def one(name, study):
+        start = time.time()
+        with open(os.path.join(LOGS, name + ".log"), "w") as log:
+            study(log, args)
+        return time.time() - start
+
+    failed = []
+    with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        futures = {pool.submit(one, n, STUDIES[n][0]): n for n in names}
+        for future in concurrent.futures.as_completed(futures):
+            name = futures[future]
+            try:
+                print(f"{name}: done in {future.result() / 60:.1f} min", flush=True)
+            except (Exception, SystemExit) as e:  # noqa: B902 (a driver's sys.exit included)
+                failed.append(name)
+                print(f"{name}: FAILED ({e}), see {os.path.join(LOGS, name + '.log')}", flush=True)
+    if full and not failed:
+        print(f"full-plate: done in {one('full-plate', study_full_plate) / 60:.1f} min", flush=True)
+    if failed:
+        sys.exit(f"studies failed: {', '.join(failed)}")
 
 
 def load(case, name):
+    """A stored result; tables stored with their provenance ({"provenance", "rows"}) give rows."""
     path = os.path.join(RESULTS, case, name)
-    return pdcases.load_json(path) if os.path.exists(path) else None
+    if not os.path.exists(path):
+        return None
+    value = pdcases.load_json(path)
+    if isinstance(value, dict) and "rows" in value and "provenance" in value:
+        return value["rows"]
+    return value
+
+
+def made(case, name):
+    """The provenance line of a stored result, for the report."""
+    path = os.path.join(RESULTS, case, name)
+    value = pdcases.load_json(path) if os.path.exists(path) else {}
+    p = value.get("provenance") if isinstance(value, dict) else None
+    if not p:
+        return f"*{case}/{name}: no provenance (stored before results carried it)*\n"
+    commit = p["commit"] if isinstance(p["commit"], str) else ", ".join(p["commit"])
+    lammps = p["lammps"] if isinstance(p["lammps"], str) else ", ".join(p["lammps"])
+    return (f"*{case}/{name}: `{p['command']}`, commit {commit[:10]}, LAMMPS {lammps}, "
+            f"{p['date']}*\n")
 
 
 def us(value):
@@ -354,10 +480,18 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--run", action="store_true", help="run every study first")
+    parser.add_argument("--jobs", type=int, default=1, help="studies at once (one core each)")
+    parser.add_argument("--only", type=lambda s: s.split(","), default=None,
+                        help="comma-separated studies: " + ", ".join(STUDIES) + ", full-plate")
+    parser.add_argument("--skip-full", action="store_true", help="leave out the full plate")
     parser.add_argument("--glass-sweeps", default="glass-1e-3")
     args = parser.parse_args()
+    if args.only:
+        unknown = [n for n in args.only if n not in STUDIES and n != "full-plate"]
+        if unknown:
+            parser.error(f"unknown studies: {', '.join(unknown)}")
     if args.run:
-        run_studies(args.glass_sweeps)
+        run_studies(args)
     text = ["# Results: the paper's cases\n",
             "Generated by `/usr/bin/python3 scripts/results.py` from the stored results in "
             "doc/results/ (`--run` runs every study first). Paper: Wu, Wang, Huang, Xu, Compos. "

@@ -182,18 +182,15 @@ set_tests_properties(example_smoke_folders PROPERTIES FIXTURES_SETUP smoke_folde
 set_tests_properties(example_smoke_folders_made PROPERTIES FIXTURES_SETUP smoke_folders
   FIXTURES_REQUIRED smoke_folders_gone)
 
+# the coarse runs are defined once, in examples/results_check.py (scripts/results.py --run makes
+# the same runs and stores what they give in doc/results/coarse/)
+set(PERI_RESULTS_CHECK ${PERI_EXAMPLES}/results_check.py)
 add_test(NAME example_lg_beam_smoke
-  COMMAND $<TARGET_FILE:lmp> -in in.lg-beam -log none -var dx 3.0e-3 -var tend 60.0e-6
-          -var out ${PERI_SMOKE}/lg-beam
-  WORKING_DIRECTORY ${PERI_EXAMPLES}/lg-beam)
+  COMMAND ${PERI_PYTHON3} ${PERI_RESULTS_CHECK} run lg-beam ${PERI_SMOKE}/lg-beam)
 add_test(NAME example_lg_plate_smoke
-  COMMAND $<TARGET_FILE:lmp> -in in.lg-plate -log none -var dx 2.0e-3 -var dt 1.6e-7
-          -var tend 30.0e-6 -var out ${PERI_SMOKE}/lg-plate
-  WORKING_DIRECTORY ${PERI_EXAMPLES}/lg-plate)
+  COMMAND ${PERI_PYTHON3} ${PERI_RESULTS_CHECK} run lg-plate ${PERI_SMOKE}/lg-plate)
 add_test(NAME example_lg_beam_sweeps_smoke
-  COMMAND $<TARGET_FILE:lmp> -in in.lg-beam-sweeps -log none -var dx 3.0e-3 -var tend 12.0e-6
-          -var root ${PERI_SMOKE}/sweeps
-  WORKING_DIRECTORY ${PERI_EXAMPLES}/lg-beam-sweeps)
+  COMMAND ${PERI_PYTHON3} ${PERI_RESULTS_CHECK} run lg-beam-sweeps ${PERI_SMOKE}/sweeps)
 foreach(case lg_beam lg_plate lg_beam_sweeps)
   set_tests_properties(example_${case}_smoke PROPERTIES ENVIRONMENT "${PERI_EXAMPLE_ENV}"
     FIXTURES_SETUP ${case}_outputs FIXTURES_REQUIRED smoke_folders
@@ -205,8 +202,33 @@ add_test(NAME example_creep_plate_smoke
   COMMAND ${PERI_PYTHON3} creep.py --quick --force --runs ${PERI_SMOKE}/creep-plate
   WORKING_DIRECTORY ${PERI_EXAMPLES}/creep-plate)
 set_tests_properties(example_creep_plate_smoke PROPERTIES ENVIRONMENT "${PERI_EXAMPLE_ENV}"
-  FIXTURES_REQUIRED smoke_folders
+  FIXTURES_REQUIRED smoke_folders FIXTURES_SETUP creep_plate_outputs
   PASS_REGULAR_EXPRESSION "creep-plate smoke run: sane")
+
+# what the coarse runs give against what doc/results/coarse/ stores (3 %): a change that moves
+# the physics fails here until scripts/results.py --run has regenerated the stored results
+foreach(case lg-beam lg-plate lg-beam-sweeps creep-plate)
+  string(REPLACE "-" "_" _fixture ${case})
+  set(_folder ${case})
+  if(case STREQUAL "lg-beam-sweeps")
+    set(_folder sweeps)
+  endif()
+  add_test(NAME example_${_fixture}_gives_stored_results
+    COMMAND ${PERI_PYTHON3} ${PERI_RESULTS_CHECK} check ${case} ${PERI_SMOKE}/${_folder})
+  set_tests_properties(example_${_fixture}_gives_stored_results PROPERTIES
+    FIXTURES_REQUIRED ${_fixture}_outputs)
+endforeach()
+# the paper's beam at its resolution (case 3.3, dx 1.5 mm, 300 us, about 40 s): its crack starts
+# and force peak against the report's headline beam, doc/results/lg-beam/beam.json
+add_test(NAME example_lg_beam_paper_run
+  COMMAND ${PERI_PYTHON3} ${PERI_RESULTS_CHECK} run lg-beam-paper ${PERI_SMOKE}/lg-beam-paper)
+set_tests_properties(example_lg_beam_paper_run PROPERTIES ENVIRONMENT "${PERI_EXAMPLE_ENV}"
+  FIXTURES_SETUP lg_beam_paper_outputs FIXTURES_REQUIRED smoke_folders
+  PASS_REGULAR_EXPRESSION "Total wall time" FAIL_REGULAR_EXPRESSION "ERROR")
+add_test(NAME example_lg_beam_paper_gives_stored_results
+  COMMAND ${PERI_PYTHON3} ${PERI_RESULTS_CHECK} check lg-beam-paper ${PERI_SMOKE}/lg-beam-paper)
+set_tests_properties(example_lg_beam_paper_gives_stored_results PROPERTIES
+  FIXTURES_REQUIRED lg_beam_paper_outputs)
 
 add_test(NAME example_lg_beam_outputs
   COMMAND ${PERI_PYTHON3} ${PERI_EXAMPLES}/smoke_check.py ${PERI_SMOKE}/lg-beam 3.13 10e-3 10e-3 3e-3

@@ -11,8 +11,10 @@ run time.
     /usr/bin/python3 creep.py --quick      # dx = 1.5 mm to 2 ms (the test suite's smoke run)
 
 Each run first runs zero steps to read the stable time step from the log, then uses
---dtfrac of it. Runs go to runs/<name>/ (tip.csv, log.lammps); the table, the plots and
-creep.json go to doc/results/creep-plate/ for doc/results.md.
+--dtfrac of it. Runs go to runs/<name>/ (tip.csv, log.lammps, run.json); the table, the plots
+and creep.json go to --out (default: the runs folder; scripts/results.py --run gives
+doc/results/creep-plate). A run folder is reused only when its run.json says it was made by
+today's commit, executable and input (pdcases.reusable).
 """
 import argparse
 import os
@@ -26,7 +28,6 @@ sys.path.insert(0, HERE)
 import pdcases  # noqa: E402
 import reference  # noqa: E402
 
-RESULTS = os.path.join(pdcases.TOP, "doc", "results", "creep-plate")
 # the 'mitchell' material of potentials/laminated-glass.materials
 MITCHELL = {"bulk": 14.9e9, "shear": 14.9e9, "prony": [(0.5, 1.0e-3)], "rho": 2200.0}
 PAPER_PEAK = 2.1e-6       # the paper's Fig. 8, read off the plot
@@ -43,16 +44,20 @@ def run_case(dx, edges, width, sigma0, dtfrac, tend, force, nprocs=1):
     name = run_name(dx, edges, width, tend)
     out = os.path.join(RUNS, name)
     summary = os.path.join(out, "summary.json")
-    if os.path.exists(summary) and not force:
-        return pdcases.load_json(summary)
     variables = {"dx": dx, "edges": edges, "width": width, "sigma0": sigma0}
-    probe = pdcases.run_lammps(HERE, "in.creep-plate", dict(variables, tend=0.0),
-                               os.path.join(out, "probe"))
+    probe_out = os.path.join(out, "probe")
+    probe_settings = dict(variables, tend=0.0)
+    if force or not pdcases.reusable(probe_out, HERE, "in.creep-plate", probe_settings):
+        pdcases.run_lammps(HERE, "in.creep-plate", probe_settings, probe_out)
+    probe = pdcases.run_facts(probe_out)
     dt = dtfrac * probe["dt_stable"]
+    settings = dict(variables, tend=tend, dt=dt)
+    if (os.path.exists(summary) and not force
+            and pdcases.reusable(out, HERE, "in.creep-plate", settings, nprocs)):
+        return pdcases.load_json(summary)
     print(f"running {name}: dt = {dt:.4g} s ({dtfrac} of the stable {probe['dt_stable']:.4g})",
           flush=True)
-    facts = pdcases.run_lammps(HERE, "in.creep-plate", dict(variables, tend=tend, dt=dt), out,
-                               nprocs=nprocs)
+    facts = pdcases.run_lammps(HERE, "in.creep-plate", settings, out, nprocs=nprocs)
     facts.update({"name": name, "dx": dx, "edges": edges, "width": width, "sigma0": sigma0,
                   "tend": tend})
     pdcases.save_json(summary, facts)
@@ -79,12 +84,12 @@ def compare(facts):
     return times, ours, ref
 
 
-def plot(rows, curves):
+def plot(rows, curves, results):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    os.makedirs(RESULTS, exist_ok=True)
+    os.makedirs(results, exist_ok=True)
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
     drawn = set()
     for facts, (times, ours, ref) in zip(rows, curves):
@@ -112,7 +117,7 @@ def plot(rows, curves):
     ax.set_title(f"Creep plate: ramp to {rows[0]['sigma0']:g} Pa, hold, release")
     ax.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
-    fig.savefig(os.path.join(RESULTS, "tip-deflection.png"), dpi=110)
+    fig.savefig(os.path.join(results, "tip-deflection.png"), dpi=110)
 
     fig, ax = plt.subplots(figsize=(6, 4))
     series = sorted([r for r in rows if r["edges"] == "periodic" and r["tend"] >= 0.03],
@@ -133,7 +138,7 @@ def plot(rows, curves):
         ax.set_title("Creep plate strip: error against run time")
         ax.legend(fontsize=7)
         fig.tight_layout()
-        fig.savefig(os.path.join(RESULTS, "error-vs-time.png"), dpi=110)
+        fig.savefig(os.path.join(results, "error-vs-time.png"), dpi=110)
 
 
 def main():
@@ -151,9 +156,13 @@ def main():
     parser.add_argument("--tend", type=float, default=0.03)
     parser.add_argument("--np", type=int, default=1)
     parser.add_argument("--runs", default=os.path.join(HERE, "runs"), help="folder of the runs")
+    parser.add_argument("--out", default=None,
+                        help="folder of creep.json and the plots (default: the runs folder)")
     args = parser.parse_args()
     global RUNS
     RUNS = args.runs
+    if args.out is None:
+        args.out = RUNS
     if args.quick:
         args.dx, args.tend = [1.5e-3], 0.002
 
@@ -164,7 +173,7 @@ def main():
             run_case(dx, args.edges, width, args.sigma0, args.dtfrac, args.tend, args.force,
                      args.np)
     # every run made so far goes into the table (the quick one only when asked for)
-    rows = []
+    rows, folders = [], []
     runs = RUNS
     for name in sorted(os.listdir(runs)) if os.path.isdir(runs) else []:
         summary = os.path.join(runs, name, "summary.json")
@@ -174,6 +183,7 @@ def main():
         if facts["tend"] < 0.03 and name not in wanted:
             continue
         rows.append(facts)
+        folders.append(os.path.join(runs, name))
     curves = [compare(r) for r in rows]
     print(f"{'run':34s} {'particles':>9s} {'wall s':>7s} {'dt/dts':>6s} {'peak um':>8s} "
           f"{'ref um':>7s} {'ramp':>6s} {'hold':>6s} {'recov':>6s} {'rms':>6s}")
@@ -184,8 +194,10 @@ def main():
               f"{r['peak_m'] * 1e6:8.3f} {r['reference_peak_m'] * 1e6:7.3f} {errors} "
               f"{r['rms_error'] * 100:5.1f}%")
     if rows and not args.quick:
-        pdcases.save_json(os.path.join(RESULTS, "creep.json"), rows)
-        plot(rows, curves)
+        command = "examples/creep-plate/creep.py " + " ".join(sys.argv[1:])
+        pdcases.save_json(os.path.join(args.out, "creep.json"),
+                          {"provenance": pdcases.provenance(folders, command), "rows": rows})
+        plot(rows, curves, args.out)
     if args.quick:
         # the smoke run's sanity: the tip moves down, by about what the reference says
         r = rows[[row["name"] for row in rows].index(wanted[0])]

@@ -3,10 +3,11 @@
 Figs. 18-21 (Wu et al. 2019, Sec. 3.3). Reads pvb-<t>mm/ and top-<t>mm/ (history.dat, damage
 pictures), writes pvb-crack.png, top-crack.png (bottom-ply crack length against time, one curve
 per thickness, axes as the paper's: crack length across, time up), pvb-damage.png,
-top-damage.png (the damage at 280 us of each run, stacked) and sweeps.json into
-doc/results/lg-beam-sweeps/, and prints the table of bottom-ply crack initiation times.
+top-damage.png (the damage at 280 us of each run, stacked) and sweeps.json into --out
+(default: the runs' root folder; scripts/results.py --run gives doc/results/lg-beam-sweeps),
+and prints the table of bottom-ply crack initiation times.
 
-    /usr/bin/python3 plot.py [--dx 1.5e-3] [--root runs folder] [--out folder]
+    /usr/bin/python3 plot.py [--dx 1.5e-3] [--root runs folder (default .)] [--out folder]
 """
 import argparse
 import glob
@@ -34,9 +35,11 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--dx", type=float, default=1.5e-3)
-    parser.add_argument("--root", default=HERE, help="the folder of the sweep's runs")
-    parser.add_argument("--out", default=os.path.join(pdcases.TOP, "doc", "results", "lg-beam-sweeps"))
+    parser.add_argument("--root", default=".", help="the folder of the sweep's runs")
+    parser.add_argument("--out", default=None, help="default: the root folder")
     args = parser.parse_args()
+    if args.out is None:
+        args.out = args.root
 
     import matplotlib
     matplotlib.use("Agg")
@@ -88,7 +91,9 @@ def main():
             fig.tight_layout()
             fig.savefig(os.path.join(args.out, f"{prefix}-damage.png"), dpi=100)
             plt.close(fig)
-    pdcases.save_json(os.path.join(args.out, "sweeps.json"), table)
+    command = "examples/lg-beam-sweeps/plot.py " + " ".join(sys.argv[1:])
+    pdcases.save_json(os.path.join(args.out, "sweeps.json"),
+                      {"provenance": pdcases.provenance([args.root], command), "rows": table})
     print(f"{'sweep':6s} {'mm':>3s} {'top start':>9s} {'bottom start':>12s} {'bottom through':>14s} "
           f"{'force peak':>10s}")
     for r in table:

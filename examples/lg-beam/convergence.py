@@ -5,11 +5,15 @@ Runs in.lg-beam for dx = 3, 2, 1.5, 1 mm with horizon ratios m = 3 and 4 at the 
 step (4e-8 s), and dx = 1.5 mm, m = 3 at larger time steps (the log states each one's fraction
 of the stable step). The error of each run is that of its crack initiation times and contact
 force peak against the finest run of the same m (dx = 1 mm). Writes runs/<name>/ (LAMMPS
-outputs), and doc/results/lg-beam/convergence.{json,png} for doc/results.md.
+outputs), and convergence.{json,png} into --out (default runs/; scripts/results.py --run gives
+doc/results/lg-beam).
 
-    /usr/bin/python3 convergence.py            # all runs (about 45 min on one core here)
+    /usr/bin/python3 convergence.py            # all runs (about 25 min on one core here)
     /usr/bin/python3 convergence.py --plot     # table and plot from the runs already made
     /usr/bin/python3 convergence.py --quick    # dx = 3, 2 mm only (a minute)
+
+A run folder is reused only when its run.json says it was made by today's commit, executable
+and input (pdcases.reusable); otherwise the driver says why and runs it again.
 """
 import argparse
 import math
@@ -20,7 +24,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 import pdcases  # noqa: E402
 
-RESULTS = os.path.join(pdcases.TOP, "doc", "results", "lg-beam")
+RUNS = os.path.join(HERE, "runs")
 PAPER_DT = 4.0e-8
 METRICS = ["top_start_us", "bottom_start_us", "bottom_through_us", "force_peak_N"]
 
@@ -36,15 +40,19 @@ def series(quick):
     return runs
 
 
+def variables(run):
+    return {"dx": run["dx"], "m": run["m"], "dt": run["dt"]}
+
+
 def run_all(runs, force):
     for run in runs:
-        out = os.path.join(HERE, "runs", run["name"])
+        out = os.path.join(RUNS, run["name"])
         summary = os.path.join(out, "summary.json")
-        if os.path.exists(summary) and not force:
+        if (os.path.exists(summary) and not force
+                and pdcases.reusable(out, HERE, "in.lg-beam", variables(run))):
             continue
         print(f"running {run['name']} ...", flush=True)
-        facts = pdcases.run_lammps(HERE, "in.lg-beam",
-                                   {"dx": run["dx"], "m": run["m"], "dt": run["dt"]}, out)
+        facts = pdcases.run_lammps(HERE, "in.lg-beam", variables(run), out)
         history = pdcases.beam_history(os.path.join(out, "history.dat"))
         facts.update(pdcases.beam_measures(history, 10.0e-3, 10.0e-3, run["dx"]))
         facts.update(run)
@@ -61,17 +69,17 @@ def relative_error(value, reference):
 def stable_step(run):
     """The stable time step the pair style reports for this resolution (zero steps run), kept
     apart from the run so that the table follows the current bound."""
-    probe = os.path.join(HERE, "runs", run["name"], "probe")
-    if not os.path.exists(os.path.join(probe, "log.lammps")):
-        pdcases.run_lammps(HERE, "in.lg-beam", {"dx": run["dx"], "m": run["m"], "dt": run["dt"],
-                                                 "tend": 0.0}, probe)
+    probe = os.path.join(RUNS, run["name"], "probe")
+    settings = dict(variables(run), tend=0.0)
+    if not pdcases.reusable(probe, HERE, "in.lg-beam", settings):
+        pdcases.run_lammps(HERE, "in.lg-beam", settings, probe)
     return pdcases.read_log(os.path.join(probe, "log.lammps"))["dt_stable"]
 
 
 def collect(runs):
     table = []
     for run in runs:
-        summary = os.path.join(HERE, "runs", run["name"], "summary.json")
+        summary = os.path.join(RUNS, run["name"], "summary.json")
         if os.path.exists(summary):
             row = pdcases.load_json(summary)
             row["dt_stable"] = stable_step(run)
@@ -86,7 +94,7 @@ def collect(runs):
     return table
 
 
-def plot(table):
+def plot(table, out):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -128,8 +136,8 @@ def plot(table):
     ax.set_title("Time step: dx = 1.5 mm, m = 3")
     ax.legend(fontsize=7)
     fig.tight_layout()
-    os.makedirs(RESULTS, exist_ok=True)
-    fig.savefig(os.path.join(RESULTS, "convergence.png"), dpi=110)
+    os.makedirs(out, exist_ok=True)
+    fig.savefig(os.path.join(out, "convergence.png"), dpi=110)
 
 
 def main():
@@ -137,12 +145,16 @@ def main():
     parser.add_argument("--plot", action="store_true", help="only tabulate and plot existing runs")
     parser.add_argument("--quick", action="store_true", help="dx = 3 and 2 mm only")
     parser.add_argument("--force", action="store_true", help="rerun runs that already have results")
+    parser.add_argument("--out", default=RUNS, help="folder of convergence.json and .png")
     args = parser.parse_args()
     runs = series(args.quick)
     if not args.plot:
         run_all(runs, args.force)
     table = collect(runs)
-    pdcases.save_json(os.path.join(RESULTS, "convergence.json"), table)
+    folders = [os.path.join(RUNS, r["name"]) for r in table]
+    pdcases.save_json(os.path.join(args.out, "convergence.json"),
+                      {"provenance": pdcases.provenance(folders, "examples/lg-beam/convergence.py"),
+                       "rows": table})
     print(f"{'run':22s} {'particles':>9s} {'wall s':>7s} {'dt/dts':>7s} {'top us':>7s} "
           f"{'bot us':>7s} {'thru us':>7s} {'F N':>7s} {'err bot':>7s} {'err F':>7s}")
     for r in table:
@@ -151,7 +163,7 @@ def main():
               f"{r['force_peak_N']:7.0f} {r['error_bottom_start_us'] * 100:6.1f}% "
               f"{r['error_force_peak_N'] * 100:6.1f}%")
     if table:
-        plot(table)
+        plot(table, args.out)
 
 
 if __name__ == "__main__":

@@ -2,7 +2,8 @@
 """Plots of an lg-beam run (history.dat and the damage pictures): contact force and crack length
 against time with the paper's reported crack times (Wu et al. 2019, Sec. 3.3) marked, and the
 damage pictures stacked by time. Writes force.png, crack-length.png, damage.png and beam.json
-and prints the crack times against the paper's.
+(with the run's provenance, from its run.json when pdcases made it) and prints the crack times
+against the paper's. Times come from the run's history.dat, not from a log.
 
     /usr/bin/python3 plot.py [run folder (default .)] [output folder (default: the run folder)]
 
@@ -41,10 +42,11 @@ def main():
         print(f"{key:18s} paper {value:6.1f} us   here {ours[key]:6.1f} us")
     print(f"force peak {ours['force_peak_N']:.0f} N at {ours['force_peak_us']:.1f} us; "
           f"adhesion springs broken {ours['springs_broken']:.0f}")
-    log = os.path.join(folder, "log.lammps")
     summary = dict(ours, paper=PAPER, paper_fem=PAPER_FEM)
-    if os.path.exists(log):
-        summary.update(pdcases.read_log(log))
+    summary.update(pdcases.run_facts(folder))
+    summary["dt"] = pdcases.time_step(history)
+    summary["provenance"] = pdcases.provenance([folder], "examples/lg-beam/plot.py " +
+                                               " ".join(sys.argv[1:]))
     pdcases.save_json(os.path.join(out, "beam.json"), summary)
 
     t_us = history["time_us"]
@@ -74,7 +76,7 @@ def main():
 
     images = sorted(glob.glob(os.path.join(folder, "damage-*.png")),
                     key=lambda p: int(re.search(r"damage-(\d+)", p).group(1)))
-    dt = summary.get("dt")
+    dt = summary["dt"]
     if images:
         fig, axes = plt.subplots(len(images), 1, figsize=(8, 1.9 * len(images)), squeeze=False)
         for ax, path in zip(axes[:, 0], images):

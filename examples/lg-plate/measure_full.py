@@ -3,7 +3,8 @@
 paper's 0.5 ms at dt = 8e-8 s (6250 steps) on --np ranks, the run time of the whole
 extrapolated from their time per step (--steps 6250 runs it through, 36 minutes on
 this machine's two cores), and the memory, the largest resident set of the ranks. Writes
-doc/results/lg-plate/full-resolution.json for doc/results.md and doc/performance.md.
+full-resolution.json (default: into the run folder; scripts/results.py --run gives
+doc/results/lg-plate/ for doc/results.md and doc/performance.md).
 
     /usr/bin/python3 measure_full.py [--np 2] [--threads 1] [--steps 250] [--out FILE]
 
@@ -33,10 +34,13 @@ def main():
     parser.add_argument("--steps", type=int, default=250)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--dx", type=float, default=0.3e-3)
-    parser.add_argument("--out", default=os.path.join(pdcases.TOP, "doc", "results", "lg-plate",
-                                                      "full-resolution.json"))
+    parser.add_argument("--out", default=None, help="the json file (default: in the run folder)")
+    parser.add_argument("--runs", default=os.path.join(HERE, "runs"), help="folder of the runs")
     args = parser.parse_args()
-    out = os.path.join(HERE, "runs", f"full-dx{args.dx * 1e3:g}mm")
+    out = os.path.join(args.runs, f"full-dx{args.dx * 1e3:g}mm" +
+                       ("" if args.threads == 1 else f"-threads{args.threads}"))
+    if args.out is None:
+        args.out = os.path.join(out, "full-resolution.json")
     os.makedirs(out, exist_ok=True)
     dt = 8.0e-8
     cmd = (["/usr/bin/time", "-v"] + pdcases.mpi_prefix(args.np) + pdcases.lmp_command() +
@@ -62,6 +66,15 @@ def main():
         "max_rss_gb_per_rank": int(rss.group(1)) / 1e6 if rss else None,
     })
     facts["estimated_run_s"] = facts["setup_s"] + 6250 * facts["seconds_per_step"]
+    variables = {"dx": args.dx, "dt": dt, "tend": args.steps * dt}
+    log = os.path.join(out, "log.lammps")
+    pdcases.save_json(os.path.join(out, "run.json"),
+                      dict(pdcases.stamp(HERE, "in.lg-plate", variables, args.np),
+                           lammps=pdcases.lammps_version(log), command=" ".join(cmd),
+                           folder="examples/lg-plate", date=time.strftime("%Y-%m-%d %H:%M"),
+                           facts=pdcases.read_log(log)))
+    facts["provenance"] = pdcases.provenance([out], "examples/lg-plate/measure_full.py " +
+                                             " ".join(sys.argv[1:]))
     pdcases.save_json(args.out, facts)
     whole = "took" if args.steps >= 6250 else "about"
     print(f"{facts['particles']} particles, {facts.get('bonds')} bonds; setup "

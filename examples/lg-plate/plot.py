@@ -1,10 +1,11 @@
 #!/usr/bin/python3
 """Outputs of the lg-plate run (paper case 3.2): force-time curve against the paper's peak,
 the number of radial and circular cracks in each ply from the dumps, and the damage pictures
-stacked by time. Writes force.png, damage.png and plate.json into the output folder (default
-doc/results/lg-plate) and prints the counts.
+stacked by time. Writes force.png, damage.png and plate.json (with the run's provenance) into
+the output folder (default: the run folder) and prints the counts. Times come from the run's own
+outputs (history.dat, the dumps' steps), not from a log.
 
-    /usr/bin/python3 plot.py [--run folder] [--out folder]
+    /usr/bin/python3 plot.py [--run folder (default .)] [--out folder] [--dx m]
 
 Crack counting (bottom layer of each ply, the face that cracks first in bending):
 - radial cracks: the damage is sampled on circles of radius 6 to 19 mm about the impact point
@@ -84,10 +85,12 @@ def count_cracks(data, ply_type, dx):
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--run", default=HERE)
-    parser.add_argument("--out", default=os.path.join(pdcases.TOP, "doc", "results", "lg-plate"))
+    parser.add_argument("--run", default=".")
+    parser.add_argument("--out", default=None, help="default: the run folder")
     parser.add_argument("--dx", type=float, default=1.0e-3)
     args = parser.parse_args()
+    if args.out is None:
+        args.out = args.run
 
     import matplotlib
     matplotlib.use("Agg")
@@ -111,14 +114,11 @@ def main():
 
     dumps = sorted(glob.glob(os.path.join(args.run, "dump.lg-plate.*")),
                    key=lambda p: int(p.rsplit(".", 1)[1]))
-    dt = None
-    log = os.path.join(args.run, "log.lammps")
-    if os.path.exists(log):
-        dt = pdcases.read_log(log).get("dt")
+    dt = pdcases.time_step(history)
     counts = []
     for path in dumps:
         step = int(path.rsplit(".", 1)[1])
-        t_us = step * dt * 1e6 if dt else float("nan")
+        t_us = step * dt * 1e6
         data = read_dump(path)
         counts.append({"time_us": round(t_us, 1), "bottom": count_cracks(data, 1, args.dx),
                        "top": count_cracks(data, 3, args.dx)})
@@ -144,15 +144,17 @@ def main():
                         image = image[rows.min():rows.max() + 1, cols.min():cols.max() + 1]
                     ax.imshow(image)
                     step = int(re.search(r"-(\d+)\.png", images[col]).group(1))
-                    label = f"{step * dt * 1e6:.0f} us" if dt else f"step {step}"
+                    label = f"{step * dt * 1e6:.0f} us"
                     ax.set_title(f"{view}, {label}", fontsize=7)
         fig.tight_layout()
         fig.savefig(os.path.join(args.out, "damage.png"), dpi=110)
         plt.close(fig)
 
     summary = dict(measures, cracks=counts, paper=PAPER)
-    if os.path.exists(log):
-        summary.update(pdcases.read_log(log))
+    summary.update(pdcases.run_facts(args.run))
+    summary["dt"] = dt
+    summary["provenance"] = pdcases.provenance([args.run], "examples/lg-plate/plot.py " +
+                                               " ".join(sys.argv[1:]))
     pdcases.save_json(os.path.join(args.out, "plate.json"), summary)
     print(f"force peak {measures['force_peak_N']:.0f} N at {measures['force_peak_us']:.1f} us "
           f"(paper {PAPER['force_peak_N'][0]:.0f}-{PAPER['force_peak_N'][1]:.0f} N)")
