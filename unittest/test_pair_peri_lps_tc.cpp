@@ -9,6 +9,7 @@
 #include "modify.h"
 #include "pair_peri_lps_visco.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -97,6 +98,59 @@ TEST(PairPeriLPSTC, AgreesWithLammpsPeriLPS)
   double total = 0.0;
   for (double v : d) total += v;
   EXPECT_GT(total, 1.0);
+}
+
+// The virial tensor of a tallied step (PeriVisco::add_force_virial: from the forces the bond loop
+// leaves, each bond with a ghost partner corrected), all six components, against kernel
+// generic's (each bond's halves) in a box periodic in x and y, sheared (vx along z) and with a
+// velocity that jumps where x wraps (vz along x), so that bonds across its boundaries carry
+// forces; and against LAMMPS's peri/lps in the same box with free boundaries (LAMMPS's styles
+// move differently in a periodic box: 29 Sep 2021 and 4 Jul 2026 differ there too). On 1, 2
+// and 4 ranks (the suite runs at each): bonds to ghosts, periodic images among them. No bond
+// breaks (s0 = 1).
+TEST(PairPeriLPSTC, VirialTensorAgreesWithGenericAndLammpsPeriLPS)
+{
+  const std::string run = "timestep 1.0e-8\n"
+                          "fix 1 all nve\n"
+                          "velocity all ramp vx -3.0 3.0 z 0 5 units lattice\n"
+                          "velocity all ramp vz -2.0 2.0 x 0 8 sum yes units lattice\n"
+                          "compute v all pressure NULL virial\n"
+                          "thermo_style custom step c_v[1] c_v[2] c_v[3] c_v[4] c_v[5] c_v[6]\n"
+                          "thermo 20\n"
+                          "run 60\n";
+  auto compare = [](Instance &a, Instance &b) {
+    double largest = 0.0;
+    for (int k = 1; k <= 6; k++)
+      largest = std::max(largest, std::fabs(b.equal(fmt::format("c_v[{}]", k))));
+    ASSERT_GT(largest, 0.0);
+    for (int k = 1; k <= 6; k++) {
+      const std::string c = fmt::format("c_v[{}]", k);
+      SCOPED_TRACE(c);
+      EXPECT_NEAR(a.equal(c), b.equal(c), 1.0e-10 * largest);
+    }
+    // the shear's component is there to be compared
+    EXPECT_GT(std::fabs(b.equal("c_v[5]")), 1.0e-3 * largest);
+  };
+  {
+    SCOPED_TRACE("periodic in x and y, against kernel generic");
+    const std::string deck = block_deck(8, 8, 5, LC, 1, "p p s");
+    Instance ours, generic;
+    ours.commands(deck + lps_tc_coeff(1.0) + run);
+    generic.commands(generic_kernel(deck + lps_tc_coeff(1.0) + run));
+    compare(ours, generic);
+  }
+  {
+    SCOPED_TRACE("free boundaries, against LAMMPS's peri/lps");
+    const std::string deck = block_deck(8, 8, 5, LC, 1, "s s s");
+    Instance ours, lammps;
+    ours.commands(deck + lps_tc_coeff(1.0) + run);
+    lammps.commands_lammps_peri(
+        deck +
+        fmt::format("pair_style peri/lps\npair_coeff * * {} {} {} 1.0 0.0\n", K_GLASS, G_GLASS,
+                    HORIZON) +
+        run);
+    compare(ours, lammps);
+  }
 }
 
 // The bond-based PMB law (law pmb, peri_pmb_law.h), a material law added to the shared LPS

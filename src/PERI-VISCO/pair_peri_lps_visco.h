@@ -241,6 +241,8 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   int threads_wanted;
   std::vector<int> thread_first;
   std::vector<std::vector<double>> thread_force, thread_theta;
+  // a tallied step's forces before its bond loop, for the virial from the forces it leaves
+  std::vector<double> force_before;
   void partition_threads(int threads);
   void compute_pair_forces(int threads, int eflag);
   template <int VISCO, int EFLAG> void compute_directed_bonds();

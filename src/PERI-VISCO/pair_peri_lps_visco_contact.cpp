@@ -13,6 +13,7 @@
 #include "fix_peri_neigh_visco.h"
 #include "force.h"
 #include "neighbor.h"
+#include "peri_simd.h"
 #include "peri_visco_compat.h"
 
 #include <algorithm>
@@ -35,7 +36,9 @@ using namespace PeriVisco;
    bonds, so that i's intact bonds among them are those of i's own list
 ------------------------------------------------------------------------- */
 
-void PairPeriLPSVisco::refresh_contact_pairs(bool exclude_bonded)
+// compiled for each ISA of the SIMD clones (peri_simd.h): the search's distance loops
+// (BinnedPairSearch::within) take most of a refresh, in AVX-512's or AVX2's wider registers
+PERI_VISCO_SIMD_CLONES void PairPeriLPSVisco::refresh_contact_pairs(bool exclude_bonded)
 {
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;

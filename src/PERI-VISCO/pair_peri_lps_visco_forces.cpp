@@ -117,7 +117,8 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
                                                      const double *_noalias xp, int nlocal,
                                                      int ihi, double *_noalias fp,
                                                      double *_noalias f_other, double *f_i,
-                                                     double *virial_i = nullptr)
+                                                     double *virial_i = nullptr,
+                                                     const double *arm_i = nullptr)
 {
   const int *_noalias partner_index = l.partner;
   const double *_noalias length0 = l.length0;
@@ -129,13 +130,12 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
   const double *_noalias vfrac = l.vfrac;
   const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
   double fx = f_i[0], fy = f_i[1], fz = f_i[2];
-  // the virial's partial sums in a local copy (registers), stored back after the bonds
+  // VIRIAL: the bonds with a ghost partner's part of the virial (add_ghost_bond_virial; the
+  // others' follows from the forces after the loop), partial sums in a local copy
   double v[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   if (VIRIAL)
     for (int k = 0; k < 6; k++) v[k] = virial_i[k];
-  // the bond's force on i times V_i: both halves' virial with a local partner (f_i V_i =
-  // f_j V_j: w_i V_i = w_j V_j = omega beta V_i V_j), i's half with a ghost's
-  const double volume_i = VIRIAL ? vfrac[i] : 0.0, half_volume_i = 0.5 * volume_i;
+  const double volume_i = VIRIAL ? vfrac[i] : 0.0;
   for (int b = b0; b < b1; b++) {
     const int j = partner_index[b];
     const double *bj = end_coef + BOND_END_COEFFICIENTS * j;
@@ -157,11 +157,8 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
       f_partner[0] -= delx * force_j;
       f_partner[1] -= dely * force_j;
       f_partner[2] -= delz * force_j;
-    }
-    if (VIRIAL) {
-      // both halves' virial, as ev_tally(i, i, ...) and (j, j, ...) would add them, without
-      // the partner's volume (a load of another cache line per bond)
-      add_bond_virial(v, delx, dely, delz, force_i * (j < nlocal ? volume_i : half_volume_i));
+    } else if (VIRIAL) {
+      add_ghost_bond_virial(v, arm_i, delx, dely, delz, force_i * volume_i);
     }
   }
   f_i[0] = fx;
@@ -257,6 +254,17 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
     energy_sum = eng_vdwl;
     for (int k = 0; k < 6; k++) virial_sum[k] = virial[k];
   }
+  // the global virial from the forces the loop leaves (PeriVisco::add_force_virial), where no
+  // per-atom virial or tally callback needs each bond's: the forces before it kept, and the
+  // arms measured from the local particles' centre
+  const bool force_virial = EVFLAG && vflag_global && !vflag_atom && !callbacks;
+  double centre[3] = {0.0, 0.0, 0.0};
+  if (force_virial) {
+    force_before.assign(fp + 3 * ilo, fp + 3 * ihi);
+    for (int i = ilo; i < ihi; i++)
+      for (int d = 0; d < 3; d++) centre[d] += xp[3 * i + d];
+    for (int d = 0; d < 3; d++) centre[d] /= MAX(ihi - ilo, 1);
+  }
 
   for (int i = ilo; i < ihi; i++) {
     if (start[i] == start[i + 1]) continue;
@@ -276,6 +284,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
     // added to the global sums after them
     double virial_i[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, energy_partners = 0.0;
     const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
+    const double arm_i[3] = {xi - centre[0], yi - centre[1], zi - centre[2]};
     // the bonds of i with history come first in its list (refresh_bond_cache): bond
     // start[i] + k has history first_history[i] + k
     const int with_history = VISCO ? first_history[i + 1] - first_history[i] : 0;
@@ -291,13 +300,13 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       const bool back = VISCO == 1 && !fold;
       const int b_back = back ? history_end : start[i];
       double f_i[3] = {0.0, 0.0, 0.0};
-      if (EVFLAG && vflag_global) {
+      if (force_virial) {
         double v[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
         if (back)
           quiet_pair_forces<true, true>(quiet, i, start[i], history_end, history_i, end_coef, xp,
-                                        nlocal, ihi, fp, f_other, f_i, v);
+                                        nlocal, ihi, fp, f_other, f_i, v, arm_i);
         quiet_pair_forces<false, true>(quiet, i, b_back, start[i + 1], nullptr, end_coef, xp,
-                                       nlocal, ihi, fp, f_other, f_i, v);
+                                       nlocal, ihi, fp, f_other, f_i, v, arm_i);
         for (int k = 0; k < 6; k++) virial_sum[k] += v[k];
       } else {
         if (back)
@@ -408,9 +417,12 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
           ev_tally(i, i, nlocal, 0, 0.0, 0.0, 0.5 * f_i * vfrac[i], delx, dely, delz);
           if (local_j)
             ev_tally(j, j, nlocal, 0, 0.0, 0.0, 0.5 * f_j * vfrac[j], delx, dely, delz);
+        } else if (force_virial) {
+          // a local partner's from the forces after the loop
+          if (!local_j) add_ghost_bond_virial(virial_i, arm_i, delx, dely, delz, f_i * vfrac[i]);
         } else {
           // the bond's virial, both halves (ev_tally(i, i, ...) and (j, j, ...): 0.5 v twice
-          // each) in i's partial sums, f_i V_i = f_j V_j as in quiet_pair_forces
+          // each) in i's partial sums, f_i V_i = f_j V_j (w_i V_i = w_j V_j = omega beta V_i V_j)
           add_bond_virial(virial_i, delx, dely, delz,
                           f_i * (local_j ? vfrac[i] : 0.5 * vfrac[i]));
           if (vflag_atom)
@@ -461,6 +473,17 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
     }
     if (EVFLAG && vflag_global && !callbacks) {
       for (int k = 0; k < 6; k++) virial_sum[k] += virial_i[k];
+    }
+  }
+  if (force_virial) {
+    const double *force_was = force_before.data() - 3 * ilo;
+    for (int i = ilo; i < ihi; i++) {
+      const double arm[3] = {xp[3 * i] - centre[0], xp[3 * i + 1] - centre[1],
+                             xp[3 * i + 2] - centre[2]};
+      const double force[3] = {(fp[3 * i] - force_was[3 * i]) * vfrac[i],
+                               (fp[3 * i + 1] - force_was[3 * i + 1]) * vfrac[i],
+                               (fp[3 * i + 2] - force_was[3 * i + 2]) * vfrac[i]};
+      add_force_virial(virial_sum, arm, force);
     }
   }
   if (EVFLAG) {

@@ -244,6 +244,39 @@ namespace PeriVisco {
     virial[5] += dely * delz * fpair;
   }
 
+  // The global virial of the pair list's bonds from the forces they leave, in the form of
+  // Pair::virial_fdotr_compute(): for pair forces F_ij = -F_ji, the sum over bonds of
+  // del (x) F_ij is the sum over particles of (x_i - c) (x) F_i, for any point c (near the
+  // particles, for fewer digits lost). So a tallied step's bond loop adds nothing per bond with
+  // a local partner, and one pass over the particles after it adds their forces' part
+  // (add_force_virial). A bond with a ghost partner, whose owner adds the other end's force,
+  // leaves F_i at x_i here where its virial is half of del (x) F_i (ev_tally's share of a pair
+  // with a ghost): add_ghost_bond_virial adds the difference, (del / 2 - (x_i - c)) (x) F_i,
+  // with F_i = fpair del. The order of components is that of Pair::virial_fdotr_compute.
+  inline void add_ghost_bond_virial(double *virial, const double *arm_i, double delx,
+                                    double dely, double delz, double fpair)
+  {
+    const double ax = 0.5 * delx - arm_i[0], ay = 0.5 * dely - arm_i[1],
+                 az = 0.5 * delz - arm_i[2];
+    virial[0] += ax * delx * fpair;
+    virial[1] += ay * dely * fpair;
+    virial[2] += az * delz * fpair;
+    virial[3] += ax * dely * fpair;
+    virial[4] += ax * delz * fpair;
+    virial[5] += ay * delz * fpair;
+  }
+
+  // a particle's part of that sum: its arm x_i - c and the force F = f V its bonds left on it
+  inline void add_force_virial(double *virial, const double *arm, const double *force)
+  {
+    virial[0] += arm[0] * force[0];
+    virial[1] += arm[1] * force[1];
+    virial[2] += arm[2] * force[2];
+    virial[3] += arm[0] * force[1];
+    virial[4] += arm[0] * force[2];
+    virial[5] += arm[1] * force[2];
+  }
+
   // The deviatoric strain energy of one particle's halves of its bonds (Silling et al. 2007,
   // Eq. 95, with the Prony split: 7.5 w / m [G_inf ed^2 + G_1 (ed - eb_i)^2] per half, as
   // DeviatoricHalf::energy_one_term), summed over the bonds in the same way as the dashpots'

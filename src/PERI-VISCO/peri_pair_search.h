@@ -88,7 +88,7 @@ namespace PeriVisco {
         for (int d = 0; d < 3; d++) sorted_x[d][s] = x[3 * k + d];
       }
       hits.resize(n);
-      run_distance_sq.resize(n);
+      run_distance_sq.resize(n + 8);
       return -1;
     }
 
@@ -97,7 +97,7 @@ namespace PeriVisco {
     // after it and in the half of the neighbouring bins that come after its bin: the next
     // 'span' bins in x (with the rest of its own bin, one run of sorted particles), then whole
     // rows of 2 span + 1 bins in x, each one run.
-    template <typename Visit> void for_each_pair(Visit visit)
+    template <typename Visit> inline __attribute__((always_inline)) void for_each_pair(Visit visit)
     {
       const int *start = bin_start.data();
       const int k = span;
@@ -138,15 +138,17 @@ namespace PeriVisco {
     std::vector<double> sorted_x[3];
 
     // the sorted particles first .. last - 1 closer than the reach to sorted particle s
-    template <typename Visit> void run(int s, int first, int last, Visit &visit)
+    template <typename Visit>
+    inline __attribute__((always_inline)) void run(int s, int first, int last, Visit &visit)
     {
       const int found = within(s, first, last);
       for (int h = 0; h < found; h++) visit(order[s], order[hits[h]]);
     }
 
-    // them into hits, their number: the squared distances in a SIMD loop, then picked without
-    // a branch (most of a run lies beyond the reach, unpredictably)
-    int within(int s, int first, int last)
+    // them into hits, their number, in order: the squared distances in a SIMD loop, then the
+    // comparisons of each 8 as the bits of a mask (one SIMD compare) and a step per hit (most
+    // of a run lies beyond the reach: a pick per particle looked at cost more)
+    inline __attribute__((always_inline)) int within(int s, int first, int last)
     {
       const double *sx = sorted_x[0].data(), *sy = sorted_x[1].data(), *sz = sorted_x[2].data();
       const double xs = sx[s], ys = sy[s], zs = sz[s], limit = reach_sq;
@@ -157,11 +159,17 @@ namespace PeriVisco {
         const double dx = sx[t] - xs, dy = sy[t] - ys, dz = sz[t] - zs;
         distance_sq[t] = dx * dx + dy * dy + dz * dz;
       }
+      // the last 8's rest beyond the reach (run_distance_sq has 8 more)
+      for (int t = n; t < ((n + 7) & ~7); t++) distance_sq[t] = limit;
       int *hit = hits.data();
       int found = 0;
-      for (int t = 0; t < n; t++) {
-        hit[found] = first + t;
-        found += (distance_sq[t] < limit) ? 1 : 0;
+      for (int t0 = 0; t0 < n; t0 += 8) {
+        unsigned bits = 0;
+        for (int u = 0; u < 8; u++) bits |= (distance_sq[t0 + u] < limit ? 1u : 0u) << u;
+        while (bits) {
+          hit[found++] = first + t0 + __builtin_ctz(bits);
+          bits &= bits - 1;
+        }
       }
       return found;
     }
