@@ -234,7 +234,8 @@ def creep_section():
                        f"{r['peak_m'] * 1e6:.3f} um | {r['reference_peak_m'] * 1e6:.3f} um | "
                        f"{e('error_ramp')} | {e('error_hold')} | {e('error_recovery')} | "
                        f"{e('rms_error')} |")
-        out.append("\nErrors are |ours - analytic| at the end of each stage over the analytic peak "
+        out.append("\n" + made("creep-plate", "creep.json"))
+        out.append("Errors are |ours - analytic| at the end of each stage over the analytic peak "
                    "deflection. The peridynamic strip follows the analytic history through the "
                    "ramp (3 % at its end) and is then softer: it peaks 30 % higher and later, and "
                    "swings back later after the release. The same strip with the elastic constants "
@@ -283,19 +284,35 @@ def beam_section():
         cells = [f"{b.get('particles', 0)} particles, {b.get('wall_s', '-')} s" for _, _, b in rows]
         out.append("| resolution, run time (1 core) | 23,608 particles | - | " + " | ".join(cells) + " |")
         out.append("")
-    out.append(
-        "With the paper's glass (s0t = 1e-4, a tensile strength of 7.4 MPa) the contact of the "
-        "rigid impactor damages the top ply from its top face within microseconds, and the ply "
-        "is broken through long before 52 us; the bottom ply's crack then starts near the "
-        "paper's time but goes through earlier. A glass ten times stronger (s0t = 1e-3, 74 MPa, "
-        "within float glass's measured bending strength of 45-100 MPa; material `glass-1e-3`) "
-        "breaks in the paper's sequence: the top ply cracks below the contact, in bending, not "
-        "at its top face (75 us against the paper's 52, through at 92 against 110), then the "
-        "bottom ply from its bottom face (188 us against 175, through at 204 against 280). "
-        "So the strength the paper states is not the one that produced its Fig. 16, or its "
-        "contact spread the load more than a rigid cylinder does (the paper gives neither the "
-        "impactor's shape nor its contact law). Neither run shows delamination (no adhesion "
-        "spring breaks; none has a debonding criterion set, as in the paper).\n")
+        for case, _, _ in rows:
+            out.append(made(case, "beam.json"))
+    weak = rows[0][2] if rows and rows[0][0] == "lg-beam" else None
+    strong = next((b for case, _, b in rows if case == "lg-beam-glass-1e-3"), None)
+    spread = load(os.path.join("spread", "beam"), "spread.json")
+    if weak and strong and spread:
+        low = spread["perturbations"]["bottom_start_us"]
+        out.append(
+            "With the paper's glass (s0t = 1e-4, a tensile strength of 7.4 MPa) the contact of the "
+            "rigid impactor damages the top ply from its top face within "
+            f"{weak['top_start_us']:.0f} us, and the ply is broken through at "
+            f"{weak['top_through_us']:.0f} us, before the paper's crack even starts (52 us). The "
+            f"bottom ply's crack starts at {weak['bottom_start_us']:.0f} us as stored (the paper: "
+            f"175) and goes through at {weak['bottom_through_us']:.0f} (280). That start is not "
+            "a robust number: the same run with every particle moved by 1e-9 dx, or with half the "
+            f"time step, starts it between {low['min']:.0f} and {low['max']:.0f} us (the spread "
+            "below), and the runs at 2, 4 and 8 times the time step at 189-190 us; the paper's "
+            "175 us is near the low end of that range. A glass ten times stronger (s0t = 1e-3, "
+            "74 MPa, within float glass's measured bending strength of 45-100 MPa; material "
+            "`glass-1e-3`) breaks in the paper's sequence: the top ply cracks below the contact, "
+            f"in bending, not at its top face ({strong['top_start_us']:.0f} us against the "
+            f"paper's 52, through at {strong['top_through_us']:.0f} against 110), then the bottom "
+            f"ply from its bottom face ({strong['bottom_start_us']:.0f} us against 175, through "
+            f"at {strong['bottom_through_us']:.0f} against 280). So the strength the paper states "
+            "is not the one that produced its Fig. 16, or its contact spread the load more than a "
+            "rigid cylinder does (the paper gives neither the impactor's shape nor its contact "
+            "law; the spread study's `indent` contact changes the sequence). Neither run shows "
+            "delamination (no adhesion spring breaks; none has a debonding criterion set, as in "
+            "the paper).\n")
     out.append(picture("lg-beam", "damage.png", "Damage at the paper's times (52, 60, 110, 175, "
                        "205, 280 us), paper's glass; blue intact, yellow 0.25, red 0.5 and more"))
     out.append(picture("lg-beam-glass-1e-3", "damage.png", "The same with glass s0t = 1e-3"))
@@ -329,15 +346,20 @@ def convergence_section():
         out.append(f"| {r['name']} | {r['particles']} | {r.get('bonds', 0)} | {r['dt_fraction']:.3f} | "
                    f"{r.get('bonds', 0) * r.get('steps', 0):.2e} | {r['wall_s']} s | {us(r['top_start_us'])} | {us(r['bottom_start_us'])} | "
                    f"{us(r['bottom_through_us'])} | {r['force_peak_N']:.0f} N | {fmt(e1)} | {fmt(e2)} |")
-    out.append("\nWith the paper's weak glass the answers are not converged at these resolutions: "
-               "the contact zone, a few particles wide, decides when and how the top ply breaks "
-               "(2-18 us), and the bottom ply's crack start moves between 45 and 199 us with dx; "
-               "from dx = 1.5 to 1 mm it moves by 8 % (m = 3) and 47 % (m = 4), the force peak by "
-               "15-21 %. A user who needs crack times to 10 % needs dx = 1 mm or finer here. The "
-               "time step matters much less: 2, 4 and 8 times the paper's 4e-8 s (0.34, 0.67 and "
-               "1.35 of the reported bound, which is conservative near surfaces) move the "
-               "bottom-ply crack start by 0-4 % and the force peak by 3-15 %, for a half, a "
-               "quarter and an eighth of the work.\n")
+    out.append("\n" + made("lg-beam", "convergence.json"))
+    out.append("With the paper's weak glass the answers are not converged at these resolutions, "
+               "and at dx 1.5 mm not even repeatable to round-off: the contact zone, a few "
+               "particles wide, decides when and how the top ply breaks (2-19 us), and the bottom "
+               "ply's crack start moves between 49 and 245 us with dx; from dx = 1.5 to 1 mm by "
+               "23 % (m = 3) and 11 % (m = 4), the force peak by 15-22 %. A user who needs crack "
+               "times to 10 % needs dx = 1 mm or finer here. The time step: 2, 4 and 8 times the "
+               "paper's 4e-8 s (0.40, 0.81 and 1.6 of the reported bound, which is conservative "
+               "near surfaces) start the bottom-ply crack at 189-190 us, 4 % from the dx = 1 mm "
+               "run, where the paper's own step gives 245 us; with particles moved by 1e-9 dx the "
+               "paper's step gives 181 us (the spread study): the step's effect is smaller than "
+               "the run's own sensitivity, and the run at the paper's step is the outlier. The "
+               "force peak moves by 3-15 % with the step, for a half, a quarter and an eighth of "
+               "the work.\n")
     out.append(picture("lg-beam", "convergence.png", "Error against wall time, and the effect of "
                        "the time step"))
     return "\n".join(out)
@@ -365,6 +387,7 @@ def sweeps_section():
         out.append("dx = 1 mm (every thickness a whole number of particle layers), dt = 1.2e-7 s "
                    "(0.91 of the reported bound):\n")
         out += sweeps_table(fine)
+        out.append("\n" + made("lg-beam-sweeps", "sweeps.json"))
         out.append("\nAgainst the paper: the 14 mm top glass arrests the bottom-ply crack (the "
                    "paper: it stops at 3.3 mm), but the PVB thickness hardly moves the bottom-ply "
                    "crack start (186-199 us, no trend), and a thinner top glass delays it "
@@ -387,7 +410,7 @@ def sweeps_section():
                    "layers, and the 'PVB 3 mm' and 'top glass 8 mm' beams are the same particles "
                    "(their rows are identical):\n")
         out += sweeps_table(coarse)
-        out.append("")
+        out.append("\n" + made("lg-beam-sweeps-dx1.5mm", "sweeps.json"))
         out.append(picture("lg-beam-sweeps-dx1.5mm", "pvb-crack.png", "PVB sweep at dx 1.5 mm"))
         out.append(picture("lg-beam-sweeps-dx1.5mm", "top-crack.png", "Top glass sweep at dx 1.5 mm"))
     if not fine and not coarse:
@@ -438,6 +461,30 @@ def plate_section():
             return f"{r.get('particles', 0):,} particles, {r.get('wall_s', '-')} s on one core"
         row("resolution, run time", "1,195,259 particles", cost)
         out.append("")
+        out.append(made("lg-plate", "plate.json"))
+        if fine:
+            out.append(made("lg-plate-dx0.3mm", "plate.json"))
+
+        def at_end(r):
+            last = r["cracks"][-1]["bottom"] if r["cracks"] else {"radial": 0, "circular": 0}
+            return f"{last['radial']} radial and {last['circular']} circular"
+        if plate:
+            text = (f"At dx = 1 mm (plies of 2, 1 and 3 particle layers) the bottom ply's crack "
+                    f"starts at {plate['bottom_start_us']:.0f} us, near the paper's radial "
+                    f"cracks at 24 us, but the ply holds {at_end(plate)} cracks at the end, "
+                    "too coarse to resolve the paper's 22, and its force peak is not robust "
+                    "(the spread study below).")
+            if fine:
+                text += (f" At the paper's dx = 0.3 mm the bottom ply's crack starts at "
+                         f"{fine['bottom_start_us']:.0f} us and it holds {at_end(fine)} cracks "
+                         f"at the end (the paper: 22 radial); the force peaks at "
+                         f"{fine['force_peak_N']:.0f} N at {fine['force_peak_us']:.0f} us, "
+                         f"{fine['force_peak_N'] / 2000.0:.2f} of the paper's lower bound "
+                         "(2000-2500 N): the rigid ball's contact with a "
+                         "brittle top ply that breaks at once (its crack starts at "
+                         f"{fine['top_start_us']:.1f} us) carries less than the paper's, whose "
+                         "contact law is not given.")
+            out.append(text + "\n")
         for name, r in runs:
             out.append(f"Crack counts by time at {name} (bottom ply / top ply, radial + "
                        "circular):\n")
@@ -462,6 +509,7 @@ def plate_section():
                       f"would take about {full['estimated_run_s'] / 3600:.2f} h here")
                    + f"; the largest rank held {full['max_rss_gb_per_rank']:.1f} GB (LAMMPS's "
                    f"own count: {full.get('memory_mb_per_rank', 0) / 1000:.1f} GB per rank).\n")
+        out.append(made("lg-plate", "full-resolution.json"))
     else:
         out.append("The paper's resolution is an option (`-var dx 0.3e-3`); "
                    "`measure_full.py` measures its cost.\n")
@@ -473,6 +521,160 @@ def plate_section():
                            "below at the paper's times, at the paper's resolution (dx 0.3 mm)"))
         out.append(picture("lg-plate-dx0.3mm", "force.png", "Contact force against time at dx "
                            "0.3 mm"))
+    return "\n".join(out)
+
+
+SPREAD_LABELS = {"top_start_us": "top ply: crack starts", "bottom_start_us":
+                 "bottom ply: crack starts", "bottom_through_us": "bottom ply: crack through",
+                 "force_peak_N": "contact force peak"}
+PAPER_SCENES = {"beam": {"top_start_us": 52.0, "bottom_start_us": 175.0,
+                         "bottom_through_us": 280.0},
+                "plate": {"bottom_start_us": 24.0}}
+
+
+def value_text(key, v):
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "-"
+    return f"{v:.0f} N" if key.endswith("_N") else f"{v:.1f} us"
+
+
+def spread_range(s, key):
+    r = s[key]
+    if math.isnan(r["min"]):
+        return "never"
+    text = f"{r['min']:.0f}-{r['max']:.0f}" + (" N" if key.endswith("_N") else " us")
+    return text + (f", {r['missing']} never" if r["missing"] else "")
+
+
+def spread_section():
+    out = ["## How sure a number is: the spread of the beam and the coarse plate\n"]
+    out.append("A brittle scene's crack times jump with small causes: the rule for partners at "
+               "exactly the horizon moved the beam's bottom-ply crack start by a third (see "
+               "Changes below). `examples/spread.py` reruns the paper's beam (dx 1.5 mm) and the "
+               "coarse plate (dx 1 mm) with perturbations that leave the model as it is (every "
+               "particle moved by a random 1e-9 dx, 2 ranks instead of 1, half the time step) "
+               "and with the modelling choices the paper leaves open (horizon 2.999 dx, without "
+               "the lattice partners at exactly 3 dx, and 3.015 dx; the contact law `indent` "
+               "instead of `linear`). The ranges include the run as stored.\n")
+    for scene, title in (("beam", "Beam (case 3.3, paper's glass)"),
+                         ("plate", "Plate (case 3.2, dx 1 mm)")):
+        s = load(os.path.join("spread", scene), "spread.json")
+        if not s:
+            out.append(f"({scene}: not run)\n")
+            continue
+        rows = s["rows"]
+        keys = list(SPREAD_LABELS)
+        out.append(f"**{title}**\n")
+        out.append("| run | " + " | ".join(SPREAD_LABELS[k] for k in keys) + " |")
+        out.append("|---|" + "---|" * len(keys))
+        for r in rows:
+            out.append(f"| {r['variant']} | " + " | ".join(value_text(k, r[k]) for k in keys) +
+                       " |")
+        out.append("| **range, perturbations** | " +
+                   " | ".join(spread_range(s["perturbations"], k) for k in keys) + " |")
+        out.append("| **range, modelling choices** | " +
+                   " | ".join(spread_range(s["models"], k) for k in keys) + " |")
+        paper = PAPER_SCENES[scene]
+        out.append("| paper | " + " | ".join(value_text(k, paper.get(k)) for k in keys) + " |")
+        out.append("")
+        out.append(made(os.path.join("spread", scene), "spread.json"))
+    beam = load(os.path.join("spread", "beam"), "spread.json")
+    plate = load(os.path.join("spread", "plate"), "spread.json")
+    if beam and plate:
+        b, bm = beam["perturbations"], beam["models"]
+        p, pm = plate["perturbations"], plate["models"]
+        indent = next(r for r in beam["rows"] if r["variant"] == "contact indent")
+        out.append(
+            "What this says. The beam's top ply starts at the same time in every perturbed run "
+            f"({spread_range(b, 'top_start_us')}) and its force peak moves little "
+            f"({spread_range(b, 'force_peak_N')}); 2 ranks give the stored run's numbers "
+            "exactly. Its bottom-ply crack start does not: "
+            f"{spread_range(b, 'bottom_start_us')} under perturbations that change nothing but "
+            "round-off, through at "
+            f"{spread_range(b, 'bottom_through_us')}. That spread is larger than the "
+            "difference from the paper (175 and 280 us), so at the paper's resolution the "
+            "beam's bottom-ply times neither confirm nor refute it; their range, not the "
+            "stored value, is the result. The horizon's edge (2.999 or 3.015 dx) stays within "
+            f"that range ({spread_range(bm, 'bottom_start_us')} with the stored run). The "
+            "contact law is the choice that matters: the `indent` law, softer at small "
+            f"overlaps, delays the top ply's crack to {indent['top_start_us']:.0f} us and starts "
+            f"the bottom ply's at {indent['bottom_start_us']:.0f} us; the paper gives neither "
+            "its impactor's shape nor its contact law. The coarse plate's bottom-ply start is "
+            f"{spread_range(p, 'bottom_start_us')} under perturbations and "
+            f"{spread_range(pm, 'bottom_start_us')} with the modelling choices (the paper: "
+            "radial cracks from 24 us); its force peak, "
+            f"{spread_range(p, 'force_peak_N')} under perturbations, is one sample of a contact "
+            "force that chatters at dx = 1 mm and is no number to compare with the paper's "
+            "2000-2500 N.\n")
+    return "\n".join(out)
+
+
+def row_of(name):
+    """A getter of one run's row in a stored table (convergence, sweeps)."""
+    def get(rows):
+        for r in rows or []:
+            if r.get("name") == name or f"{r.get('sweep')}-{r.get('thickness_mm')}mm" == name:
+                return r
+        return {}
+    return get
+
+
+HORIZON_RULE = "daa7aab (a)"
+STALE = "the rule, yes; the move, unseen (b)"
+# Headline numbers as the report stored them before the regeneration of 2026-12-17 (commit
+# c42ae96), and what moved them: (number, unit, before, stored at, (case, file, getter, key),
+# moved at and why, intended). "Now" is read from today's stored results. Numbers that did not
+# move are listed in the text.
+CHANGES = [
+    ("beam, paper's glass: bottom ply crack starts", "us", "183 us", "b034182",
+     ("lg-beam", "beam.json", None, "bottom_start_us"), HORIZON_RULE, STALE),
+    ("beam, paper's glass: top ply through", "us", "12 us", "b034182",
+     ("lg-beam", "beam.json", None, "top_through_us"), HORIZON_RULE, STALE),
+    ("beam, paper's glass: contact force peak", "N", "1113 N", "b034182",
+     ("lg-beam", "beam.json", None, "force_peak_N"), HORIZON_RULE, STALE),
+    ("convergence, dx 1.5 mm, m 4: bottom ply crack starts", "us", "102 us", "2290db0",
+     ("lg-beam", "convergence.json", row_of("dx1.5mm-m4"), "bottom_start_us"),
+     "daa7aab (a), the partners at exactly 4 spacings", STALE),
+    ("convergence, dx 1 mm, m 3: force peak", "N", "1411 N", "2290db0",
+     ("lg-beam", "convergence.json", row_of("dx1mm-m3"), "force_peak_N"), HORIZON_RULE, STALE),
+    ("sweep at dx 1.5 mm, top glass 12 mm: bottom ply crack starts", "us", "181 us", "5a9b896",
+     ("lg-beam-sweeps-dx1.5mm", "sweeps.json", row_of("top-12mm"), "bottom_start_us"),
+     "most likely daa7aab (c)", STALE),
+    ("sweep at dx 1.5 mm, top glass 6 mm: bottom ply crack starts", "us", "215 us", "5a9b896",
+     ("lg-beam-sweeps-dx1.5mm", "sweeps.json", row_of("top-6mm"), "bottom_start_us"),
+     "most likely daa7aab (c)", STALE),
+]
+
+
+def changes_section():
+    out = ["## Changes: why stored numbers moved\n"]
+    out.append("Every stored result was made again on 2026-12-17 from commit c42ae96 "
+               "(`scripts/results.py --run --jobs 2`). The creep plate, the beam with glass "
+               "s0t = 1e-3, the coarse plate (its crack counts too) and the sweeps at dx 1 mm gave "
+               "exactly the numbers stored before; these moved:\n")
+    out.append("| number | before | stored at | now | moved at, and why | intended |")
+    out.append("|---|---|---|---|---|---|")
+    for label, unit, before, stored_at, (case, name, getter, key), why, intended in CHANGES:
+        value = load(case, name)
+        row = getter(value) if getter else (value or {})
+        now = row.get(key)
+        text = "-" if now is None else value_text("_N" if unit == "N" else "_us", now)
+        out.append(f"| {label} | {before} | {stored_at} | {text} | {why} | {intended} |")
+    out.append("\n(a) Partners at exactly the horizon are bonded from both ends (a relative "
+               "tolerance of 1e-12 on the squared horizon): with a horizon of 3 spacings the 30 "
+               "lattice partners at (3,0,0) and (2,2,1) are bonds now, 66.4 -> 78.6 bonds per "
+               "particle at dx 1.5 mm (the convergence table's bond counts moved by the same).\n"
+               "(b) The rule was meant (before it, a bond's two ends could disagree on whether "
+               "it exists); that it moved these numbers went unseen: `convergence.py` reused "
+               "every run folder that had a summary, and the beam stored at b034182 came from a "
+               "run made before daa7aab.\n"
+               "(c) Not bisected: the sweep stored at 5a9b896 was committed 4 minutes after "
+               "daa7aab, too soon for its ten runs to have been made with it.\n")
+    out.append("The stored results now carry their provenance (commit, LAMMPS version, "
+               "command, date), the drivers reuse a run only when today's commit, executable "
+               "and input made it, and the test suite fails when the paper's beam or the "
+               "examples' coarse runs no longer give the stored numbers "
+               "(`examples/results_check.py`, 3 %).\n")
     return "\n".join(out)
 
 
@@ -498,7 +700,7 @@ def main():
             "Struct. 230 (2019) 111722. Run times are on this project's 2-core machine (one core "
             "per run unless stated).\n",
             creep_section(), beam_section(), convergence_section(), sweeps_section(),
-            plate_section()]
+            plate_section(), spread_section(), changes_section()]
     with open(os.path.join(TOP, "doc", "results.md"), "w") as f:
         f.write("\n".join(text))
     print("wrote doc/results.md")
