@@ -18,6 +18,11 @@ doc/results/coarse/<case>.json) and lg-beam-paper (the paper's beam, dx 1.5 mm, 
 by more than TOLERANCE (3 %), or a crack happens in one and not in the other. A change that moves
 the physics fails it until the stored results are regenerated in the same change
 (scripts/results.py --run), and its commit message says what moved and why.
+
+The beam's bottom-ply crack start is sensitive to round-off (doc/results.md, the spread: 181 to
+245 us between runs that differ by a 1e-9 dx jitter of the positions or half the time step), so
+a change that only reorders a sum of the forces can fail this check; its message then says so,
+and the regenerated results say what the spread is.
 """
 import math
 import os

@@ -170,7 +170,7 @@ def load(case, name):
     if not os.path.exists(path):
         return None
     value = pdcases.load_json(path)
-    if isinstance(value, dict) and "rows" in value and "provenance" in value:
+    if isinstance(value, dict) and set(value) == {"rows", "provenance"}:
         return value["rows"]
     return value
 
@@ -301,7 +301,7 @@ def beam_section():
             "a robust number: the same run with every particle moved by 1e-9 dx, or with half the "
             f"time step, starts it between {low['min']:.0f} and {low['max']:.0f} us (the spread "
             "below), and the runs at 2, 4 and 8 times the time step at 189-190 us; the paper's "
-            "175 us is near the low end of that range. A glass ten times stronger (s0t = 1e-3, "
+            "175 us lies just below that range. A glass ten times stronger (s0t = 1e-3, "
             "74 MPa, within float glass's measured bending strength of 45-100 MPa; material "
             "`glass-1e-3`) breaks in the paper's sequence: the top ply cracks below the contact, "
             f"in bending, not at its top face ({strong['top_start_us']:.0f} us against the "
@@ -332,10 +332,9 @@ def convergence_section():
                "same horizon ratio m (dx = 1 mm); paper's glass. The time-step rows are dx 1.5 mm, "
                "m 3 at larger steps, against dt = 4e-8 s. The cost is given as work (bonds x "
                "steps), which does not depend on what else the machine is doing, and as the wall "
-               "time measured: these runs shared the 2 cores with up to three others and most ran "
-               "with the kernel before its compact bond list, so their wall times are up to 3-4 "
-               "times what one run takes alone with the present kernel (doc/performance.md gives "
-               "its cost per bond-step).\n")
+               "time measured: each run had one core, the other running another study "
+               "(`results.py --run --jobs 2`; doc/performance.md gives the cost per bond-step "
+               "measured alone).\n")
     out.append("| run | particles | bonds | dt / stable | work (bond-steps) | wall time | top starts | "
                "bottom starts | bottom through | force peak | error bottom start | error force peak |")
     out.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
@@ -584,6 +583,8 @@ def spread_section():
         b, bm = beam["perturbations"], beam["models"]
         p, pm = plate["perturbations"], plate["models"]
         indent = next(r for r in beam["rows"] if r["variant"] == "contact indent")
+        edge = [r["bottom_start_us"] for r in beam["rows"]
+                if r["variant"].startswith("horizon") or r["kind"] == "reference"]
         out.append(
             "What this says. The beam's top ply starts at the same time in every perturbed run "
             f"({spread_range(b, 'top_start_us')}) and its force peak moves little "
@@ -595,7 +596,7 @@ def spread_section():
             "difference from the paper (175 and 280 us), so at the paper's resolution the "
             "beam's bottom-ply times neither confirm nor refute it; their range, not the "
             "stored value, is the result. The horizon's edge (2.999 or 3.015 dx) stays within "
-            f"that range ({spread_range(bm, 'bottom_start_us')} with the stored run). The "
+            f"that range ({min(edge):.0f}-{max(edge):.0f} us with the stored run). The "
             "contact law is the choice that matters: the `indent` law, softer at small "
             f"overlaps, delays the top ply's crack to {indent['top_start_us']:.0f} us and starts "
             f"the bottom ply's at {indent['bottom_start_us']:.0f} us; the paper gives neither "
