@@ -678,6 +678,51 @@ TEST(Laminated, PairKernelEqualsGenericKernel)
   }
 }
 
+// A step that tallies the global energy alone (thermo pe, no pe/atom, no tally compute): the
+// pair list's deviatoric energy from the dilatation pass's sums (deviatoric_energy) against
+// kernel generic's per-bond sum, on every thermo step of a run that breaks bonds, for elastic
+// glass (peri/lps-tc), the laminated block (the split history with its eb: glass and PVB differ
+// in G_1 / G) and one viscoelastic material (the history folded into the extensions), with one
+// and two volumes
+TEST(Laminated, GlobalEnergyEqualsGenericKernel)
+{
+  struct Scene {
+    const char *name, *style, *coeff, *layers;
+  };
+  const Scene scenes[] = {
+      {"glass", "peri/lps-tc", "pair_coeff * * laminated-glass.materials glass glass glass\n", ""},
+      {"laminated", "peri/lps-visco",
+       "pair_coeff * * laminated-glass.materials glass pvb glass\npair_coeff 1 2 bonded\n", "l"},
+      {"one viscoelastic material", "peri/lps-visco",
+       "pair_coeff * * laminated-glass.materials mitchell mitchell mitchell\nset group all density 2200\n",
+       ""}};
+  auto run = [](const Scene &scene, const std::string &kernel, const std::string &volumes) {
+    Instance lmp;
+    lmp.commands(block_deck(16, 4, 8, LC, 3) + (scene.layers[0] ? laminated_layers() : "") +
+                 volumes + "pair_style " + scene.style + " horizon 0.003015 " + kernel + "\n" +
+                 scene.coeff +
+                 "timestep 1.0e-8\n"
+                 "fix 1 all nve\n"
+                 "compute d all damage/atom\n"
+                 "variable pe equal pe\n"
+                 "fix pe all ave/time 50 1 50 v_pe\n"
+                 "thermo_style custom step pe\n"
+                 "thermo 50\n" +
+                 pulled_apart());
+    return std::make_pair(lmp.equal("f_pe"), lmp.gather_by_position("c_d", 1));
+  };
+  for (const Scene &scene : scenes)
+    for (const std::string &volumes :
+         {std::string(), fmt::format("set type 2 volume {:.17g}\n", 0.8 * LC * LC * LC)}) {
+      SCOPED_TRACE(std::string(scene.name) + (volumes.empty() ? ", one volume" : ", two"));
+      const auto fast = run(scene, "", volumes);
+      const auto generic = run(scene, "kernel generic", volumes);
+      EXPECT_GT(std::fabs(fast.first), 0.0);
+      EXPECT_NEAR(fast.first, generic.first, 1.0e-10 * std::fabs(generic.first));
+      EXPECT_EQ(max_abs_diff(fast.second, generic.second), 0.0);
+    }
+}
+
 // The bond lists are rebuilt only when a local index changes; sorting the atoms every few
 // steps moves every index and forces the rebuilds (with the viscoelastic history carried
 // through them) that an unsorted serial run skips: both must move the same
