@@ -409,8 +409,8 @@ if lammps_release.endswith("2026"):
         "(4 Feb 2025 and 29 Sep 2021 gave it only to computes already invoked, so their runs "
         "tally on the thermo steps alone). LAMMPS's own styles compute their energy terms "
         "anyway; ours form the strain energy per particle from sums of the dilatation pass "
-        "and the virial in the quiet bond loop, a tallied step about 1.5 times an untallied "
-        "one (doc/pair_peri_lps_tc.rst). The beam (fix peri/impactor, no variables) is not "
+        "and the virial from the forces the bond loop leaves (doc/pair_peri_lps_tc.rst). The "
+        "beam (fix peri/impactor, no variables) is not "
         "affected.\n\n")
 
 doc = os.path.join(top, "doc", "performance.md")
