@@ -253,19 +253,6 @@ namespace PeriVisco {
   // leaves F_i at x_i here where its virial is half of del (x) F_i (ev_tally's share of a pair
   // with a ghost): add_ghost_bond_virial adds the difference, (del / 2 - (x_i - c)) (x) F_i,
   // with F_i = fpair del. The order of components is that of Pair::virial_fdotr_compute.
-  inline void add_ghost_bond_virial(double *virial, const double *arm_i, double delx,
-                                    double dely, double delz, double fpair)
-  {
-    const double ax = 0.5 * delx - arm_i[0], ay = 0.5 * dely - arm_i[1],
-                 az = 0.5 * delz - arm_i[2];
-    virial[0] += ax * delx * fpair;
-    virial[1] += ay * dely * fpair;
-    virial[2] += az * delz * fpair;
-    virial[3] += ax * dely * fpair;
-    virial[4] += ax * delz * fpair;
-    virial[5] += ay * delz * fpair;
-  }
-
   // a particle's part of that sum: its arm x_i - c and the force F = f V its bonds left on it
   inline void add_force_virial(double *virial, const double *arm, const double *force)
   {
@@ -275,6 +262,13 @@ namespace PeriVisco {
     virial[3] += arm[0] * force[1];
     virial[4] += arm[0] * force[2];
     virial[5] += arm[1] * force[2];
+  }
+  inline void add_ghost_bond_virial(double *virial, const double *arm_i, double delx,
+                                    double dely, double delz, double fpair)
+  {
+    const double arm[3] = {0.5 * delx - arm_i[0], 0.5 * dely - arm_i[1], 0.5 * delz - arm_i[2]};
+    const double force[3] = {delx * fpair, dely * fpair, delz * fpair};
+    add_force_virial(virial, arm, force);
   }
 
   // The deviatoric strain energy of one particle's halves of its bonds (Silling et al. 2007,
