@@ -188,11 +188,17 @@ def run_lammps(folder, infile, variables, out, nprocs=1, quiet=True, extra_args=
     facts["elapsed_s"] = elapsed
     facts["nprocs"] = nprocs
     facts["variables"] = {k: str(v) for k, v in variables.items()}
-    run = dict(stamp(folder, infile, variables, nprocs), lammps=lammps_version(log),
-               command=" ".join(cmd), folder=os.path.relpath(folder, TOP),
-               date=time.strftime("%Y-%m-%d %H:%M"), facts=facts)
-    save_json(stale, run)
+    save_run(out, folder, infile, variables, nprocs, cmd, log, facts)
     return facts
+
+
+def save_run(out, folder, infile, variables, nprocs, cmd, log, facts=None):
+    """out/run.json: the stamp of a finished run (reusable(), provenance()) with its log's facts."""
+    save_json(os.path.join(out, "run.json"),
+              dict(stamp(folder, infile, variables, nprocs), lammps=lammps_version(log),
+                   command=" ".join(cmd), folder=os.path.relpath(folder, TOP),
+                   date=time.strftime("%Y-%m-%d %H:%M"),
+                   facts=read_log(log) if facts is None else facts))
 
 
 def run_facts(folder):

@@ -77,11 +77,7 @@ def run(case, folder):
     print("+", " ".join(cmd), flush=True)
     rc = subprocess.run(cmd, cwd=cwd, env=env).returncode
     if rc == 0 and case != "creep-plate":
-        pdcases.save_json(os.path.join(folder, "run.json"),
-                          dict(pdcases.stamp(cwd, infile, variables, 1), command=" ".join(cmd),
-                               lammps=pdcases.lammps_version(log), folder="examples/" + where,
-                               date=pdcases.time.strftime("%Y-%m-%d %H:%M"),
-                               facts=pdcases.read_log(log)))
+        pdcases.save_run(folder, cwd, infile, variables, 1, cmd, log)
     return rc
 
 

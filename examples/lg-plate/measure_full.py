@@ -68,11 +68,7 @@ def main():
     facts["estimated_run_s"] = facts["setup_s"] + 6250 * facts["seconds_per_step"]
     variables = {"dx": args.dx, "dt": dt, "tend": args.steps * dt}
     log = os.path.join(out, "log.lammps")
-    pdcases.save_json(os.path.join(out, "run.json"),
-                      dict(pdcases.stamp(HERE, "in.lg-plate", variables, args.np),
-                           lammps=pdcases.lammps_version(log), command=" ".join(cmd),
-                           folder="examples/lg-plate", date=time.strftime("%Y-%m-%d %H:%M"),
-                           facts=pdcases.read_log(log)))
+    pdcases.save_run(out, HERE, "in.lg-plate", variables, args.np, cmd, log)
     facts["provenance"] = pdcases.provenance([out], "examples/lg-plate/measure_full.py " +
                                              " ".join(sys.argv[1:]))
     pdcases.save_json(args.out, facts)
