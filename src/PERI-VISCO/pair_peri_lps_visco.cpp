@@ -80,6 +80,7 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   dashpot_sum = nullptr;
   deviatoric_energy_sum = nullptr;
   energy_from_sums = false;
+  energy_from_forces = false;
   weight_r0_sq_current = false;
   split_history = false;
   history_advances = false;
@@ -487,17 +488,23 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   // threads (the /omp styles) on steps without energy or virial, whose tallies are serial
   const int threads = (threads_wanted > 1 && !ev && !generic_kernel) ? threads_wanted : 1;
   partition_threads(threads);
-  // the pair list's deviatoric energy from per-particle sums (deviatoric_energy), but for the
-  // general series, whose halves' history advances in the bond loop
-  energy_from_sums =
-      eflag_either && threads == 1 && (pair_history.empty() || pair_history_split);
+  const bool visco = fix_family->history_per_bond > 0 || fix_family->history_per_atom > 0;
+  // an elastic scene's global energy alone from the bond loop's force states (PeriVisco::
+  // elastic_energy_from_forces), where every bond is in the pair list and no tally compute
+  // takes the bonds' energies one by one
+  energy_from_forces = eflag_global && !eflag_atom && threads == 1 && !visco &&
+      directed_bonds.partner.empty() && num_tally_compute == 0;
+  if (energy_from_forces && !weight_r0_sq_current) sum_weight_r0_sq();
+  // else the pair list's deviatoric energy from per-particle sums (deviatoric_energy), but
+  // for the general series, whose halves' history advances in the bond loop
+  energy_from_sums = eflag_either && !energy_from_forces && threads == 1 &&
+      (pair_history.empty() || pair_history_split);
   compute_dilatation(threads);
   PeriVisco::forward_comm(lmp, this);
   // after the dilatation pass: the bound needs 1 / m of both ends
   if (update->setupflag && update->dt != dt_reported) report_stable_timestep();
 
   compute_pair_forces(threads, eflag);
-  const bool visco = fix_family->history_per_bond > 0 || fix_family->history_per_atom > 0;
   if (visco) {
     if (eflag) compute_directed_bonds<1, 1>();
     else compute_directed_bonds<1, 0>();

@@ -226,6 +226,8 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   // local particle's deviatoric energy (PeriVisco::DeviatoricEnergySum), summed by the
   // dilatation pass to both ends; the energy is formed per particle with the volumetric one
   bool energy_from_sums;
+  // an elastic scene's global energy from the force states (compute_pair_bonds)
+  bool energy_from_forces;
   double **deviatoric_energy_sum;
   // their sums of w r0^2 over all pair bonds, per local particle (sum_weight_r0_sq)
   std::vector<double> weight_r0_sq;

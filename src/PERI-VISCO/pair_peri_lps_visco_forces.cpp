@@ -110,7 +110,7 @@ struct QuietBonds {
   const double *length0, *extension, *inverse_length, *weight, *weight_partner, *vfrac;
 };
 
-template <bool BACK, bool VIRIAL = false>
+template <bool BACK, bool VIRIAL = false, bool ENERGY = false>
 static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i, int b0, int b1,
                                                      const double *_noalias back_extension,
                                                      const double *_noalias end_coef,
@@ -118,7 +118,8 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
                                                      int ihi, double *_noalias fp,
                                                      double *_noalias f_other, double *f_i,
                                                      double *virial_i = nullptr,
-                                                     const double *arm_i = nullptr)
+                                                     const double *arm_i = nullptr,
+                                                     double *energy_i = nullptr)
 {
   const int *_noalias partner_index = l.partner;
   const double *_noalias length0 = l.length0;
@@ -136,6 +137,8 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
   if (VIRIAL)
     for (int k = 0; k < 6; k++) v[k] = virial_i[k];
   const double volume_i = VIRIAL ? vfrac[i] : 0.0;
+  // ENERGY: sum w e t of the bonds' halves (an elastic scene's, bond_energy_from_force)
+  double energy = ENERGY ? *energy_i : 0.0;
   for (int b = b0; b < b1; b++) {
     const int j = partner_index[b];
     const double *bj = end_coef + BOND_END_COEFFICIENTS * j;
@@ -151,6 +154,9 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
     fx += delx * force_i;
     fy += dely * force_i;
     fz += delz * force_i;
+    if (ENERGY)
+      energy += bond_energy_from_force(bond0, e, t, bi, weight[b],
+                                       j < nlocal ? weight_partner[b] : 0.0);
     if (j < nlocal) {
       // j > i: a later particle of this share, one beyond it (another thread's)
       double *f_partner = (j < ihi) ? fp + 3 * j : f_other + 3 * j;
@@ -164,6 +170,7 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
   f_i[0] = fx;
   f_i[1] = fy;
   f_i[2] = fz;
+  if (ENERGY) *energy_i = energy;
   if (VIRIAL)
     for (int k = 0; k < 6; k++) virial_i[k] = v[k];
 }
@@ -246,6 +253,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   // the deviatoric energy per bond for the general series only: the others' comes from the
   // dilatation pass's sums (deviatoric_energy, with the volumetric one per particle)
   const bool energy_per_bond = EVFLAG && eflag_either && VISCO == 2;
+  // an elastic scene's global energy: sum w e t over the halves (bond_energy_from_force)
+  const bool energy_forces = EVFLAG && VISCO == 0 && energy_from_forces;
   // with the energy and virial tallied, the particles away from their thresholds take the
   // quiet loop with its virial, where no per-atom virial or tally callback is asked for
   const bool quiet_tallied = EVFLAG && VISCO < 2 && !callbacks && !vflag_atom;
@@ -300,7 +309,21 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       const bool back = VISCO == 1 && !fold;
       const int b_back = back ? history_end : start[i];
       double f_i[3] = {0.0, 0.0, 0.0};
-      if (force_virial) {
+      if (force_virial && energy_forces) {
+        // an elastic scene (no history): one call
+        double v[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, w_e_t = 0.0;
+        quiet_pair_forces<false, true, true>(quiet, i, start[i], start[i + 1], nullptr, end_coef,
+                                             xp, nlocal, ihi, fp, f_other, f_i, v, arm_i,
+                                             &w_e_t);
+        for (int k = 0; k < 6; k++) virial_sum[k] += v[k];
+        energy_sum += 0.5 * w_e_t;
+      } else if (energy_forces) {
+        double w_e_t = 0.0;
+        quiet_pair_forces<false, false, true>(quiet, i, start[i], start[i + 1], nullptr,
+                                              end_coef, xp, nlocal, ihi, fp, f_other, f_i,
+                                              nullptr, nullptr, &w_e_t);
+        energy_sum += 0.5 * w_e_t;
+      } else if (force_virial) {
         double v[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
         if (back)
           quiet_pair_forces<true, true>(quiet, i, start[i], history_end, history_i, end_coef, xp,
@@ -361,6 +384,9 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       const double s = -t * inverse_length[b];
       double f_i = s * weight[b];
       double f_j = s * weight_j;
+      if (energy_forces)
+        energy_i += 0.5 *
+            bond_energy_from_force(bond0, e, t, bi, weight[b], local_j ? weight_j : 0.0);
       double e_bond = e;
       // the others' extension is the list's (the same bits as from r, but for a viscoelastic
       // bond's, which may hold e - fold eb)
@@ -651,7 +677,11 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
         }
       }
       double w = w_vol + energy_dev;
-      if (energy_from_sums) {
+      if (energy_from_forces) {
+        // the rest of the bond loop's sum w e t (family_energy_term; no bond listed here)
+        w = family_energy_term(bi[SHEAR_TERM], ci[THETA3], fix_family->wvolume[i],
+                               weight_r0_sq[i]);
+      } else if (energy_from_sums) {
         // the pair list's bonds of i (both of its lists' halves are i's energy)
         const DeviatoricHalf &h = half[itype];
         w += deviatoric_energy(deviatoric_energy_sum[i], ci[THETA3], ci[THETA3_BACK],

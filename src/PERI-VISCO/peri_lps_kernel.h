@@ -271,6 +271,28 @@ namespace PeriVisco {
     add_force_virial(virial, arm, force);
   }
 
+  // An elastic particle's strain energy from its bonds' force states. W_i is a homogeneous
+  // quadratic in the extensions of i's bonds (Silling et al. 2007, Eqs. 89-95: theta is linear
+  // in them), so by Euler's theorem 2 W_i = sum_b e_b dW_i / de_b. The half of a bond's force
+  // state that is i's, t_i = r0 A_i + b_i e (bond_force_state), is that derivative over w_b
+  // but for a term that vanishes while the family is whole: with m_i the reference weighted
+  // volume and S_i = sum w r0^2 over i's intact bonds, sum_k w ed_k r0_k = theta / 3 (m_i - S_i),
+  //   W_i = 1/2 sum_b w_b e_b t_i - (b_i / 2) (theta_i / 3)^2 (m_i - S_i)
+  // (the bond-based PMB law: theta / 3 = 0, A = 0). So the bond loop, which forms t, sums
+  // w e t over the halves (bond_energy_from_force), and each particle adds the second term
+  // (family_energy_term): no pass over the bonds of its own for the energy.
+  inline double bond_energy_from_force(double r0, double e, double t, const double *ci,
+                                       double weight_i, double weight_j)
+  {
+    // j's half t - t_i; weight_j 0 for a ghost j, whose owner takes its half
+    const double t_i = r0 * ci[SUM_TERM] + ci[SHEAR_TERM] * e;
+    return e * (weight_i * t_i + weight_j * (t - t_i));
+  }
+  inline double family_energy_term(double shear_term, double theta3, double m, double sum_r0_sq)
+  {
+    return -0.5 * shear_term * theta3 * theta3 * (m - sum_r0_sq);
+  }
+
   // The deviatoric strain energy of one particle's halves of its bonds (Silling et al. 2007,
   // Eq. 95, with the Prony split: 7.5 w / m [G_inf ed^2 + G_1 (ed - eb_i)^2] per half, as
   // DeviatoricHalf::energy_one_term), summed over the bonds in the same way as the dashpots'
