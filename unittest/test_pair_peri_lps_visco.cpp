@@ -678,12 +678,14 @@ TEST(Laminated, PairKernelEqualsGenericKernel)
   }
 }
 
-// A step that tallies the global energy alone (thermo pe, no pe/atom, no tally compute): the
-// pair list's deviatoric energy from the dilatation pass's sums (deviatoric_energy) against
-// kernel generic's per-bond sum, on every thermo step of a run that breaks bonds, for elastic
-// glass (peri/lps-tc), the laminated block (the split history with its eb: glass and PVB differ
-// in G_1 / G) and one viscoelastic material (the history folded into the extensions), with one
-// and two volumes
+// A step that tallies the global energy alone (thermo pe, no pe/atom, no tally compute): for
+// elastic glass (peri/lps-tc) from the bond loop's force states and the family terms
+// (PeriVisco::bond_energy_from_force), else the pair list's deviatoric energy from the
+// dilatation pass's sums (deviatoric_energy), against kernel generic's per-bond sum, averaged
+// over every step of a run that breaks bonds (the steps that break some among them), for the
+// glass, the laminated block (the split history with its eb: glass and PVB differ in G_1 / G)
+// and one viscoelastic material (the history folded into the extensions), with one and two
+// volumes
 TEST(Laminated, GlobalEnergyEqualsGenericKernel)
 {
   struct Scene {
@@ -705,7 +707,7 @@ TEST(Laminated, GlobalEnergyEqualsGenericKernel)
                  "fix 1 all nve\n"
                  "compute d all damage/atom\n"
                  "variable pe equal pe\n"
-                 "fix pe all ave/time 50 1 50 v_pe\n"
+                 "fix pe all ave/time 1 300 300 v_pe\n"
                  "thermo_style custom step pe\n"
                  "thermo 50\n" +
                  pulled_apart());

@@ -490,8 +490,8 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   partition_threads(threads);
   const bool visco = fix_family->history_per_bond > 0 || fix_family->history_per_atom > 0;
   // an elastic scene's global energy alone from the bond loop's force states (PeriVisco::
-  // elastic_energy_from_forces), where every bond is in the pair list and no tally compute
-  // takes the bonds' energies one by one
+  // bond_energy_from_force), where every bond is in the pair list and no tally compute takes
+  // the bonds' energies one by one
   energy_from_forces = eflag_global && !eflag_atom && threads == 1 && !visco &&
       directed_bonds.partner.empty() && num_tally_compute == 0;
   if (energy_from_forces && !weight_r0_sq_current) sum_weight_r0_sq();
@@ -504,6 +504,14 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   // after the dilatation pass: the bound needs 1 / m of both ends
   if (update->setupflag && update->dt != dt_reported) report_stable_timestep();
 
+  if (energy_from_forces) {
+    // the particles' family terms with the bonds intact before the force pass, which may
+    // break some (its sum w e t takes their halves before they break)
+    const double *wvolume = fix_family->wvolume;
+    for (int i = 0; i < atom->nlocal; i++)
+      eng_vdwl += family_energy_term(bond_end_coef[i][SHEAR_TERM], particle_coef[i][THETA3],
+                                     wvolume[i], weight_r0_sq[i]);
+  }
   compute_pair_forces(threads, eflag);
   if (visco) {
     if (eflag) compute_directed_bonds<1, 1>();

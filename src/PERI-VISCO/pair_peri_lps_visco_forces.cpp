@@ -678,9 +678,9 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
       }
       double w = w_vol + energy_dev;
       if (energy_from_forces) {
-        // the rest of the bond loop's sum w e t (family_energy_term; no bond listed here)
-        w = family_energy_term(bi[SHEAR_TERM], ci[THETA3], fix_family->wvolume[i],
-                               weight_r0_sq[i]);
+        // all of it in the bond loop's sum w e t and the family terms (compute(); no bond is
+        // listed here)
+        w = 0.0;
       } else if (energy_from_sums) {
         // the pair list's bonds of i (both of its lists' halves are i's energy)
         const DeviatoricHalf &h = half[itype];
