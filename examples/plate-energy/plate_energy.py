@@ -1,0 +1,108 @@
+#!/usr/bin/python3
+"""How stiff a thin peridynamic plate is, in plane and in bending, against the continuum and the
+Kirchhoff plate: issue 23's check 1, the measure of a surface correction.
+
+    /usr/bin/python3 plate_energy.py                  # 2, 3, 4 and 6 layers, both fields
+    /usr/bin/python3 plate_energy.py --layers 2 3     # fewer plates
+    /usr/bin/python3 plate_energy.py --surface "..."  # extra keywords of pair peri/lps-tc
+
+A free glass plate of 30 x 30 mm, dx 1 mm, horizon 3.015 dx, 'layers' particle layers thick
+(h = layers dx), takes an imposed linear displacement field (in.plate-energy): uniaxial in-plane
+stress (strain 1e-6), and cylindrical bending, plane strain across, to a curvature whose
+largest strain is 1e-6. The strain energy densities of the particles more than two horizons
+from the plate's edges, averaged, over the continuum's:
+  in plane:  E eps^2 / 2;
+  bending:   the Kirchhoff plate's D kappa^2 / 2 over h, D = E h^3 / 12 (1 - nu^2), and the
+             same continuum sampled at the particles' layers z_k (its mean of z^2 is
+             dx^2 (n^2 - 1) / 12, not h^2 / 12: what the thickness's discretization alone
+             gives, the surface effect apart).
+Runs go to runs/<field>-<n>layers/ (energy.txt, log.lammps, run.json); the table and
+plate_energy.json to --out (default: runs/). A run is reused only when its run.json says it
+was made by today's commit, executable and input (pdcases.reusable).
+"""
+import argparse
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.dirname(HERE))
+import pdcases  # noqa: E402
+
+E, NU = 74.0e9, 0.2    # in.plate-energy's glass
+DX = 1.0e-3
+STRAIN = 1.0e-6
+RUNS = os.path.join(HERE, "runs")
+
+
+def mean_density(field, layers, surface, force):
+    """The mean strain energy density of the plate's inner particles (J/m^3), their count and
+    the run's folder."""
+    name = f"{field}-{layers}layers" + (f"-{surface.replace(' ', '_')}" if surface else "")
+    out = os.path.join(RUNS, name)
+    variables = {"layers": layers, "mode": field, "strain": STRAIN, "dx": DX}
+    if surface:
+        variables["surface"] = surface
+    energy = os.path.join(out, "energy.txt")
+    if force or not (os.path.exists(energy)
+                     and pdcases.reusable(out, HERE, "in.plate-energy", variables)):
+        pdcases.run_lammps(HERE, "in.plate-energy", variables, out)
+    with open(energy) as f:
+        total, count = (float(v) for v in f.read().split())
+    return total / count, int(count), out
+
+
+def references(field, layers):
+    """The continuum's mean energy density over the thickness: (Kirchhoff or uniaxial, at the
+    particles' layers)."""
+    if field == "stretch":
+        w = 0.5 * E * STRAIN ** 2
+        return w, w
+    h = layers * DX
+    kappa = STRAIN / (0.5 * h)
+    plate_modulus = E / (1.0 - NU ** 2)
+    kirchhoff = 0.5 * plate_modulus * kappa ** 2 * h ** 2 / 12.0
+    sampled = 0.5 * plate_modulus * kappa ** 2 * DX ** 2 * (layers ** 2 - 1) / 12.0
+    return kirchhoff, sampled
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--layers", type=int, nargs="+", default=[2, 3, 4, 6])
+    parser.add_argument("--surface", default="", help="extra keywords of the pair style")
+    parser.add_argument("--out", default=RUNS)
+    parser.add_argument("--force", action="store_true", help="rerun every plate")
+    args = parser.parse_args()
+    for n in args.layers:
+        if n < 2:
+            sys.exit(f"plate_energy.py: a plate needs 2 or more layers, not {n}")
+
+    rows, results, runs = [], [], []
+    for n in args.layers:
+        row = {"layers": n}
+        for field in ("stretch", "bend"):
+            mean, count, out = mean_density(field, n, args.surface, args.force)
+            runs.append(out)
+            reference, sampled = references(field, n)
+            row[field] = mean / reference
+            if field == "bend":
+                row["bend_sampled"] = mean / sampled
+            row[f"{field}_particles"] = count
+        results.append(row)
+        rows.append(f"| {n} | {row['stretch']:.3f} | {row['bend']:.3f} | "
+                    f"{row['bend_sampled']:.3f} | {row['stretch_particles']} |")
+    label = args.surface or "none"
+    table = ("| layers | in plane / continuum | bending / Kirchhoff | bending / continuum at "
+             "the layers | inner particles |\n|---|---|---|---|---|\n" + "\n".join(rows))
+    print(f"pair peri/lps-tc surface correction: {label}\n\n{table}")
+    os.makedirs(args.out, exist_ok=True)
+    pdcases.save_json(os.path.join(args.out, "plate_energy.json"),
+                      {"surface": label, "dx": DX, "horizon_over_dx": 3.015, "strain": STRAIN,
+                       "plates": results,
+                       "provenance": pdcases.provenance(runs, "plate_energy.py")})
+    with open(os.path.join(args.out, "plate_energy.md"), "w") as f:
+        f.write(f"surface correction: {label}\n\n{table}\n")
+
+
+if __name__ == "__main__":
+    main()
