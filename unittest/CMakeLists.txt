@@ -204,6 +204,12 @@ add_test(NAME example_creep_plate_smoke
 set_tests_properties(example_creep_plate_smoke PROPERTIES ENVIRONMENT "${PERI_EXAMPLE_ENV}"
   FIXTURES_REQUIRED smoke_folders FIXTURES_SETUP creep_plate_outputs
   PASS_REGULAR_EXPRESSION "creep-plate smoke run: sane")
+# the thin plates' energy study (issue 23's measure): its harness on a 2-layer plate
+add_test(NAME example_plate_energy_smoke
+  COMMAND ${PERI_PYTHON3} plate_energy.py --quick --runs ${PERI_SMOKE}/plate-energy
+  WORKING_DIRECTORY ${PERI_EXAMPLES}/plate-energy)
+set_tests_properties(example_plate_energy_smoke PROPERTIES ENVIRONMENT "${PERI_EXAMPLE_ENV}"
+  FIXTURES_REQUIRED smoke_folders PASS_REGULAR_EXPRESSION "plate-energy smoke run: sane")
 
 # what the coarse runs give against what doc/results/coarse/ stores (3 %): a change that moves
 # the physics fails here until scripts/results.py --run has regenerated the stored results

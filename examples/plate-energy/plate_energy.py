@@ -5,6 +5,8 @@ Kirchhoff plate: issue 23's check 1, the measure of a surface correction.
     /usr/bin/python3 plate_energy.py                  # 2, 3, 4 and 6 layers, both fields
     /usr/bin/python3 plate_energy.py --layers 2 3     # fewer plates
     /usr/bin/python3 plate_energy.py --surface "..."  # extra keywords of pair peri/lps-tc
+    /usr/bin/python3 plate_energy.py --quick --runs DIR   # the test suite's smoke run: the
+                                                      # 2-layer plate at two strains
 
 A free glass plate of 30 x 30 mm, dx 1 mm, horizon 3.015 dx, 'layers' particle layers thick
 (h = layers dx), takes an imposed linear displacement field (in.plate-energy): uniaxial in-plane
@@ -16,8 +18,11 @@ from the plate's edges, averaged, over the continuum's:
              same continuum sampled at the particles' layers z_k (its mean of z^2 is
              dx^2 (n^2 - 1) / 12, not h^2 / 12: what the thickness's discretization alone
              gives, the surface effect apart).
-Runs go to runs/<field>-<n>layers/ (energy.txt, log.lammps, run.json); the table and
-plate_energy.json to --out (default: runs/). A run is reused only when its run.json says it
+Runs go to runs/<field>-<n>layers/ (energy.txt, log.lammps, run.json; --runs another folder);
+the table and plate_energy.json to --out (default: the runs folder). --quick checks the
+harness itself: a 2-layer plate under both fields at the strain and at twice it, whose
+energies must be positive and in the ratio 4 (the strain energy is quadratic in these small
+strains), which a field not imposed, or imposed before the family's reference, fails. A run is reused only when its run.json says it
 was made by today's commit, executable and input (pdcases.reusable).
 """
 import argparse
@@ -34,12 +39,14 @@ STRAIN = 1.0e-6
 RUNS = os.path.join(HERE, "runs")
 
 
-def mean_density(field, layers, surface, force):
+def mean_density(field, layers, surface, force, runs=RUNS, strain=STRAIN):
     """The mean strain energy density of the plate's inner particles (J/m^3), their count and
     the run's folder."""
     name = f"{field}-{layers}layers" + (f"-{surface.replace(' ', '_')}" if surface else "")
-    out = os.path.join(RUNS, name)
-    variables = {"layers": layers, "mode": field, "strain": STRAIN, "dx": DX}
+    if strain != STRAIN:
+        name += f"-strain{strain:g}"
+    out = os.path.join(runs, name)
+    variables = {"layers": layers, "mode": field, "strain": strain, "dx": DX}
     if surface:
         variables["surface"] = surface
     energy = os.path.join(out, "energy.txt")
@@ -70,9 +77,22 @@ def main():
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--layers", type=int, nargs="+", default=[2, 3, 4, 6])
     parser.add_argument("--surface", default="", help="extra keywords of the pair style")
-    parser.add_argument("--out", default=RUNS)
+    parser.add_argument("--runs", default=RUNS, help="folder of the runs")
+    parser.add_argument("--out", default=None, help="folder of the table (default: --runs)")
     parser.add_argument("--force", action="store_true", help="rerun every plate")
+    parser.add_argument("--quick", action="store_true", help="the harness's own check")
     args = parser.parse_args()
+    if args.quick:
+        for field in ("stretch", "bend"):
+            once = mean_density(field, 2, args.surface, True, args.runs)[0]
+            twice = mean_density(field, 2, args.surface, True, args.runs, 2 * STRAIN)[0]
+            print(f"{field}: {once:.6g} J/m^3 at strain {STRAIN:g}, {twice:.6g} at twice it")
+            if not (once > 0.0 and abs(twice / once - 4.0) < 1e-4):
+                sys.exit(f"plate-energy smoke run: {field} energies {once:g}, {twice:g} are not "
+                         "positive in the ratio 4")
+        print("plate-energy smoke run: sane")
+        return
+    args.out = args.out or args.runs
     for n in args.layers:
         if n < 2:
             sys.exit(f"plate_energy.py: a plate needs 2 or more layers, not {n}")
@@ -81,7 +101,7 @@ def main():
     for n in args.layers:
         row = {"layers": n}
         for field in ("stretch", "bend"):
-            mean, count, out = mean_density(field, n, args.surface, args.force)
+            mean, count, out = mean_density(field, n, args.surface, args.force, args.runs)
             runs.append(out)
             reference, sampled = references(field, n)
             row[field] = mean / reference
