@@ -132,25 +132,31 @@ struct PeriNeighAccess : LAMMPS_NS::FixPeriNeigh {
 inline void Instance::commands_lammps_peri(const std::string &block)
 {
   bool settled = false;
-  for (const auto &line : lines(block)) {
-    if (!settled && line.rfind("run ", 0) == 0) {
-      settled = true;
-      lmp->init();
-      auto *family = dynamic_cast<LAMMPS_NS::FixPeriNeigh *>(
-          LAMMPS_NS::PeriVisco::find_fix_by_style(lmp, "^PERI_NEIGH$"));
-      if (family) {
-        int *counts = family->*PeriNeighAccess::bond_counts();
-        for (int i = 0; i < lmp->atom->nmax; i++) counts[i] = 0;
-        command("run 0");
-        for (int i = 0; i < lmp->atom->nmax; i++) lmp->atom->s0[i] = DBL_MAX;
+  auto settle = [this, &settled]() {
+    settled = true;
+    lmp->init();
+    auto *family = dynamic_cast<LAMMPS_NS::FixPeriNeigh *>(
+        LAMMPS_NS::PeriVisco::find_fix_by_style(lmp, "^PERI_NEIGH$"));
+    if (family) {
+      int *counts = family->*PeriNeighAccess::bond_counts();
+      for (int i = 0; i < lmp->atom->nmax; i++) counts[i] = 0;
+      command("run 0");
+      for (int i = 0; i < lmp->atom->nmax; i++) lmp->atom->s0[i] = DBL_MAX;
 #if PERI_VISCO_ATOM_SMIN
-        // and the smallest stretch of LAMMPS 2026's per-bond critical stretch (its issue 984)
-        for (int i = 0; i < lmp->atom->nmax; i++) lmp->atom->smin[i] = -DBL_MAX;
+      // and the smallest stretch of LAMMPS 2026's per-bond critical stretch (its issue 984)
+      for (int i = 0; i < lmp->atom->nmax; i++) lmp->atom->smin[i] = -DBL_MAX;
 #endif
-      }
     }
+  };
+  for (const auto &line : lines(block)) {
+    if (!settled && line.rfind("run ", 0) == 0) settle();
     command(line);
   }
+  // a block without a run (its runs follow one by one): settled for them, before their first
+  // force call (ContactOfSeparateBodiesAgreesWithLammpsPeriLPS, whose deck has no run, was
+  // not: once in a CI run with LAMMPS 29 Sep 2021 its peri/lps reference ended at
+  // vcm -141.6 m/s where every other run of either style gives -195.07)
+  if (!settled) settle();
 }
 
 // the deck with 'kernel generic' on its first pair_style line: every bond from both ends, each
