@@ -517,7 +517,9 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
     if (eflag) compute_directed_bonds<1, 1>();
     else compute_directed_bonds<1, 0>();
   } else {
-    if (eflag) compute_directed_bonds<0, 1>();
+    // an elastic scene's energy from the forces has no per-particle part here (compute():
+    // the family terms; this list is empty then)
+    if (eflag && !energy_from_forces) compute_directed_bonds<0, 1>();
     else compute_directed_bonds<0, 0>();
   }
   if (visco) {

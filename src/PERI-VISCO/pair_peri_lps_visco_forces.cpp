@@ -309,35 +309,34 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       const bool back = VISCO == 1 && !fold;
       const int b_back = back ? history_end : start[i];
       double f_i[3] = {0.0, 0.0, 0.0};
-      if (force_virial && energy_forces) {
-        // an elastic scene (no history): one call
-        double v[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, w_e_t = 0.0;
-        quiet_pair_forces<false, true, true>(quiet, i, start[i], start[i + 1], nullptr, end_coef,
-                                             xp, nlocal, ihi, fp, f_other, f_i, v, arm_i,
-                                             &w_e_t);
-        for (int k = 0; k < 6; k++) virial_sum[k] += v[k];
-        energy_sum += 0.5 * w_e_t;
-      } else if (energy_forces) {
-        double w_e_t = 0.0;
-        quiet_pair_forces<false, false, true>(quiet, i, start[i], start[i + 1], nullptr,
-                                              end_coef, xp, nlocal, ihi, fp, f_other, f_i,
-                                              nullptr, nullptr, &w_e_t);
-        energy_sum += 0.5 * w_e_t;
-      } else if (force_virial) {
+      // an elastic scene's energy (energy_forces: no history, so no 'back' part before it)
+      double w_e_t = 0.0;
+      if (force_virial) {
         double v[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
         if (back)
           quiet_pair_forces<true, true>(quiet, i, start[i], history_end, history_i, end_coef, xp,
                                         nlocal, ihi, fp, f_other, f_i, v, arm_i);
-        quiet_pair_forces<false, true>(quiet, i, b_back, start[i + 1], nullptr, end_coef, xp,
-                                       nlocal, ihi, fp, f_other, f_i, v, arm_i);
+        if (energy_forces)
+          quiet_pair_forces<false, true, true>(quiet, i, b_back, start[i + 1], nullptr,
+                                               end_coef, xp, nlocal, ihi, fp, f_other, f_i, v,
+                                               arm_i, &w_e_t);
+        else
+          quiet_pair_forces<false, true>(quiet, i, b_back, start[i + 1], nullptr, end_coef, xp,
+                                         nlocal, ihi, fp, f_other, f_i, v, arm_i);
         for (int k = 0; k < 6; k++) virial_sum[k] += v[k];
       } else {
         if (back)
           quiet_pair_forces<true>(quiet, i, start[i], history_end, history_i, end_coef, xp,
                                   nlocal, ihi, fp, f_other, f_i);
-        quiet_pair_forces<false>(quiet, i, b_back, start[i + 1], nullptr, end_coef, xp, nlocal,
-                                 ihi, fp, f_other, f_i);
+        if (energy_forces)
+          quiet_pair_forces<false, false, true>(quiet, i, b_back, start[i + 1], nullptr,
+                                                end_coef, xp, nlocal, ihi, fp, f_other, f_i,
+                                                nullptr, nullptr, &w_e_t);
+        else
+          quiet_pair_forces<false>(quiet, i, b_back, start[i + 1], nullptr, end_coef, xp,
+                                   nlocal, ihi, fp, f_other, f_i);
       }
+      if (energy_forces) energy_sum += 0.5 * w_e_t;
       fp[3 * i] += f_i[0];
       fp[3 * i + 1] += f_i[1];
       fp[3 * i + 2] += f_i[2];
@@ -677,11 +676,7 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
         }
       }
       double w = w_vol + energy_dev;
-      if (energy_from_forces) {
-        // all of it in the bond loop's sum w e t and the family terms (compute(); no bond is
-        // listed here)
-        w = 0.0;
-      } else if (energy_from_sums) {
+      if (energy_from_sums) {
         // the pair list's bonds of i (both of its lists' halves are i's energy)
         const DeviatoricHalf &h = half[itype];
         w += deviatoric_energy(deviatoric_energy_sum[i], ci[THETA3], ci[THETA3_BACK],
