@@ -679,13 +679,14 @@ TEST(Laminated, PairKernelEqualsGenericKernel)
 }
 
 // A step that tallies the global energy alone (thermo pe, no pe/atom, no tally compute): for
-// elastic glass (peri/lps-tc) from the bond loop's force states and the family terms
-// (PeriVisco::bond_energy_from_force), else the pair list's deviatoric energy from the
-// dilatation pass's sums (deviatoric_energy), against kernel generic's per-bond sum, averaged
-// over every step of a run that breaks bonds (the steps that break some among them), for the
-// glass, the laminated block (the split history with its eb: glass and PVB differ in G_1 / G)
-// and one viscoelastic material (the history folded into the extensions), with one and two
-// volumes
+// elastic glass (peri/lps-tc) and a viscoelastic material whose history folds into the
+// extensions from the bond loop's force states and the family terms
+// (PeriVisco::bond_energy_from_force, bond_back_energy), else the pair list's deviatoric
+// energy from the dilatation pass's sums (deviatoric_energy), against kernel generic's
+// per-bond sum, averaged over every step of a run that breaks bonds (the steps that break some
+// among them), for the glass, the laminated block (the split history with its eb: glass and
+// PVB differ in G_1 / G), one viscoelastic material (the history folded into the extensions),
+// also with a volumetric Prony term, with one and two volumes
 TEST(Laminated, GlobalEnergyEqualsGenericKernel)
 {
   struct Scene {
@@ -697,6 +698,10 @@ TEST(Laminated, GlobalEnergyEqualsGenericKernel)
        "pair_coeff * * laminated-glass.materials glass pvb glass\npair_coeff 1 2 bonded\n", "l"},
       {"one viscoelastic material", "peri/lps-visco",
        "pair_coeff * * laminated-glass.materials mitchell mitchell mitchell\nset group all density 2200\n",
+       ""},
+      {"one viscoelastic material with a volumetric term", "peri/lps-visco",
+       "pair_coeff * * bulk 14.9e9 shear 14.9e9 lambda 0.5 tau 1.0e-7 prony_bulk 0.3 2.0e-7 "
+       "s0t 1.0e-3 density 2200\nset group all density 2200\n",
        ""}};
   auto run = [](const Scene &scene, const std::string &kernel, const std::string &volumes) {
     Instance lmp;

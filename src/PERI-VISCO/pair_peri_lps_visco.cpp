@@ -95,8 +95,8 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   pvector = new double[nextra];
   for (int i = 0; i < nextra; i++) pvector[i] = 0.0;
 
-  // what a bond needs of each ghost: particle_coef and bond_end_coef but its padding
-  comm_forward = PARTICLE_COEFFICIENTS + BACK_TERM + 1;
+  // what a bond needs of each ghost: particle_coef and bond_end_coef
+  comm_forward = PARTICLE_COEFFICIENTS + BOND_END_COEFFICIENTS;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -489,10 +489,13 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   const int threads = (threads_wanted > 1 && !ev && !generic_kernel) ? threads_wanted : 1;
   partition_threads(threads);
   const bool visco = fix_family->history_per_bond > 0 || fix_family->history_per_atom > 0;
-  // an elastic scene's global energy alone from the bond loop's force states (PeriVisco::
-  // bond_energy_from_force), where every bond is in the pair list and no tally compute takes
-  // the bonds' energies one by one
-  energy_from_forces = eflag_global && !eflag_atom && threads == 1 && !visco &&
+  // the global energy alone from the bond loop's force states (PeriVisco::
+  // bond_energy_from_force), where every bond is in the pair list, no tally compute takes the
+  // bonds' energies one by one, and the bonds have no history or the split one folded into
+  // their extensions (the general series advances its halves in the bond loop)
+  const bool history_folded =
+      pair_history.empty() || (split_history && pair_history_split && fold_back_extension);
+  energy_from_forces = eflag_global && !eflag_atom && threads == 1 && history_folded &&
       directed_bonds.partner.empty() && num_tally_compute == 0;
   if (energy_from_forces && !weight_r0_sq_current) sum_weight_r0_sq();
   // else the pair list's deviatoric energy from per-particle sums (deviatoric_energy), but
@@ -506,15 +509,29 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
 
   if (energy_from_forces) {
     // the particles' family terms with the bonds intact before the force pass, which may
-    // break some (its sum w e t takes their halves before they break)
+    // break some (its sum w e t takes their halves before they break), and the volumetric
+    // Prony terms' W_vol - p theta / 2 = 1/2 sum_k K_k thb_k (thb_k - theta)
     const double *wvolume = fix_family->wvolume;
-    for (int i = 0; i < atom->nlocal; i++)
+    const int *type = atom->type;
+    const bool back = !dashpot_weight_r0_sq.empty();
+    for (int i = 0; i < atom->nlocal; i++) {
+      const double fold = history_fold.empty() ? 0.0 : history_fold[type[i]];
       eng_vdwl += family_energy_term(bond_end_coef[i][SHEAR_TERM], particle_coef[i][THETA3],
-                                     wvolume[i], weight_r0_sq[i]);
+                                     particle_coef[i][THETA3_BACK], fold, wvolume[i],
+                                     weight_r0_sq[i], back ? dashpot_weight_r0_sq[i] : 0.0);
+      const Material &m = materials[type_material[type[i]]];
+      if (m.volumetric_prony.empty()) continue;
+      const double *h = fix_family->atom_history[i];
+      for (size_t k = 0; k < m.volumetric_prony.size(); k++) {
+        const double modulus = m.volumetric_prony[k].fraction * m.bulk;
+        eng_vdwl += 0.5 * modulus * h[1 + k] * (h[1 + k] - theta[i]);
+      }
+    }
   }
   compute_pair_forces(threads, eflag);
   if (visco) {
-    if (eflag) compute_directed_bonds<1, 1>();
+    // the energy from the forces has no per-particle part there either (its list is empty)
+    if (eflag && !energy_from_forces) compute_directed_bonds<1, 1>();
     else compute_directed_bonds<1, 0>();
   } else {
     // an elastic scene's energy from the forces has no per-particle part here (compute():
@@ -543,7 +560,7 @@ int PairPeriLPSVisco::pack_forward_comm(int n, int *list, double *buf, int /*pbc
   for (int i = 0; i < n; i++) {
     const int j = list[i];
     for (int k = 0; k < PARTICLE_COEFFICIENTS; k++) buf[m++] = particle_coef[j][k];
-    for (int k = 0; k <= BACK_TERM; k++) buf[m++] = bond_end_coef[j][k];
+    for (int k = 0; k < BOND_END_COEFFICIENTS; k++) buf[m++] = bond_end_coef[j][k];
   }
   return m;
 }
@@ -556,7 +573,7 @@ void PairPeriLPSVisco::unpack_forward_comm(int n, int first, double *buf)
   const int last = first + n;
   for (int i = first; i < last; i++) {
     for (int k = 0; k < PARTICLE_COEFFICIENTS; k++) particle_coef[i][k] = buf[m++];
-    for (int k = 0; k <= BACK_TERM; k++) bond_end_coef[i][k] = buf[m++];
+    for (int k = 0; k < BOND_END_COEFFICIENTS; k++) bond_end_coef[i][k] = buf[m++];
   }
 }
 

@@ -132,6 +132,9 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
     // per step: the deformed length r (the list from both ends) or the extension e = r - r0
     // (the pair list, whose force pass needs r only where a bond may break or touch), and 1 / r
     std::vector<double> length0, weight, weight_partner, length, extension, inverse_length;
+    // per local particle: 1 where one of its bonds here has a ghost partner (whose virial the
+    // force pass corrects, PeriVisco::add_ghost_bond_virial)
+    std::vector<char> ghost_partner;
     // partner_weights: weight_partner kept; without it (both ends of every bond with the same
     // volume) the partner's weight is the bond's own
     void resize(int nlocal, size_t count, bool pairs, bool partner_weights);

@@ -19,6 +19,7 @@ void PairPeriLPSVisco::BondList::resize(int nlocal, size_t count, bool pairs,
                                         bool partner_weights)
 {
   start.resize(nlocal + 1);
+  ghost_partner.assign(nlocal, 0);
   partner.resize(count);
   slot.resize(count);
   partner_type.resize(count);
@@ -102,6 +103,7 @@ void PairPeriLPSVisco::refresh_bond_cache()
         const double omega_beta = influence(bond0) *
             partial_volume_factor(bond0, horizon_pair[type[i]][type[j]], half_lc);
         l.partner[b] = j;
+        if (j >= nlocal) l.ghost_partner[i] = 1;
         l.slot[b] = jj;
         l.partner_type[b] = type[j];
         l.length0[b] = bond0;

@@ -505,7 +505,7 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
     c[BULK_TERM] = 3.0 * p * inv_m;
     ce[SHEAR_TERM] = 15.0 * m.shear * inv_m;
     double back = 0.0;
-    ce[BACK_TERM] = c[THETA3_BACK] = 0.0;
+    ce[BACK_TERM] = ce[BACK_ENERGY_TERM] = c[THETA3_BACK] = 0.0;
     if (split_history) {
       // the particle's part of the split history [theta_old / 3, thb]: the same update as a
       // bond's back extension (an elastic type's step moves nothing, its thb stays 0)
@@ -530,6 +530,10 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       hs[1] = back;
       ce[BACK_TERM] = 15.0 * modulus * inv_m;
       c[THETA3_BACK] = back;
+      // the eb part of the energy from the force states (fold 0: none)
+      const double fold_i = history_fold.empty() ? 0.0 : history_fold[itype];
+      ce[BACK_ENERGY_TERM] =
+          back_energy_coefficient(fold_i, c[BULK_TERM], ce[SHEAR_TERM], theta3, back);
     }
     ce[SUM_TERM] = c[BULK_TERM] - ce[SHEAR_TERM] * theta3 + ce[BACK_TERM] * back;
   }

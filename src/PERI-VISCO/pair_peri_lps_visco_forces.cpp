@@ -100,7 +100,9 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
    found none near a threshold or in contact (most particles, most steps): the forces of
    compute_pair_bonds() and nothing else, the same operations in the same order, added to i's
    own force f_i. BACK: the bonds' back extensions eb (the split history not folded into e),
-   back_extension[b - b0]. A loop of its own, so that the registers go to what it reads (in
+   back_extension[b - b0]; FOLDED (with ENERGY): eb folded into e, read for the energy alone
+   (PeriVisco::folded_bond_energy_from_force, fold_product f (1 - f)). ENERGY: the form of
+   the sum of w e t, BondEnergy. A loop of its own, so that the registers go to what it reads (in
    one loop with the failure, contact and history paths the compiler spilled and reloaded its
    array pointers on every bond)
 ------------------------------------------------------------------------- */
@@ -110,7 +112,30 @@ struct QuietBonds {
   const double *length0, *extension, *inverse_length, *weight, *weight_partner, *vfrac;
 };
 
-template <bool BACK, bool VIRIAL = false, bool ENERGY = false>
+// the sum of w e t of the bonds' halves (PeriVisco::bond_energy_from_force): none, each half
+// with its own weight (a ghost partner's half to its owner), or both with the bond's one weight
+// (a ghost partner's bond half at each end)
+enum BondEnergy { NO_ENERGY = 0, ENERGY_PER_HALF, ENERGY_EQUAL_WEIGHTS };
+
+// the one bond's part of that sum; local_j: j is a local particle
+template <int ENERGY, bool FOLDED>
+static inline double bond_energy(double r0, double e, double eb, double t, const double *bi,
+                                 const double *bj, double fold_product, double weight_i,
+                                 double weight_j, bool local_j)
+{
+  if (ENERGY == ENERGY_EQUAL_WEIGHTS) {
+    const double share = local_j ? 1.0 : 0.5;
+    return share *
+        (FOLDED ? folded_bond_energy_from_force(r0, e, eb, t, bi, bj, fold_product, weight_i)
+                : bond_energy_from_force(e, t, weight_i));
+  }
+  const double weight_j_local = local_j ? weight_j : 0.0;
+  return FOLDED ? folded_bond_energy_from_force(r0, e, eb, t, bi, bj, fold_product, weight_i,
+                                                weight_j_local)
+                : bond_energy_from_force(r0, e, t, bi, weight_i, weight_j_local);
+}
+
+template <bool BACK, bool VIRIAL = false, int ENERGY = NO_ENERGY, bool FOLDED = false>
 static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i, int b0, int b1,
                                                      const double *_noalias back_extension,
                                                      const double *_noalias end_coef,
@@ -119,7 +144,8 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
                                                      double *_noalias f_other, double *f_i,
                                                      double *virial_i = nullptr,
                                                      const double *arm_i = nullptr,
-                                                     double *energy_i = nullptr)
+                                                     double *energy_i = nullptr,
+                                                     double fold_product = 0.0)
 {
   const int *_noalias partner_index = l.partner;
   const double *_noalias length0 = l.length0;
@@ -155,8 +181,9 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
     fy += dely * force_i;
     fz += delz * force_i;
     if (ENERGY)
-      energy += bond_energy_from_force(bond0, e, t, bi, weight[b],
-                                       j < nlocal ? weight_partner[b] : 0.0);
+      energy += bond_energy<ENERGY, FOLDED>(bond0, e, FOLDED ? back_extension[b - b0] : 0.0, t,
+                                            bi, bj, fold_product, weight[b], weight_partner[b],
+                                            j < nlocal);
     if (j < nlocal) {
       // j > i: a later particle of this share, one beyond it (another thread's)
       double *f_partner = (j < ihi) ? fp + 3 * j : f_other + 3 * j;
@@ -173,6 +200,39 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
   if (ENERGY) *energy_i = energy;
   if (VIRIAL)
     for (int k = 0; k < 6; k++) virial_i[k] = v[k];
+}
+
+/* ----------------------------------------------------------------------
+   the bonds b0 .. b1 of a particle i away from its thresholds, its bonds with history
+   b0 .. b_history first: those with their eb (back, the split history not folded), or with
+   their eb read for the energy (folded_energy), then the others; forces in bond order
+------------------------------------------------------------------------- */
+
+struct QuietParticle {
+  int i, b0, b_history, b1;
+  bool back, folded_energy;
+  const double *history;
+  double fold_product;
+};
+
+template <bool VIRIAL, int ENERGY>
+static PERI_VISCO_INLINE_BODY void quiet_particle(const QuietBonds &l, const QuietParticle &p,
+                                                  const double *end_coef, const double *xp,
+                                                  int nlocal, int ihi, double *fp,
+                                                  double *f_other, double *f_i, double *virial_i,
+                                                  const double *arm_i, double *energy_i)
+{
+  const int i = p.i;
+  if (p.back)
+    quiet_pair_forces<true, VIRIAL>(l, i, p.b0, p.b_history, p.history, end_coef, xp, nlocal,
+                                    ihi, fp, f_other, f_i, virial_i, arm_i);
+  if (ENERGY && p.folded_energy)
+    quiet_pair_forces<false, VIRIAL, ENERGY, true>(l, i, p.b0, p.b_history, p.history, end_coef,
+                                                   xp, nlocal, ihi, fp, f_other, f_i, virial_i,
+                                                   arm_i, energy_i, p.fold_product);
+  const int b_rest = (p.back || (ENERGY && p.folded_energy)) ? p.b_history : p.b0;
+  quiet_pair_forces<false, VIRIAL, ENERGY>(l, i, b_rest, p.b1, nullptr, end_coef, xp, nlocal,
+                                           ihi, fp, f_other, f_i, virial_i, arm_i, energy_i);
 }
 
 /* ----------------------------------------------------------------------
@@ -220,6 +280,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   const int *_noalias start = pair_bonds.start.data();
   const int *_noalias partner_index = pair_bonds.partner.data();
   const int *_noalias slot = pair_bonds.slot.data();
+  const char *ghost_partner = pair_bonds.ghost_partner.data();
   const int *_noalias history_partner = history_partner_slot.data();
   const int *_noalias first_history = history_first.data();
   double *_noalias history = pair_history.data();
@@ -253,8 +314,14 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   // the deviatoric energy per bond for the general series only: the others' comes from the
   // dilatation pass's sums (deviatoric_energy, with the volumetric one per particle)
   const bool energy_per_bond = EVFLAG && eflag_either && VISCO == 2;
-  // an elastic scene's global energy: sum w e t over the halves (bond_energy_from_force)
-  const bool energy_forces = EVFLAG && VISCO == 0 && energy_from_forces;
+  // the global energy from the force states: sum w e t over the halves
+  // (bond_energy_from_force), with the eb part of the bonds whose split history is folded into
+  // e (folded_bond_energy_from_force)
+  const bool energy_forces = EVFLAG && VISCO < 2 && energy_from_forces;
+  const bool energy_back = energy_forces && fold;
+  // with equal volumes, one weight for both halves of a bond: half the arithmetic
+  const int energy_form =
+      !energy_forces ? NO_ENERGY : same_weights ? ENERGY_EQUAL_WEIGHTS : ENERGY_PER_HALF;
   // with the energy and virial tallied, the particles away from their thresholds take the
   // quiet loop with its virial, where no per-atom virial or tally callback is asked for
   const bool quiet_tallied = EVFLAG && VISCO < 2 && !callbacks && !vflag_atom;
@@ -298,6 +365,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
     // start[i] + k has history first_history[i] + k
     const int with_history = VISCO ? first_history[i + 1] - first_history[i] : 0;
     const int history_end = start[i] + with_history;
+    const double fold_i = energy_back ? history_fold[itype] : 0.0;
+    const double fold_product_i = fold_i * (1.0 - fold_i);
     // the split history: eb per bond; the general one: both halves per bond
     const int stride = VISCO == 1 ? 1 : per_bond;
     double *_noalias history_i = VISCO ? history + (size_t) first_history[i] * stride : nullptr;
@@ -306,36 +375,29 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       // the bonds with the split history's eb (first in i's list), then the others: one sum
       // of i's force in bond order, as in the loop below; the virial where it is tallied, in
       // the loop's order
-      const bool back = VISCO == 1 && !fold;
-      const int b_back = back ? history_end : start[i];
+      const QuietParticle particle = {i,           start[i],        history_end,
+                                      start[i + 1], VISCO == 1 && !fold, energy_back,
+                                      history_i,    fold_product_i};
       double f_i[3] = {0.0, 0.0, 0.0};
-      // an elastic scene's energy (energy_forces: no history, so no 'back' part before it)
+      // the energy from the force states (energy_forces: no history, or the folded one)
       double w_e_t = 0.0;
-      if (force_virial) {
-        double v[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-        if (back)
-          quiet_pair_forces<true, true>(quiet, i, start[i], history_end, history_i, end_coef, xp,
-                                        nlocal, ihi, fp, f_other, f_i, v, arm_i);
-        if (energy_forces)
-          quiet_pair_forces<false, true, true>(quiet, i, b_back, start[i + 1], nullptr,
-                                               end_coef, xp, nlocal, ihi, fp, f_other, f_i, v,
-                                               arm_i, &w_e_t);
-        else
-          quiet_pair_forces<false, true>(quiet, i, b_back, start[i + 1], nullptr, end_coef, xp,
-                                         nlocal, ihi, fp, f_other, f_i, v, arm_i);
+      double v[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+#define QUIET_PARTICLE(VIRIAL, ENERGY)                                                           \
+  quiet_particle<VIRIAL, ENERGY>(quiet, particle, end_coef, xp, nlocal, ihi, fp, f_other, f_i, v, \
+                                 arm_i, &w_e_t)
+      // the virial of the forces after the loop; in the loop that of bonds to ghosts alone (the
+      // loop without it for a particle with none: fewer registers taken, the same forces)
+      if (force_virial && ghost_partner[i]) {
+        if (energy_form == ENERGY_EQUAL_WEIGHTS) QUIET_PARTICLE(true, ENERGY_EQUAL_WEIGHTS);
+        else if (energy_form == ENERGY_PER_HALF) QUIET_PARTICLE(true, ENERGY_PER_HALF);
+        else QUIET_PARTICLE(true, NO_ENERGY);
         for (int k = 0; k < 6; k++) virial_sum[k] += v[k];
       } else {
-        if (back)
-          quiet_pair_forces<true>(quiet, i, start[i], history_end, history_i, end_coef, xp,
-                                  nlocal, ihi, fp, f_other, f_i);
-        if (energy_forces)
-          quiet_pair_forces<false, false, true>(quiet, i, b_back, start[i + 1], nullptr,
-                                                end_coef, xp, nlocal, ihi, fp, f_other, f_i,
-                                                nullptr, nullptr, &w_e_t);
-        else
-          quiet_pair_forces<false>(quiet, i, b_back, start[i + 1], nullptr, end_coef, xp,
-                                   nlocal, ihi, fp, f_other, f_i);
+        if (energy_form == ENERGY_EQUAL_WEIGHTS) QUIET_PARTICLE(false, ENERGY_EQUAL_WEIGHTS);
+        else if (energy_form == ENERGY_PER_HALF) QUIET_PARTICLE(false, ENERGY_PER_HALF);
+        else QUIET_PARTICLE(false, NO_ENERGY);
       }
+#undef QUIET_PARTICLE
       if (energy_forces) energy_sum += 0.5 * w_e_t;
       fp[3 * i] += f_i[0];
       fp[3 * i + 1] += f_i[1];
@@ -383,9 +445,25 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       const double s = -t * inverse_length[b];
       double f_i = s * weight[b];
       double f_j = s * weight_j;
-      if (energy_forces)
-        energy_i += 0.5 *
-            bond_energy_from_force(bond0, e, t, bi, weight[b], local_j ? weight_j : 0.0);
+      if (energy_forces) {
+        // the quiet loop's forms (the same for a ghost partner's bond at both its ends)
+        const bool folded = energy_back && with_history_b;
+        const double eb = folded ? h[0] : 0.0;
+        double w_e_t;
+        if (energy_form == ENERGY_EQUAL_WEIGHTS)
+          w_e_t = folded ? bond_energy<ENERGY_EQUAL_WEIGHTS, true>(bond0, e, eb, t, bi, bj,
+                                                                    fold_product_i, weight[b],
+                                                                    weight_j, local_j)
+                         : bond_energy<ENERGY_EQUAL_WEIGHTS, false>(bond0, e, eb, t, bi, bj, 0.0,
+                                                                     weight[b], weight_j, local_j);
+        else
+          w_e_t = folded ? bond_energy<ENERGY_PER_HALF, true>(bond0, e, eb, t, bi, bj,
+                                                               fold_product_i, weight[b],
+                                                               weight_j, local_j)
+                         : bond_energy<ENERGY_PER_HALF, false>(bond0, e, eb, t, bi, bj, 0.0,
+                                                                weight[b], weight_j, local_j);
+        energy_i += 0.5 * w_e_t;
+      }
       double e_bond = e;
       // the others' extension is the list's (the same bits as from r, but for a viscoelastic
       // bond's, which may hold e - fold eb)

@@ -191,9 +191,16 @@ namespace PeriVisco {
   //   A = 3 p / m - b theta / 3 + g thb,  b = 15 G / m,  g = 15 G_1 / m  (g = 0: elastic).
   // A bond keeps [e_old, eb] (the same at both ends) instead of both halves' [ed_old, eb_i],
   // and a bond without history (g = 0, thb = 0) uses the same expression without eb.
-  // Per particle, what the force pass gathers of a bond's ends (A, b, g: 32 bytes, two particles
-  // per cache line) and the rest (theta / 3, 1 / m, 3 p / m, thb)
-  enum BondEndCoefficient { SUM_TERM = 0, SHEAR_TERM, BACK_TERM, BOND_END_COEFFICIENTS = 4 };
+  // Per particle, what the force pass gathers of a bond's ends (A, b, g and the coefficient of
+  // bond_back_energy: 32 bytes, two particles per cache line) and the rest (theta / 3, 1 / m,
+  // 3 p / m, thb)
+  enum BondEndCoefficient {
+    SUM_TERM = 0,
+    SHEAR_TERM,
+    BACK_TERM,
+    BACK_ENERGY_TERM,
+    BOND_END_COEFFICIENTS
+  };
   enum ParticleCoefficient { THETA3 = 0, INV_M, BULK_TERM, THETA3_BACK, PARTICLE_COEFFICIENTS };
   inline double bond_force_state(double r0, double e, const double *ci, const double *cj)
   {
@@ -281,6 +288,20 @@ namespace PeriVisco {
   // (the bond-based PMB law: theta / 3 = 0, A = 0). So the bond loop, which forms t, sums
   // w e t over the halves (bond_energy_from_force), and each particle adds the second term
   // (family_energy_term): no pass over the bonds of its own for the energy.
+  //
+  // The same with the split history folded into the extensions (fold f = G_1 / G at both ends
+  // of a bond with history, e' = e - f eb the list's extension, t_i = r0 A_i + b_i e'): a half's
+  // deviatoric energy (b / 2) [(1 - f) ed^2 + f (ed - eb_i)^2] is, with eb_i = eb - r0 thb,
+  //   (b / 2) [(e' - r0 tau')^2 + f (1 - f) eb_i^2],  tau' = theta / 3 - f thb,
+  // a quadratic in e' of the elastic form plus one in eb. The first follows from t as above,
+  // the second needs eb per bond (folded_bond_energy_from_force) and per particle, with
+  // S_b = sum w r0^2 over i's intact bonds with history,
+  //   W_i = 1/2 sum_b w (e' t_i + eb (f (1 - f) b_i eb + r0 C_i))
+  //         - (b_i / 2) tau' (m_i theta_i / 3 - tau' S_i) + (b_i / 2) f (1 - f) thb^2 S_b
+  //         + (W_vol,i - p_i theta_i / 2),
+  //   C_i = f (3 p_i / m_i + b_i tau' - 2 (1 - f) b_i thb)   (BACK_ENERGY_TERM),
+  // the last term 0 but for volumetric Prony terms (volumetric_energy_term). f = 0, thb = 0:
+  // the elastic form. Checked against the per-particle sums of DeviatoricEnergySum in the tests
   inline double bond_energy_from_force(double r0, double e, double t, const double *ci,
                                        double weight_i, double weight_j)
   {
@@ -288,9 +309,49 @@ namespace PeriVisco {
     const double t_i = r0 * ci[SUM_TERM] + ci[SHEAR_TERM] * e;
     return e * (weight_i * t_i + weight_j * (t - t_i));
   }
-  inline double family_energy_term(double shear_term, double theta3, double m, double sum_r0_sq)
+  // the same for a bond whose eb is folded into e: with its eb part (fold_product = f (1 - f)),
+  // one value, so that a loop summing it adds once per bond (its sum's latency is the loop's)
+  inline double folded_bond_energy_from_force(double r0, double e, double eb, double t,
+                                              const double *ci, const double *cj,
+                                              double fold_product, double weight_i,
+                                              double weight_j)
   {
-    return -0.5 * shear_term * theta3 * theta3 * (m - sum_r0_sq);
+    const double t_i = r0 * ci[SUM_TERM] + ci[SHEAR_TERM] * e;
+    const double back_i = fold_product * ci[SHEAR_TERM] * eb + r0 * ci[BACK_ENERGY_TERM];
+    const double back_j = fold_product * cj[SHEAR_TERM] * eb + r0 * cj[BACK_ENERGY_TERM];
+    return weight_i * (e * t_i + eb * back_i) + weight_j * (e * (t - t_i) + eb * back_j);
+  }
+  // Both for a bond whose halves have the same weight w (equal volumes): w e t, and with the
+  // eb part w (e t + eb (f (1 - f) (b_i + b_j) eb + r0 (C_i + C_j))), half the arithmetic. A
+  // bond with a ghost partner, which its owner lists too, then counts half of both halves at
+  // each end (as LAMMPS's ev_tally does for a pair with a ghost) in place of its own half
+  inline double bond_energy_from_force(double e, double t, double weight)
+  {
+    return weight * (e * t);
+  }
+  inline double folded_bond_energy_from_force(double r0, double e, double eb, double t,
+                                              const double *ci, const double *cj,
+                                              double fold_product, double weight)
+  {
+    const double shear = ci[SHEAR_TERM] + cj[SHEAR_TERM];
+    const double back =
+        fold_product * shear * eb + r0 * (ci[BACK_ENERGY_TERM] + cj[BACK_ENERGY_TERM]);
+    return weight * (e * t + eb * back);
+  }
+  inline double back_energy_coefficient(double fold, double bulk_term, double shear_term,
+                                        double theta3, double back_theta3)
+  {
+    const double folded_theta3 = theta3 - fold * back_theta3;
+    return fold *
+        (bulk_term + shear_term * folded_theta3 - 2.0 * (1.0 - fold) * shear_term * back_theta3);
+  }
+  inline double family_energy_term(double shear_term, double theta3, double back_theta3,
+                                   double fold, double m, double sum_r0_sq,
+                                   double sum_r0_sq_back)
+  {
+    const double folded_theta3 = theta3 - fold * back_theta3;
+    return -0.5 * shear_term * folded_theta3 * (m * theta3 - folded_theta3 * sum_r0_sq) +
+        0.5 * shear_term * fold * (1.0 - fold) * back_theta3 * back_theta3 * sum_r0_sq_back;
   }
 
   // The deviatoric strain energy of one particle's halves of its bonds (Silling et al. 2007,
