@@ -408,10 +408,12 @@ if lammps_release.endswith("2026"):
         "goes to every time-dependent compute, the thermo's pressure and energy among them "
         "(4 Feb 2025 and 29 Sep 2021 gave it only to computes already invoked, so their runs "
         "tally on the thermo steps alone). LAMMPS's own styles compute their energy terms "
-        "anyway; ours take the elastic scenes' strain energy from the force states the bond "
-        "loop forms (peri/lps-tc: Euler's theorem and a family term per particle), the "
-        "viscoelastic ones' per particle from sums of the dilatation pass, and the virial "
-        "from the forces the bond loop leaves (doc/pair_peri_lps_tc.rst). The "
+        "anyway; ours take the strain energy from the force states the bond loop forms "
+        "(Euler's theorem and a family term per particle; in a viscoelastic scene also each "
+        "bond's back extension, where the history folds into the extensions as on the "
+        "cylinder; the block's glass-PVB bonds do not fold, its energy comes per particle "
+        "from sums of the dilatation pass), and the virial from the forces the bond loop "
+        "leaves (doc/pair_peri_lps_tc.rst). The "
         "beam (fix peri/impactor, no variables) is not "
         "affected.\n\n")
 
