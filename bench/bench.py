@@ -382,8 +382,10 @@ def full_plate_section():
         threads = f.get("threads", 1)
         ns = f["seconds_per_step"] / f["bonds"] * 1e9 * f["np"] * threads
         how = f"{f['np']} rank(s) x {threads} thread(s)"
-        # the measurements stored before the LAMMPS release was recorded were all made with 2021
-        text += (f"| {how} | {f.get('date', 'earlier')} | {f.get('lammps', '29 Sep 2021')} | "
+        # the release from the run's provenance (scripts/results.py); the measurements stored
+        # before it was recorded were all made with 2021
+        release = f.get("lammps") or f.get("provenance", {}).get("lammps", "29 Sep 2021")
+        text += (f"| {how} | {f.get('date', 'earlier')} | {release} | "
                  f"{f['steps_run']} | "
                  f"{f['seconds_per_step']:.3f} | {ns:.1f} | {f['setup_s']:.0f} | "
                  f"**{f['estimated_run_s'] / 3600:.2f} h**"
@@ -392,8 +394,17 @@ def full_plate_section():
                  f"{f['max_rss_gb_per_rank'] * 1e9 * f['np'] / f['bonds']:.0f} bytes per bond in "
                  "all |\n")
     family = f.get("family_bytes_per_bond", 0)
-    return text + (f"\nThe bond family's rectangular arrays take {family:.0f} bytes per bond of "
-                   "these.\n")
+    text += (f"\nThe bond family's rectangular arrays take {family:.0f} bytes per bond of "
+             "these.\n")
+    # where its time goes: examples/lg-plate/profile_full.py's breakdowns (stored with --out)
+    folder = os.path.join(top, "doc", "results", "lg-plate")
+    profiles = sorted(p for p in os.listdir(folder) if p.startswith("profile") and
+                      p.endswith(".md"))
+    if profiles:
+        text += ("\nWhere a step's time goes (perf, by part of the step, with LAMMPS's own "
+                 "timers; examples/lg-plate/profile_full.py): " +
+                 ", ".join(f"[{p}](results/lg-plate/{p})" for p in profiles) + ".\n")
+    return text
 
 
 # LAMMPS 2026's Modify::addstep_compute() gives every time-dependent compute the steps that a fix
