@@ -27,28 +27,42 @@ sys.path.insert(0, os.path.dirname(HERE))
 import pdcases  # noqa: E402
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--np", type=int, default=2)
+# the paper's time step
+DT = 8.0e-8
+
+
+def add_run_arguments(parser, ranks):
+    """the options of a run of the full plate (also profile_full.py's)"""
+    parser.add_argument("--np", type=int, default=ranks)
     parser.add_argument("--steps", type=int, default=250)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--dx", type=float, default=0.3e-3)
-    parser.add_argument("--out", default=None, help="the json file (default: in the run folder)")
     parser.add_argument("--runs", default=os.path.join(HERE, "runs"), help="folder of the runs")
+
+
+def plate_command(args, out):
+    """mpirun and lmp for the first args.steps steps of the plate, log and outputs into out"""
+    cmd = (pdcases.mpi_prefix(args.np) + pdcases.lmp_command() +
+           ["-in", "in.lg-plate", "-log", os.path.join(out, "log.lammps"), "-var", "out", out,
+            "-var", "dx", str(args.dx), "-var", "dt", str(DT), "-var", "tend",
+            str(args.steps * DT)])
+    if args.threads > 1:
+        cmd += ["-sf", "omp", "-pk", "omp", str(args.threads)]
+    return cmd
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_run_arguments(parser, 2)
+    parser.add_argument("--out", default=None, help="the json file (default: in the run folder)")
     args = parser.parse_args()
     out = os.path.join(args.runs, f"full-dx{args.dx * 1e3:g}mm" +
                        ("" if args.threads == 1 else f"-threads{args.threads}"))
     if args.out is None:
         args.out = os.path.join(out, "full-resolution.json")
     os.makedirs(out, exist_ok=True)
-    dt = 8.0e-8
-    cmd = (["/usr/bin/time", "-v"] + pdcases.mpi_prefix(args.np) + pdcases.lmp_command() +
-           ["-in", "in.lg-plate", "-log", os.path.join(out, "log.lammps"), "-var", "out", out,
-            "-var", "dx", str(args.dx), "-var", "dt", str(dt), "-var", "tend",
-            str(args.steps * dt)])
-    if args.threads > 1:
-        cmd += ["-sf", "omp", "-pk", "omp", str(args.threads)]
+    cmd = ["/usr/bin/time", "-v"] + plate_command(args, out)
     start = time.time()
     result = subprocess.run(cmd, cwd=HERE, capture_output=True, text=True,
                             env=dict(os.environ, OMP_NUM_THREADS=str(args.threads)))
@@ -66,7 +80,7 @@ def main():
         "max_rss_gb_per_rank": int(rss.group(1)) / 1e6 if rss else None,
     })
     facts["estimated_run_s"] = facts["setup_s"] + 6250 * facts["seconds_per_step"]
-    variables = {"dx": args.dx, "dt": dt, "tend": args.steps * dt}
+    variables = {"dx": args.dx, "dt": DT, "tend": args.steps * DT}
     log = os.path.join(out, "log.lammps")
     pdcases.save_run(out, HERE, "in.lg-plate", variables, args.np, cmd, log)
     facts["provenance"] = pdcases.provenance([out], "examples/lg-plate/measure_full.py " +

@@ -21,6 +21,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 import pdcases  # noqa: E402
+from measure_full import add_run_arguments, plate_command  # noqa: E402
 
 # the parts of a step, by symbol (the first pattern that matches; searched in order)
 PARTS = [
@@ -76,13 +77,9 @@ def lammps_timers(log):
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--np", type=int, default=1)
-    parser.add_argument("--threads", type=int, default=1)
-    parser.add_argument("--steps", type=int, default=250)
-    parser.add_argument("--dx", type=float, default=0.3e-3)
+    add_run_arguments(parser, 1)
     parser.add_argument("--freq", type=int, default=499, help="perf samples per second")
     parser.add_argument("--out", default=None, help="the Markdown file (default: run folder)")
-    parser.add_argument("--runs", default=os.path.join(HERE, "runs"), help="folder of the runs")
     args = parser.parse_args()
     if not shutil.which("perf"):
         sys.exit("profile_full.py: perf is not installed (Debian: apt-get install linux-perf)")
@@ -90,15 +87,9 @@ def main():
     os.makedirs(out, exist_ok=True)
     if args.out is None:
         args.out = os.path.join(out, "profile.md")
-    dt = 8.0e-8
     data = os.path.join(out, "perf.data")
-    lmp = (pdcases.mpi_prefix(args.np) + pdcases.lmp_command() +
-           ["-in", "in.lg-plate", "-log", os.path.join(out, "log.lammps"), "-var", "out", out,
-            "-var", "dx", str(args.dx), "-var", "dt", str(dt), "-var", "tend",
-            str(args.steps * dt)])
-    if args.threads > 1:
-        lmp += ["-sf", "omp", "-pk", "omp", str(args.threads)]
-    cmd = ["perf", "record", "-q", "-F", str(args.freq), "-o", data, "--"] + lmp
+    cmd = (["perf", "record", "-q", "-F", str(args.freq), "-o", data, "--"] +
+           plate_command(args, out))
     start = time.time()
     result = subprocess.run(cmd, cwd=HERE, capture_output=True, text=True,
                             env=dict(os.environ, OMP_NUM_THREADS=str(args.threads)))
@@ -124,12 +115,14 @@ def main():
         sys.exit("profile_full.py: no samples in the loop")
     per_step = facts["loop_s"] / args.steps
     timers = lammps_timers(log)
+    commit = pdcases.source_commit()
+    commit = commit[:12] + ("+modified" if commit.endswith("+modified") else "")
     lines = [
         f"# The paper's plate at dx = {args.dx * 1e3:g} mm: where a step's time goes",
         "",
         f"Written by `examples/lg-plate/profile_full.py --np {args.np} --threads {args.threads} "
         f"--steps {args.steps}` on {time.strftime('%Y-%m-%d')} (PERI-VISCO "
-        f"{pdcases.source_commit()[:12]}, LAMMPS {pdcases.lammps_version(log) or 'unknown'}): "
+        f"{commit}, LAMMPS {pdcases.lammps_version(log) or 'unknown'}): "
         f"{facts['particles']:,} particles, {facts['bonds']:,} bonds, {args.steps} steps of the "
         f"paper's run (its outputs included), {per_step:.3f} s per step on {args.np} rank(s) x "
         f"{args.threads} thread(s) under perf ({args.freq} samples per second and core; the "

@@ -446,23 +446,15 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       double f_i = s * weight[b];
       double f_j = s * weight_j;
       if (energy_forces) {
-        // the quiet loop's forms (the same for a ghost partner's bond at both its ends)
-        const bool folded = energy_back && with_history_b;
-        const double eb = folded ? h[0] : 0.0;
-        double w_e_t;
-        if (energy_form == ENERGY_EQUAL_WEIGHTS)
-          w_e_t = folded ? bond_energy<ENERGY_EQUAL_WEIGHTS, true>(bond0, e, eb, t, bi, bj,
-                                                                    fold_product_i, weight[b],
-                                                                    weight_j, local_j)
-                         : bond_energy<ENERGY_EQUAL_WEIGHTS, false>(bond0, e, eb, t, bi, bj, 0.0,
-                                                                     weight[b], weight_j, local_j);
-        else
-          w_e_t = folded ? bond_energy<ENERGY_PER_HALF, true>(bond0, e, eb, t, bi, bj,
-                                                               fold_product_i, weight[b],
-                                                               weight_j, local_j)
-                         : bond_energy<ENERGY_PER_HALF, false>(bond0, e, eb, t, bi, bj, 0.0,
-                                                                weight[b], weight_j, local_j);
-        energy_i += 0.5 * w_e_t;
+        // the quiet loop's forms (the same for a ghost partner's bond at both its ends), in
+        // their folded form: a bond without a folded history has eb 0 there, no eb part
+        const double eb = (energy_back && with_history_b) ? h[0] : 0.0;
+        energy_i += 0.5 *
+            (energy_form == ENERGY_EQUAL_WEIGHTS
+                 ? bond_energy<ENERGY_EQUAL_WEIGHTS, true>(bond0, e, eb, t, bi, bj, fold_product_i,
+                                                           weight[b], weight_j, local_j)
+                 : bond_energy<ENERGY_PER_HALF, true>(bond0, e, eb, t, bi, bj, fold_product_i,
+                                                      weight[b], weight_j, local_j));
       }
       double e_bond = e;
       // the others' extension is the list's (the same bits as from r, but for a viscoelastic

@@ -191,9 +191,9 @@ namespace PeriVisco {
   //   A = 3 p / m - b theta / 3 + g thb,  b = 15 G / m,  g = 15 G_1 / m  (g = 0: elastic).
   // A bond keeps [e_old, eb] (the same at both ends) instead of both halves' [ed_old, eb_i],
   // and a bond without history (g = 0, thb = 0) uses the same expression without eb.
-  // Per particle, what the force pass gathers of a bond's ends (A, b, g and the coefficient of
-  // bond_back_energy: 32 bytes, two particles per cache line) and the rest (theta / 3, 1 / m,
-  // 3 p / m, thb)
+  // Per particle, what the force pass gathers of a bond's ends (A, b, g and the coefficient C
+  // of folded_bond_energy_from_force: 32 bytes, two particles per cache line) and the rest
+  // (theta / 3, 1 / m, 3 p / m, thb)
   enum BondEndCoefficient {
     SUM_TERM = 0,
     SHEAR_TERM,
