@@ -51,6 +51,18 @@ def plate_command(args, out):
     return cmd
 
 
+def run_plate(cmd, args):
+    """runs cmd (plate_command, behind a wrapper) in this folder; returns its result and its wall
+    time, or exits with its output's end if it failed"""
+    start = time.time()
+    result = subprocess.run(cmd, cwd=HERE, capture_output=True, text=True,
+                            env=dict(os.environ, OMP_NUM_THREADS=str(args.threads)))
+    wall = time.time() - start
+    if result.returncode != 0:
+        sys.exit(result.stdout[-2000:] + result.stderr[-2000:])
+    return result, wall
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -63,12 +75,7 @@ def main():
         args.out = os.path.join(out, "full-resolution.json")
     os.makedirs(out, exist_ok=True)
     cmd = ["/usr/bin/time", "-v"] + plate_command(args, out)
-    start = time.time()
-    result = subprocess.run(cmd, cwd=HERE, capture_output=True, text=True,
-                            env=dict(os.environ, OMP_NUM_THREADS=str(args.threads)))
-    wall = time.time() - start
-    if result.returncode != 0:
-        sys.exit(result.stdout[-2000:] + result.stderr[-2000:])
+    result, wall = run_plate(cmd, args)
     facts = pdcases.read_log(os.path.join(out, "log.lammps"))
     rss = re.search(r"Maximum resident set size \(kbytes\): (\d+)", result.stderr)
     facts.update({

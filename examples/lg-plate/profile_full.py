@@ -21,7 +21,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 import pdcases  # noqa: E402
-from measure_full import add_run_arguments, plate_command  # noqa: E402
+from measure_full import add_run_arguments, plate_command, run_plate  # noqa: E402
 
 # the parts of a step, by symbol (the first pattern that matches; searched in order)
 PARTS = [
@@ -90,12 +90,7 @@ def main():
     data = os.path.join(out, "perf.data")
     cmd = (["perf", "record", "-q", "-F", str(args.freq), "-o", data, "--"] +
            plate_command(args, out))
-    start = time.time()
-    result = subprocess.run(cmd, cwd=HERE, capture_output=True, text=True,
-                            env=dict(os.environ, OMP_NUM_THREADS=str(args.threads)))
-    wall = time.time() - start
-    if result.returncode != 0:
-        sys.exit(result.stdout[-2000:] + result.stderr[-2000:])
+    _, wall = run_plate(cmd, args)
     log = os.path.join(out, "log.lammps")
     facts = pdcases.read_log(log)
     # the loop is the run's last loop_s seconds: the samples of that share of the time span

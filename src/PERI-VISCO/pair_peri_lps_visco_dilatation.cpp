@@ -530,10 +530,13 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       hs[1] = back;
       ce[BACK_TERM] = 15.0 * modulus * inv_m;
       c[THETA3_BACK] = back;
-      // the eb part of the energy from the force states (fold 0: none)
-      const double fold_i = history_fold.empty() ? 0.0 : history_fold[itype];
-      ce[BACK_ENERGY_TERM] =
-          back_energy_coefficient(fold_i, c[BULK_TERM], ce[SHEAR_TERM], theta3, back);
+      // the eb part of the energy from the force states (fold 0: none), on the steps that
+      // take it (compute(): energy_from_forces); the bond loop reads it on no other
+      if (energy_from_forces) {
+        const double fold_i = history_fold.empty() ? 0.0 : history_fold[itype];
+        ce[BACK_ENERGY_TERM] =
+            back_energy_coefficient(fold_i, c[BULK_TERM], ce[SHEAR_TERM], theta3, back);
+      }
     }
     ce[SUM_TERM] = c[BULK_TERM] - ce[SHEAR_TERM] * theta3 + ce[BACK_TERM] * back;
   }
