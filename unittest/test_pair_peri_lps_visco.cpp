@@ -681,12 +681,12 @@ TEST(Laminated, PairKernelEqualsGenericKernel)
 // A step that tallies the global energy alone (thermo pe, no pe/atom, no tally compute): for
 // elastic glass (peri/lps-tc) and a viscoelastic material whose history folds into the
 // extensions from the bond loop's force states and the family terms
-// (PeriVisco::bond_energy_from_force, bond_back_energy), else the pair list's deviatoric
-// energy from the dilatation pass's sums (deviatoric_energy), against kernel generic's
-// per-bond sum, averaged over every step of a run that breaks bonds (the steps that break some
-// among them), for the glass, the laminated block (the split history with its eb: glass and
-// PVB differ in G_1 / G), one viscoelastic material (the history folded into the extensions),
-// also with a volumetric Prony term, with one and two volumes
+// (PeriVisco::bond_energy_from_force, folded_bond_energy_from_force), else the pair list's
+// deviatoric energy from the dilatation pass's sums (deviatoric_energy), against kernel
+// generic's per-bond sum, averaged over every step of a run that breaks bonds (the steps that
+// break some among them), for the glass, the laminated block (the split history with its eb:
+// glass and PVB differ in G_1 / G), one viscoelastic material (the history folded into the
+// extensions), also with a volumetric Prony term, with one and two volumes
 TEST(Laminated, GlobalEnergyEqualsGenericKernel)
 {
   struct Scene {
