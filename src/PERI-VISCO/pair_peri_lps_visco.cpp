@@ -712,8 +712,7 @@ double PairPeriLPSVisco::memory_usage()
               l->partner_type.capacity()) * sizeof(int) +
         (l->length0.capacity() + l->weight.capacity() + l->weight_partner.capacity() +
          l->length.capacity() + l->extension.capacity() + l->inverse_length.capacity()) *
-            sizeof(double) +
-        l->classes.memory_usage();
+            sizeof(double);
   return bytes;
 }
 

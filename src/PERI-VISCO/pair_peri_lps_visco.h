@@ -13,7 +13,6 @@ PairStyle(peri/lps-visco,PairPeriLPSVisco);
 
 #include "pair.h"
 #include "peri_bond_family_owner.h"
-#include "peri_length_class.h"
 #include "peri_lps_kernel.h"
 #include "peri_material.h"
 #include "peri_pair_search.h"
@@ -136,10 +135,6 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
     // per local particle: 1 where one of its bonds here has a ghost partner (whose virial the
     // force pass corrects, PeriVisco::add_ghost_bond_virial)
     std::vector<char> ghost_partner;
-    // the pair list's reference lengths and weights as length classes (the copies the passes
-    // read where they stream through the list; the arrays above keep the same values for the
-    // rest)
-    PeriVisco::LengthClasses classes;
     // partner_weights: weight_partner kept; without it (both ends of every bond with the same
     // volume) the partner's weight is the bond's own
     void resize(int nlocal, size_t count, bool pairs, bool partner_weights);

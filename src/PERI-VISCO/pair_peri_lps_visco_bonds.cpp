@@ -8,9 +8,7 @@
 #include "pair_peri_lps_visco.h"
 
 #include "atom.h"
-#include "error.h"
 #include "fix_peri_neigh_visco.h"
-#include "force.h"
 
 using namespace LAMMPS_NS;
 using namespace PeriVisco;
@@ -115,10 +113,6 @@ void PairPeriLPSVisco::refresh_bond_cache()
     }
   }
   for (int k = 0; k < 2; k++) lists[k]->start[nlocal] = (int) next[k];
-  if (!pair_bonds.classes.build(nlocal, pair_bonds.start.data(), pair_bonds.length0.data(),
-                                pair_bonds.weight.data(), pair_bonds.partner_weight()))
-    error->one(FLERR, "Pair {}: a particle with more than {} bonds", force->pair_style,
-               LengthClasses::MAX_BONDS);
   load_bond_history();
 }
 
@@ -135,12 +129,8 @@ void PairPeriLPSVisco::hand_broken_bonds_to_contact()
   if (!broken_bonds_unhanded) return;
   broken_bonds_unhanded = false;
   for (BondList *l : {&pair_bonds, &directed_bonds})
-    for (int i = 0; i + 1 < (int) l->start.size(); i++)
-      for (int b = l->start[i]; b < l->start[i + 1]; b++)
-        if (l->slot[b] < 0) {
-          l->length0[b] = 0.0;
-          if (l == &pair_bonds) l->classes.mark_handed(i, b);
-        }
+    for (size_t b = 0; b < l->slot.size(); b++)
+      if (l->slot[b] < 0) l->length0[b] = 0.0;
 }
 
 /* ----------------------------------------------------------------------
@@ -190,7 +180,6 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
   l.slot[b] = -1 - l.slot[b];
   l.weight[b] = 0.0;
   if (!l.weight_partner.empty()) l.weight_partner[b] = 0.0;
-  l.classes.mark_broken(i, b);
   bonds_broken_in_lists++;
   broken_bonds_unhanded = true;
   if (kind == 1) bonds_broken_tension += halves;

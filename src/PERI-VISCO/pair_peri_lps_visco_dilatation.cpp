@@ -240,10 +240,9 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
   const int nlocal = atom->nlocal;
   const int *_noalias start = pair_bonds.start.data();
   const int *_noalias partner_index = pair_bonds.partner.data();
-  // the reference lengths and weights from the length classes (2 bytes per bond streamed, not
-  // 16 or 24), into the chunk's buffers with the squared lengths
-  const LengthClasses &classes = pair_bonds.classes;
-  const uint16_t *_noalias length_class = classes.index();
+  const double *_noalias length0 = pair_bonds.length0.data();
+  const double *_noalias weight = pair_bonds.weight.data();
+  const double *weight_partner = pair_bonds.partner_weight();
   double *_noalias extension = pair_bonds.extension.data();
   double *_noalias inverse_length = pair_bonds.inverse_length.data();
   double *_noalias dilatation = theta;
@@ -263,7 +262,6 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
   // inverses (no gather, no scatter: the compiler's SIMD loop), then the sums; the same
   // operations in the same order as one loop
   double squared_length[TERM_CHUNK], term[TERM_CHUNK];
-  double length0[TERM_CHUNK], weight[TERM_CHUNK], weight_partner[TERM_CHUNK];
   double dashpot_x[TERM_CHUNK], dashpot_y[TERM_CHUNK];
   double bond_e[TERM_CHUNK], bond_d[TERM_CHUNK];
   for (int i = ilo; i < ihi; i++) {
@@ -274,7 +272,6 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
     // i's bonds with history come first in its list (refresh_bond_cache)
     const int history_end = split ? start[i] + first_history[i + 1] - first_history[i] : 0;
     const double fold_i = split ? history_fold[itype] : 0.0;
-    const BondReference *_noalias table_i = classes.table(i);
     for (int first = start[i]; first < start[i + 1]; first += TERM_CHUNK) {
       const int last = MIN(first + TERM_CHUNK, start[i + 1]);
       for (int b = first; b < last; b++) {
@@ -283,10 +280,6 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
         const double dely = yi - xp[3 * j + 1];
         const double delz = zi - xp[3 * j + 2];
         squared_length[b - first] = delx * delx + dely * dely + delz * delz;
-        const BondReference &reference = table_i[length_class[b]];
-        length0[b - first] = reference.length0;
-        weight[b - first] = reference.weight;
-        weight_partner[b - first] = reference.weight_partner;
       }
       // the chunk's bonds with the split history (first in i's list), then the others
       const int with_history = split ? MAX(0, MIN(history_end, last) - first) : 0;
@@ -296,27 +289,27 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
                                          tally ? dashpot + DASHPOT_SUMS * i : nullptr};
         if (tally)
           near_limit_i |= lengths_and_terms_history_tallied(
-              with_history, squared_length, length0, weight,
+              with_history, squared_length, length0 + first, weight + first,
               failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
               extension + first, inverse_length + first, term, chunk);
         else
           near_limit_i |= lengths_and_terms_history(
-              with_history, squared_length, length0, weight,
+              with_history, squared_length, length0 + first, weight + first,
               failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
               extension + first, inverse_length + first, term, chunk);
       }
       if (first + with_history < last) {
         const int k = with_history;
         near_limit_i |= lengths_and_terms(
-            last - first - k, squared_length + k, length0 + k, weight + k,
+            last - first - k, squared_length + k, length0 + first + k, weight + first + k,
             failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
             extension + first + k, inverse_length + first + k, term + k, SplitHistoryChunk());
       }
       if (energy_from_sums) {
         // i's parts of its deviatoric energy (bond_e, bond_d for the partners'), SIMD loops
         const double *_noalias e_list = extension + first;
-        const double *_noalias w = weight;
-        const double *_noalias r0 = length0;
+        const double *_noalias w = weight + first;
+        const double *_noalias r0 = length0 + first;
         const double *_noalias eb =
             split ? history + first_history[i] + first - start[i] : nullptr;
         double e_e = 0.0, d_d = 0.0, r0_d = 0.0;
@@ -348,9 +341,9 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
       // the partners' terms, and their sums of the dashpots' work (i's are summed in
       // lengths_and_terms) and of their deviatoric energy; a broken bond's weights are 0
       const PartnerTerms partners = {partner_index + first,
-                                     weight,
-                                     weight_partner,
-                                     length0,
+                                     weight + first,
+                                     weight_partner + first,
+                                     length0 + first,
                                      term,
                                      dashpot_x,
                                      dashpot_y,

@@ -109,9 +109,7 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
 
 struct QuietBonds {
   const int *partner;
-  // the bonds' reference lengths and weights (LengthClasses: 2 bytes per bond streamed)
-  const LengthClasses *classes;
-  const double *extension, *inverse_length, *vfrac;
+  const double *length0, *extension, *inverse_length, *weight, *weight_partner, *vfrac;
 };
 
 // the sum of w e t of the bonds' halves (PeriVisco::bond_energy_from_force): none, each half
@@ -150,10 +148,11 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
                                                      double fold_product = 0.0)
 {
   const int *_noalias partner_index = l.partner;
-  const uint16_t *_noalias length_class = l.classes->index();
-  const BondReference *_noalias table = l.classes->table(i);
+  const double *_noalias length0 = l.length0;
   const double *_noalias extension = l.extension;
   const double *_noalias inverse_length = l.inverse_length;
+  const double *_noalias weight = l.weight;
+  const double *_noalias weight_partner = l.weight_partner;
   const double *bi = end_coef + BOND_END_COEFFICIENTS * i;
   const double *_noalias vfrac = l.vfrac;
   const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
@@ -172,20 +171,19 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
     const double delx = xi - xp[3 * j];
     const double dely = yi - xp[3 * j + 1];
     const double delz = zi - xp[3 * j + 2];
-    const BondReference &reference = table[length_class[b]];
-    const double bond0 = reference.length0, e = extension[b];
+    const double bond0 = length0[b], e = extension[b];
     const double t = BACK ? bond_force_state(bond0, e, back_extension[b - b0], bi, bj)
                           : bond_force_state(bond0, e, bi, bj);
     const double s = -t * inverse_length[b];
-    const double force_i = s * reference.weight;
-    const double force_j = s * reference.weight_partner;
+    const double force_i = s * weight[b];
+    const double force_j = s * weight_partner[b];
     fx += delx * force_i;
     fy += dely * force_i;
     fz += delz * force_i;
     if (ENERGY)
       energy += bond_energy<ENERGY, FOLDED>(bond0, e, FOLDED ? back_extension[b - b0] : 0.0, t,
-                                            bi, bj, fold_product, reference.weight,
-                                            reference.weight_partner, j < nlocal);
+                                            bi, bj, fold_product, weight[b], weight_partner[b],
+                                            j < nlocal);
     if (j < nlocal) {
       // j > i: a later particle of this share, one beyond it (another thread's)
       double *f_partner = (j < ihi) ? fp + 3 * j : f_other + 3 * j;
@@ -301,7 +299,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   // the history bonds' e is e - fold eb (lengths_and_terms); the failure test and the
   // energy take e from r. The split history's dashpots' work is summed by the dilatation pass
   const bool fold = VISCO == 1 && fold_back_extension;
-  const QuietBonds quiet = {partner_index, &pair_bonds.classes, extension, inverse_length, vfrac};
+  const QuietBonds quiet = {partner_index, length0, extension, inverse_length,
+                            weight,        pair_bonds.partner_weight(), vfrac};
 
   const int per_bond = fix_family->history_per_bond;
   const int stride_half = per_bond / 2;
