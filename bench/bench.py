@@ -464,5 +464,7 @@ with open(doc, "w") as fp:
         "set of constants per type pair (the glass/PVB bonds get the PVB's), ours each half of "
         "such a bond with its own end's material, so the two sides differ at the interface.\n\n" +
         block_table + "\n\n## Scaling (the large block)\n\n" + scaling_table +
-        "\n\n## The paper's beam (case 3.3)\n\n" + beam_text + full_plate_section())
+        "\n\n## The paper's beam (case 3.3)\n\n" + beam_text + full_plate_section() +
+        "\n## Measured and not adopted\n\nChanges timed against these and left out, with their "
+        "numbers (written by hand): [performance-experiments.md](performance-experiments.md).\n")
 print("written", doc)
