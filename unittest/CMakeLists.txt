@@ -209,7 +209,15 @@ add_test(NAME example_plate_energy_smoke
   COMMAND ${PERI_PYTHON3} plate_energy.py --quick --runs ${PERI_SMOKE}/plate-energy
   WORKING_DIRECTORY ${PERI_EXAMPLES}/plate-energy)
 set_tests_properties(example_plate_energy_smoke PROPERTIES ENVIRONMENT "${PERI_EXAMPLE_ENV}"
-  FIXTURES_REQUIRED smoke_folders PASS_REGULAR_EXPRESSION "plate-energy smoke run: sane")
+  FIXTURES_REQUIRED smoke_folders FIXTURES_SETUP plate_energy_outputs
+  PASS_REGULAR_EXPRESSION "plate-energy smoke run: sane")
+# an independent model of those plates' energies (numpy) reproduces peri/lps-tc's on the
+# 2-layer plate, whose every family is cut by its faces; with the corrections it compares
+add_test(NAME example_plate_energy_model_agrees
+  COMMAND ${PERI_PYTHON3} corrections.py --layers 2 --check ${PERI_SMOKE}/plate-energy
+  WORKING_DIRECTORY ${PERI_EXAMPLES}/plate-energy)
+set_tests_properties(example_plate_energy_model_agrees PROPERTIES
+  FIXTURES_REQUIRED plate_energy_outputs PASS_REGULAR_EXPRESSION "corrections: sane")
 
 # what the coarse runs give against what doc/results/coarse/ stores (3 %): a change that moves
 # the physics fails here until scripts/results.py --run has regenerated the stored results

@@ -1,0 +1,268 @@
+#!/usr/bin/python3
+"""Surface corrections for thin LPS plates, compared before one is built into the pair styles
+(issue 23: "choose which to offer by measurement").
+
+    /usr/bin/python3 corrections.py [--layers 2 3 4 6] [--check ../plate-energy/runs]
+
+An independent numpy model of in.plate-energy's plates: the same lattice (simple cubic, cell
+centres, dx 1 mm, 30 x 30 mm, 'layers' thick), the same family (bonds within 3.015 dx), the
+same influence function (1 / r0) and partial-volume factor as pair peri/lps-tc, the paper's
+glass, and the two imposed fields (uniaxial in-plane stress, cylindrical bending), with the
+bond extensions linearized (e = xi . (u_j - u_i) / |xi|; the energies are quadratic in the
+strain, so their ratios to the continuum's do not depend on it). The mean strain energy
+density of the particles more than two horizons from the edges, over the continuum's, for:
+
+  none      LPS as pair peri/lps-tc computes it (Silling et al. 2007):
+              theta_i = (3 / m_i) sum w r0 e,  W_i = K theta^2 / 2 + (15 G / 2 m_i) sum w ed^2
+  pals      position-aware influence functions per particle (Mitchell, Silling, Littlewood
+            2015): a dilatation influence function omega_i(xi) = (1 / r0) xi^.L_i.xi^ with
+            sum omega_i xi (x) xi V = I, so that theta_i = tr(eps) for every linear field, and a
+            deviatoric one sigma_i(xi) = (1 / r0) sum_k mu_ik p_k(xi^) (the 15 quartic monomials
+            of the bond's direction) with 1/2 sum sigma_i ed^2 V = G D:D for every deviatoric
+            linear strain D: each particle's energy exact for linear fields
+  energy    per-particle factors from three uniaxial probe strains (Madenci & Oterkus 2014,
+            ch. 4.2, for the state-based model): per direction a, the dilatation's
+            d_a = eps / theta_i and the deviatoric sum's s_a = W_inf / W_i under the probe,
+            per bond the ellipsoid of the two ends' mean factors along its direction
+
+--check reads plate_energy.py's runs of pair peri/lps-tc (no correction) and compares them
+with this model's 'none': the same sums, but for the model's linearized extensions, so they
+must agree to O(strain) = 1e-6 (relative 1e-5 allowed). The model checks itself too: pals
+must give the continuum in plane to 1e-9. Either failing exits non-zero; "corrections: sane"
+otherwise (the test suite runs it on the 2-layer plate of plate_energy.py --quick).
+"""
+import argparse
+import json
+import os
+import sys
+
+import numpy as np
+
+E, NU = 74.0e9, 0.2
+K = E / (3 * (1 - 2 * NU))
+G = E / (2 * (1 + NU))
+DX = 1.0e-3
+M = 3.015
+HORIZON = M * DX
+L = 30 * DX
+STRAIN = 1.0e-6
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def plate(layers):
+    """positions, bonds (i, j, xi = x_j - x_i), their weights beta V and the inner particles"""
+    n = np.arange(30)
+    ix, iy, iz = np.meshgrid(n, n, np.arange(layers), indexing="ij")
+    x = (np.stack([ix, iy, iz], -1).reshape(-1, 3) + 0.5) * DX
+    reach = int(np.ceil(M))
+    offsets = np.array([(a, b, c) for a in range(-reach, reach + 1)
+                        for b in range(-reach, reach + 1) for c in range(-reach, reach + 1)
+                        if 0 < a * a + b * b + c * c <= M * M * (1 + 1e-12)])
+    grid = np.stack([ix, iy, iz], -1).reshape(-1, 3)
+    index = {tuple(g): k for k, g in enumerate(grid)}
+    bi, bj, bo = [], [], []
+    for k, g in enumerate(grid):
+        for o in offsets:
+            j = index.get((g[0] + o[0], g[1] + o[1], g[2] + o[2]))
+            if j is not None:
+                bi.append(k)
+                bj.append(j)
+                bo.append(o)
+    bi, bj = np.array(bi), np.array(bj)
+    xi = np.array(bo, dtype=float) * DX
+    r0 = np.linalg.norm(xi, axis=1)
+    half = 0.5 * DX
+    beta = np.where(np.abs(r0 - HORIZON) <= half,
+                    (-1.0 / (2 * half)) * r0 + (1.0 + (HORIZON - half) / (2 * half)), 1.0)
+    edge = 2 * HORIZON
+    inner = ((x[:, 0] >= edge) & (x[:, 0] <= L - edge) & (x[:, 1] >= edge) &
+             (x[:, 1] <= L - edge))
+    return x, bi, bj, xi, r0, beta * DX ** 3, inner
+
+
+def field(mode, x, layers):
+    """the displacement of in.plate-energy's field, the continuum's mean energy density over
+    the thickness, and the continuum's sampled at the particles' layers"""
+    h = layers * DX
+    X, Y, Z = x[:, 0] - 0.5 * L, x[:, 1] - 0.5 * L, x[:, 2] - 0.5 * h
+    if mode == "stretch":
+        u = STRAIN * np.stack([X, -NU * Y, -NU * Z], -1)
+        w = 0.5 * E * STRAIN ** 2
+        return u, w, w
+    kappa = STRAIN / (0.5 * h)
+    u = np.stack([-kappa * X * Z, 0 * X, 0.5 * kappa * (X * X + NU / (1 - NU) * Z * Z)], -1)
+    modulus = E / (1 - NU ** 2)
+    kirchhoff = 0.5 * modulus * kappa ** 2 * h ** 2 / 12
+    sampled = 0.5 * modulus * kappa ** 2 * DX ** 2 * (layers ** 2 - 1) / 12
+    return u, kirchhoff, sampled
+
+
+def per_particle(values, bi, count):
+    return np.bincount(bi, weights=values, minlength=count)
+
+
+def quartic_monomials(n):
+    """the 15 monomials of degree 4 in the bond direction's components"""
+    return np.stack([n[:, 0] ** a * n[:, 1] ** b * n[:, 2] ** (4 - a - b)
+                     for a in range(5) for b in range(5 - a)], -1)
+
+
+def deviatoric_basis():
+    """5 orthonormal traceless symmetric tensors"""
+    s = 1 / np.sqrt(2)
+    basis = [np.diag([s, -s, 0]), np.diag([1, 1, -2]) / np.sqrt(6)]
+    for a, b in ((0, 1), (0, 2), (1, 2)):
+        t = np.zeros((3, 3))
+        t[a, b] = t[b, a] = s
+        basis.append(t)
+    return np.array(basis)
+
+
+def pals_weights(x, bi, xi, r0, v):
+    """per bond: the dilatation influence function omega_i(xi) (times nothing else) and the
+    deviatoric sigma_i(xi), solved per particle"""
+    count = len(x)
+    n = xi / r0[:, None]
+    omega0 = 1.0 / r0
+    quad = np.stack([n[:, a] * n[:, b] for a in range(3) for b in range(a, 3)], -1)
+    quart = quartic_monomials(n)
+    basis = deviatoric_basis()
+    # (xi^ . D_s . xi^) per bond and basis tensor
+    proj = np.einsum("ba,sac,bc->bs", n, basis, n)
+    order = np.argsort(bi, kind="stable")
+    starts = np.searchsorted(bi[order], np.arange(count + 1))
+    omega = np.empty(len(bi))
+    sigma = np.empty(len(bi))
+    pairs = [(s, t) for s in range(5) for t in range(s, 5)]
+    for i in range(count):
+        b = order[starts[i]:starts[i + 1]]
+        # dilatation: sum_k l_k sum omega0 q_k xi_a xi_b V = delta_ab (6 x 6)
+        moments = np.einsum("b,bk,ba,bc->kac", omega0[b] * v[b], quad[b], xi[b], xi[b])
+        moments = np.stack([moments[:, a, c] for a in range(3) for c in range(a, 3)], -1)
+        target = np.array([1.0 if a == c else 0.0 for a in range(3) for c in range(a, 3)])
+        lam = np.linalg.lstsq(moments.T, target, rcond=None)[0]
+        omega[b] = omega0[b] * (quad[b] @ lam)
+        # deviatoric: 1/2 sum sigma r0^2 (n.D_s.n)(n.D_t.n) V = G delta_st (15 x 15)
+        rows = np.array([0.5 * np.einsum("b,bk->k", omega0[b] * r0[b] ** 2 * v[b] *
+                                         proj[b, s] * proj[b, t], quart[b]) for s, t in pairs])
+        target = np.array([G if s == t else 0.0 for s, t in pairs])
+        mu = np.linalg.lstsq(rows, target, rcond=None)[0]
+        sigma[b] = omega0[b] * (quart[b] @ mu)
+    return omega, sigma
+
+
+def lps_energy(x, bi, bj, xi, r0, v, u, weights=None, factors=None):
+    """each particle's strain energy density; weights: (omega, sigma) per bond (pals);
+    factors: (dilatation, deviatoric) per bond (energy)"""
+    count = len(x)
+    e = np.einsum("ba,ba->b", xi, u[bj] - u[bi]) / r0
+    omega0 = 1.0 / r0
+    m = per_particle(omega0 * r0 * r0 * v, bi, count)
+    if weights is not None:
+        omega, sigma = weights
+        theta = per_particle(omega * r0 * e * v, bi, count)
+        ed = e - theta[bi] * r0 / 3
+        return 0.5 * K * theta ** 2 + 0.5 * per_particle(sigma * ed * ed * v, bi, count)
+    d, s = factors if factors is not None else (1.0, 1.0)
+    theta = 3 / m * per_particle(d * omega0 * r0 * e * v, bi, count)
+    ed = e - theta[bi] * r0 / 3
+    return 0.5 * K * theta ** 2 + 7.5 * G / m * per_particle(s * omega0 * ed * ed * v, bi, count)
+
+
+def energy_factors(x, bi, bj, xi, r0, v):
+    """Madenci and Oterkus's factors from three uniaxial probe strains, per bond"""
+    count = len(x)
+    n = xi / r0[:, None]
+    d_dir, s_dir = [], []
+    # a bulk particle's values: a particle of a thick enough plate's middle, far from its
+    # edges (here: the same sums over the full lattice family)
+    reach = int(np.ceil(M))
+    offsets = np.array([(a, b, c) for a in range(-reach, reach + 1)
+                        for b in range(-reach, reach + 1) for c in range(-reach, reach + 1)
+                        if 0 < a * a + b * b + c * c <= M * M * (1 + 1e-12)], dtype=float) * DX
+    rb = np.linalg.norm(offsets, axis=1)
+    half = 0.5 * DX
+    vb = np.where(np.abs(rb - HORIZON) <= half,
+                  (-1.0 / (2 * half)) * rb + (1.0 + (HORIZON - half) / (2 * half)), 1.0) * DX ** 3
+    mb = np.sum(rb * vb)
+    for a in range(3):
+        eps = np.zeros(3)
+        eps[a] = STRAIN
+        e = xi[:, a] ** 2 * STRAIN / r0
+        m = per_particle(r0 * v, bi, count)
+        theta = 3 / m * per_particle(e * v, bi, count)
+        ed = e - theta[bi] * r0 / 3
+        dev = 7.5 * G / m * per_particle(ed * ed / r0 * v, bi, count)
+        eb = offsets[:, a] ** 2 * STRAIN / rb
+        theta_b = 3 / mb * np.sum(eb * vb)
+        edb = eb - theta_b * rb / 3
+        dev_b = 7.5 * G / mb * np.sum(edb * edb / rb * vb)
+        d_dir.append(theta_b / theta)
+        s_dir.append(dev_b / dev)
+    d_dir, s_dir = np.array(d_dir), np.array(s_dir)
+
+    def ellipsoid(g):
+        mean = 0.5 * (g[:, bi] + g[:, bj])
+        return 1.0 / np.sqrt(np.sum((n.T / mean) ** 2, axis=0))
+    return ellipsoid(d_dir), ellipsoid(s_dir)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--layers", type=int, nargs="+", default=[2, 3, 4, 6])
+    parser.add_argument("--check", default=None,
+                        help="plate_energy.py's runs folder: compare 'none' with them")
+    parser.add_argument("--json", default=None, help="write the table's numbers here")
+    args = parser.parse_args()
+    rows, results = [], []
+    worst = 0.0
+    for layers in args.layers:
+        x, bi, bj, xi, r0, v, inner = plate(layers)
+        weights = pals_weights(x, bi, xi, r0, v)
+        factors = energy_factors(x, bi, bj, xi, r0, v)
+        row = {"layers": layers}
+        for mode in ("stretch", "bend"):
+            u, reference, sampled = field(mode, x, layers)
+            for name, kw in (("none", {}), ("pals", {"weights": weights}),
+                             ("energy", {"factors": factors})):
+                w = lps_energy(x, bi, bj, xi, r0, v, u, **kw)
+                mean = w[inner].mean()
+                row[f"{mode}_{name}"] = mean / reference
+                if mode == "bend":
+                    row[f"bend_sampled_{name}"] = mean / sampled
+                if name == "none" and args.check:
+                    path = os.path.join(args.check, f"{mode}-{layers}layers", "energy.txt")
+                    if os.path.exists(path):
+                        total, n = (float(s) for s in open(path).read().split())
+                        lammps = total / n
+                        worst = max(worst, abs(mean / lammps - 1))
+                        row[f"{mode}_lammps"] = lammps / reference
+        results.append(row)
+        rows.append(f"| {layers} | " + " | ".join(
+            f"{row[f'stretch_{c}']:.3f}" for c in ("none", "pals", "energy")) + " | " +
+            " | ".join(f"{row[f'bend_{c}']:.3f}" for c in ("none", "pals", "energy")) + " | " +
+            f"{(layers ** 2 - 1) / layers ** 2:.3f} |")
+    print("| layers | in plane: none | pals | energy | bending / Kirchhoff: none | pals | "
+          "energy | sampled continuum |\n|---|---|---|---|---|---|---|---|")
+    print("\n".join(rows))
+    # pals makes every particle's energy exact for linear fields: in plane, the continuum's
+    off = max(abs(row["stretch_pals"] - 1.0) for row in results)
+    if off > 1e-9:
+        sys.exit(f"corrections.py: pals is {off:.2e} off the continuum in plane (its influence "
+                 "functions do not meet their constraints)")
+    if args.check:
+        # the same sums but for the linearized extensions: O(strain) = 1e-6 apart
+        print(f"\n'none' against pair peri/lps-tc (plate_energy.py's runs): largest relative "
+              f"difference {worst:.2e}")
+        if worst == 0.0 or worst > 1e-5:
+            sys.exit("corrections.py: the model's 'none' does not reproduce peri/lps-tc's runs "
+                     f"in {args.check} (or found none)")
+    print("corrections: sane")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(results, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
