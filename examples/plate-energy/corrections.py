@@ -2,12 +2,14 @@
 """Surface corrections for thin LPS plates, compared before one is built into the pair styles
 (issue 23: "choose which to offer by measurement").
 
-    /usr/bin/python3 corrections.py [--layers 2 3 4 6] [--check ../plate-energy/runs]
+    /usr/bin/python3 corrections.py [--layers 2 3 4 6] [--check runs]
+    /usr/bin/python3 corrections.py --grid 2     # the within / across layer factors tried
 
 An independent numpy model of in.plate-energy's plates: the same lattice (simple cubic, cell
 centres, dx 1 mm, 30 x 30 mm, 'layers' thick), the same family (bonds within 3.015 dx), the
 same influence function (1 / r0) and partial-volume factor as pair peri/lps-tc, the paper's
-glass, and the two imposed fields (uniaxial in-plane stress, cylindrical bending), with the
+glass, and the two imposed fields (uniaxial in-plane stress, cylindrical bending; also
+equibiaxial in-plane stress and in-plane shear, which no correction below is fitted to), with the
 bond extensions linearized (e = xi . (u_j - u_i) / |xi|; the energies are quadratic in the
 strain, so their ratios to the continuum's do not depend on it). The mean strain energy
 density of the particles more than two horizons from the edges, over the continuum's, for:
@@ -88,6 +90,16 @@ def field(mode, x, layers):
     if mode == "stretch":
         u = STRAIN * np.stack([X, -NU * Y, -NU * Z], -1)
         w = 0.5 * E * STRAIN ** 2
+        return u, w, w
+    if mode == "biaxial":
+        # equibiaxial in-plane stress (sigma_zz = 0)
+        u = STRAIN * np.stack([X, Y, -2 * NU / (1 - NU) * Z], -1)
+        w = E * STRAIN ** 2 / (1 - NU)
+        return u, w, w
+    if mode == "shear":
+        # in-plane shear, eps_xy = strain / 2
+        u = 0.5 * STRAIN * np.stack([Y, X, 0 * Z], -1)
+        w = 0.5 * G * STRAIN ** 2
         return u, w, w
     kappa = STRAIN / (0.5 * h)
     u = np.stack([-kappa * X * Z, 0 * X, 0.5 * kappa * (X * X + NU / (1 - NU) * Z * Z)], -1)
@@ -207,6 +219,29 @@ def energy_factors(x, bi, bj, xi, r0, v):
     return ellipsoid(d_dir), ellipsoid(s_dir)
 
 
+def thickness_grid(layers):
+    """a treatment of the thickness tried: a factor a on each particle's bonds within its layer
+    and g on those across layers, on both the dilatation's and the deviatoric sum's terms; the
+    inner particles' energy under uniaxial in-plane stress over the continuum's and under the
+    bending field over Kirchhoff's, for a grid of (a, g)"""
+    x, bi, bj, xi, r0, v, inner = plate(layers)
+    across = xi[:, 2] != 0
+    fields = [field(mode, x, layers) for mode in ("stretch", "bend")]
+    gs = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)
+    print(f"{layers} layers: in plane / continuum, bending / Kirchhoff for a factor a on the "
+          "bonds within a layer, g on those across\n")
+    print("| a | " + " | ".join(f"g = {g:.1f}" for g in gs) + " |\n" + "|---" * (len(gs) + 1) +
+          "|")
+    for a in (0.6, 0.8, 1.0, 1.2, 1.4, 1.6, 2.0):
+        cells = []
+        for g in gs:
+            f = np.where(across, g, a)
+            ratios = [lps_energy(x, bi, bj, xi, r0, v, u, factors=(f, f))[inner].mean() / ref
+                      for u, ref, _ in fields]
+            cells.append(f"{ratios[0]:.2f} / {ratios[1]:.2f}")
+        print(f"| {a:.1f} | " + " | ".join(cells) + " |")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -214,40 +249,52 @@ def main():
     parser.add_argument("--check", default=None,
                         help="plate_energy.py's runs folder: compare 'none' with them")
     parser.add_argument("--json", default=None, help="write the table's numbers here")
+    parser.add_argument("--grid", type=int, default=None, metavar="LAYERS",
+                        help="only the within / across layer factors' grid (thickness_grid)")
     args = parser.parse_args()
-    rows, results = [], []
+    if args.grid:
+        thickness_grid(args.grid)
+        return
+    names = ("none", "pals", "energy")
+    modes = ("stretch", "bend", "biaxial", "shear")
+    results = []
     worst = 0.0
     for layers in args.layers:
         x, bi, bj, xi, r0, v, inner = plate(layers)
-        weights = pals_weights(x, bi, xi, r0, v)
-        factors = energy_factors(x, bi, bj, xi, r0, v)
+        corrections = {"none": {}, "pals": {"weights": pals_weights(x, bi, xi, r0, v)},
+                       "energy": {"factors": energy_factors(x, bi, bj, xi, r0, v)}}
         row = {"layers": layers}
-        for mode in ("stretch", "bend"):
+        for mode in modes:
             u, reference, sampled = field(mode, x, layers)
-            for name, kw in (("none", {}), ("pals", {"weights": weights}),
-                             ("energy", {"factors": factors})):
-                w = lps_energy(x, bi, bj, xi, r0, v, u, **kw)
+            for name in names:
+                w = lps_energy(x, bi, bj, xi, r0, v, u, **corrections[name])
                 mean = w[inner].mean()
                 row[f"{mode}_{name}"] = mean / reference
-                if mode == "bend":
-                    row[f"bend_sampled_{name}"] = mean / sampled
-                if name == "none" and args.check:
+                if name == "none" and args.check and mode in ("stretch", "bend"):
                     path = os.path.join(args.check, f"{mode}-{layers}layers", "energy.txt")
                     if os.path.exists(path):
                         total, n = (float(s) for s in open(path).read().split())
-                        lammps = total / n
-                        worst = max(worst, abs(mean / lammps - 1))
-                        row[f"{mode}_lammps"] = lammps / reference
+                        worst = max(worst, abs(mean / (total / n) - 1))
         results.append(row)
-        rows.append(f"| {layers} | " + " | ".join(
-            f"{row[f'stretch_{c}']:.3f}" for c in ("none", "pals", "energy")) + " | " +
-            " | ".join(f"{row[f'bend_{c}']:.3f}" for c in ("none", "pals", "energy")) + " | " +
-            f"{(layers ** 2 - 1) / layers ** 2:.3f} |")
-    print("| layers | in plane: none | pals | energy | bending / Kirchhoff: none | pals | "
-          "energy | sampled continuum |\n|---|---|---|---|---|---|---|---|")
-    print("\n".join(rows))
+    for title, pair in (("uniaxial in-plane stress / continuum, bending / Kirchhoff",
+                         ("stretch", "bend")),
+                        ("equibiaxial in-plane stress, in-plane shear / continuum (not fitted)",
+                         ("biaxial", "shear"))):
+        print(f"\n{title}\n")
+        print("| layers | " + " | ".join(f"{pair[0]}: {n}" if k == 0 else n
+                                         for k, n in enumerate(names)) + " | " +
+              " | ".join(f"{pair[1]}: {n}" if k == 0 else n for k, n in enumerate(names)) +
+              (" | sampled continuum |" if pair[1] == "bend" else " |"))
+        print("|---" * (2 * len(names) + 1 + (pair[1] == "bend")) + "|")
+        for row in results:
+            n = row["layers"]
+            cells = [f"{row[f'{m}_{c}']:.3f}" for m in pair for c in names]
+            if pair[1] == "bend":
+                cells.append(f"{(n * n - 1) / (n * n):.3f}")
+            print(f"| {n} | " + " | ".join(cells) + " |")
     # pals makes every particle's energy exact for linear fields: in plane, the continuum's
-    off = max(abs(row["stretch_pals"] - 1.0) for row in results)
+    off = max(abs(row[f"{m}_pals"] - 1.0) for row in results for m in ("stretch", "biaxial",
+                                                                        "shear"))
     if off > 1e-9:
         sys.exit(f"corrections.py: pals is {off:.2e} off the continuum in plane (its influence "
                  "functions do not meet their constraints)")
