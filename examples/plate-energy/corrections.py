@@ -4,6 +4,7 @@
 
     /usr/bin/python3 corrections.py [--layers 2 3 4 6] [--check runs]
     /usr/bin/python3 corrections.py --grid 2     # the within / across layer factors tried
+    /usr/bin/python3 corrections.py --inlayer 2  # theta from the bonds within a layer, fitted
 
 An independent numpy model of in.plate-energy's plates: the same lattice (simple cubic, cell
 centres, dx 1 mm, 30 x 30 mm, 'layers' thick), the same family (bonds within 3.015 dx), the
@@ -242,6 +243,49 @@ def thickness_grid(layers):
         print(f"| {a:.1f} | " + " | ".join(cells) + " |")
 
 
+def inlayer_fit(layers, fitted):
+    """a second treatment of the thickness tried: theta from the bonds within a particle's layer
+    alone (a factor a on their terms), the deviatoric sum over all bonds with a factor b on
+    those within the layer and g on those across; (a, b, g) fitted by Newton's method to three
+    of the four fields (uniaxial and equibiaxial in-plane stress, in-plane shear, bending:
+    ratio 1 each, bending against Kirchhoff), the fourth then a check. The same factors for
+    every layer: meant for the 2-layer plate, whose layers are alike"""
+    x, bi, bj, xi, r0, v, inner = plate(layers)
+    across = xi[:, 2] != 0
+    count = len(x)
+    fields = {mode: field(mode, x, layers) for mode in ("stretch", "biaxial", "shear", "bend")}
+    omega0 = 1.0 / r0
+    m = per_particle(omega0 * r0 * r0 * v, bi, count)
+
+    def ratios(p):
+        a, b, g = p
+        out = {}
+        for mode, (u, reference, _) in fields.items():
+            e = np.einsum("ba,ba->b", xi, u[bj] - u[bi]) / r0
+            theta = 3 / m * per_particle(np.where(across, 0.0, a) * omega0 * r0 * e * v, bi,
+                                         count)
+            ed = e - theta[bi] * r0 / 3
+            w = 0.5 * K * theta ** 2 + 7.5 * G / m * per_particle(
+                np.where(across, g, b) * omega0 * ed * ed * v, bi, count)
+            out[mode] = w[inner].mean() / reference
+        return out
+
+    p = np.ones(3)
+    for _ in range(40):
+        r = np.array([ratios(p)[f] - 1.0 for f in fitted])
+        if np.max(np.abs(r)) < 1e-10:
+            break
+        jac = np.empty((3, 3))
+        for k in range(3):
+            dp = np.zeros(3)
+            dp[k] = 1e-6
+            jac[:, k] = (np.array([ratios(p + dp)[f] - 1.0 for f in fitted]) - r) / 1e-6
+        p = p - np.linalg.lstsq(jac, r, rcond=None)[0]
+    result = ratios(p)
+    print(f"{layers} layers, fitted to {', '.join(fitted)}: a = {p[0]:.3f}, b = {p[1]:.3f}, "
+          f"g = {p[2]:.3f}; " + ", ".join(f"{f} {result[f]:.3f}" for f in result))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -251,9 +295,15 @@ def main():
     parser.add_argument("--json", default=None, help="write the table's numbers here")
     parser.add_argument("--grid", type=int, default=None, metavar="LAYERS",
                         help="only the within / across layer factors' grid (thickness_grid)")
+    parser.add_argument("--inlayer", type=int, default=None, metavar="LAYERS",
+                        help="only the fits of theta from the bonds within a layer (inlayer_fit)")
     args = parser.parse_args()
     if args.grid:
         thickness_grid(args.grid)
+        return
+    if args.inlayer:
+        inlayer_fit(args.inlayer, ("stretch", "shear", "bend"))
+        inlayer_fit(args.inlayer, ("stretch", "biaxial", "bend"))
         return
     names = ("none", "pals", "energy")
     modes = ("stretch", "bend", "biaxial", "shear")
