@@ -52,15 +52,29 @@ STRAIN = 1.0e-6
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
+def family_offsets():
+    """a whole family's bonds on the lattice, in lattice spacings (within the horizon, as the
+    bond family takes them)"""
+    reach = int(np.ceil(M))
+    return np.array([(a, b, c) for a in range(-reach, reach + 1)
+                     for b in range(-reach, reach + 1) for c in range(-reach, reach + 1)
+                     if 0 < a * a + b * b + c * c <= M * M * (1 + 1e-12)])
+
+
+def bond_volume(r0):
+    """the partner's volume times the partial-volume factor beta (peri_lps_kernel.h)"""
+    half = 0.5 * DX
+    beta = np.where(np.abs(r0 - HORIZON) <= half,
+                    (-1.0 / (2 * half)) * r0 + (1.0 + (HORIZON - half) / (2 * half)), 1.0)
+    return beta * DX ** 3
+
+
 def plate(layers):
     """positions, bonds (i, j, xi = x_j - x_i), their weights beta V and the inner particles"""
     n = np.arange(30)
     ix, iy, iz = np.meshgrid(n, n, np.arange(layers), indexing="ij")
     x = (np.stack([ix, iy, iz], -1).reshape(-1, 3) + 0.5) * DX
-    reach = int(np.ceil(M))
-    offsets = np.array([(a, b, c) for a in range(-reach, reach + 1)
-                        for b in range(-reach, reach + 1) for c in range(-reach, reach + 1)
-                        if 0 < a * a + b * b + c * c <= M * M * (1 + 1e-12)])
+    offsets = family_offsets()
     grid = np.stack([ix, iy, iz], -1).reshape(-1, 3)
     index = {tuple(g): k for k, g in enumerate(grid)}
     bi, bj, bo = [], [], []
@@ -74,13 +88,10 @@ def plate(layers):
     bi, bj = np.array(bi), np.array(bj)
     xi = np.array(bo, dtype=float) * DX
     r0 = np.linalg.norm(xi, axis=1)
-    half = 0.5 * DX
-    beta = np.where(np.abs(r0 - HORIZON) <= half,
-                    (-1.0 / (2 * half)) * r0 + (1.0 + (HORIZON - half) / (2 * half)), 1.0)
     edge = 2 * HORIZON
     inner = ((x[:, 0] >= edge) & (x[:, 0] <= L - edge) & (x[:, 1] >= edge) &
              (x[:, 1] <= L - edge))
-    return x, bi, bj, xi, r0, beta * DX ** 3, inner
+    return x, bi, bj, xi, r0, bond_volume(r0), inner
 
 
 def field(mode, x, layers):
@@ -132,8 +143,8 @@ def deviatoric_basis():
 
 
 def pals_weights(x, bi, xi, r0, v):
-    """per bond: the dilatation influence function omega_i(xi) (times nothing else) and the
-    deviatoric sigma_i(xi), solved per particle"""
+    """per bond: the dilatation influence function omega_i(xi) and the deviatoric sigma_i(xi),
+    solved per particle"""
     count = len(x)
     n = xi / r0[:, None]
     omega0 = 1.0 / r0
@@ -164,22 +175,30 @@ def pals_weights(x, bi, xi, r0, v):
     return omega, sigma
 
 
+def lps_parts(e, bi, r0, v, count, d=1.0, s=1.0):
+    """each particle's dilatation and deviatoric energy density from its bonds' extensions e,
+    with factors d on the dilatation's terms and s on the deviatoric sum's (1: LPS as
+    peri/lps-tc computes it)"""
+    omega0 = 1.0 / r0
+    m = per_particle(omega0 * r0 * r0 * v, bi, count)
+    theta = 3 / m * per_particle(d * omega0 * r0 * e * v, bi, count)
+    ed = e - theta[bi] * r0 / 3
+    return theta, 7.5 * G / m * per_particle(s * omega0 * ed * ed * v, bi, count)
+
+
 def lps_energy(x, bi, bj, xi, r0, v, u, weights=None, factors=None):
     """each particle's strain energy density; weights: (omega, sigma) per bond (pals);
     factors: (dilatation, deviatoric) per bond (energy)"""
     count = len(x)
     e = np.einsum("ba,ba->b", xi, u[bj] - u[bi]) / r0
-    omega0 = 1.0 / r0
-    m = per_particle(omega0 * r0 * r0 * v, bi, count)
     if weights is not None:
         omega, sigma = weights
         theta = per_particle(omega * r0 * e * v, bi, count)
         ed = e - theta[bi] * r0 / 3
         return 0.5 * K * theta ** 2 + 0.5 * per_particle(sigma * ed * ed * v, bi, count)
     d, s = factors if factors is not None else (1.0, 1.0)
-    theta = 3 / m * per_particle(d * omega0 * r0 * e * v, bi, count)
-    ed = e - theta[bi] * r0 / 3
-    return 0.5 * K * theta ** 2 + 7.5 * G / m * per_particle(s * omega0 * ed * ed * v, bi, count)
+    theta, deviatoric = lps_parts(e, bi, r0, v, count, d, s)
+    return 0.5 * K * theta ** 2 + deviatoric
 
 
 def energy_factors(x, bi, bj, xi, r0, v):
@@ -187,31 +206,17 @@ def energy_factors(x, bi, bj, xi, r0, v):
     count = len(x)
     n = xi / r0[:, None]
     d_dir, s_dir = [], []
-    # a bulk particle's values: a particle of a thick enough plate's middle, far from its
-    # edges (here: the same sums over the full lattice family)
-    reach = int(np.ceil(M))
-    offsets = np.array([(a, b, c) for a in range(-reach, reach + 1)
-                        for b in range(-reach, reach + 1) for c in range(-reach, reach + 1)
-                        if 0 < a * a + b * b + c * c <= M * M * (1 + 1e-12)], dtype=float) * DX
-    rb = np.linalg.norm(offsets, axis=1)
-    half = 0.5 * DX
-    vb = np.where(np.abs(rb - HORIZON) <= half,
-                  (-1.0 / (2 * half)) * rb + (1.0 + (HORIZON - half) / (2 * half)), 1.0) * DX ** 3
-    mb = np.sum(rb * vb)
+    # a bulk particle's values: one whole lattice family (a particle of a thick enough plate's
+    # middle, far from its edges)
+    xb = family_offsets() * DX
+    rb = np.linalg.norm(xb, axis=1)
+    vb, bulk = bond_volume(rb), np.zeros(len(rb), dtype=int)
     for a in range(3):
-        eps = np.zeros(3)
-        eps[a] = STRAIN
-        e = xi[:, a] ** 2 * STRAIN / r0
-        m = per_particle(r0 * v, bi, count)
-        theta = 3 / m * per_particle(e * v, bi, count)
-        ed = e - theta[bi] * r0 / 3
-        dev = 7.5 * G / m * per_particle(ed * ed / r0 * v, bi, count)
-        eb = offsets[:, a] ** 2 * STRAIN / rb
-        theta_b = 3 / mb * np.sum(eb * vb)
-        edb = eb - theta_b * rb / 3
-        dev_b = 7.5 * G / mb * np.sum(edb * edb / rb * vb)
-        d_dir.append(theta_b / theta)
-        s_dir.append(dev_b / dev)
+        # the probe: a uniaxial strain along a, e = xi_a^2 strain / r0
+        theta, dev = lps_parts(xi[:, a] ** 2 * STRAIN / r0, bi, r0, v, count)
+        theta_b, dev_b = lps_parts(xb[:, a] ** 2 * STRAIN / rb, bulk, rb, vb, 1)
+        d_dir.append(theta_b[0] / theta)
+        s_dir.append(dev_b[0] / dev)
     d_dir, s_dir = np.array(d_dir), np.array(s_dir)
 
     def ellipsoid(g):
@@ -252,23 +257,13 @@ def inlayer_fit(layers, fitted):
     every layer: meant for the 2-layer plate, whose layers are alike"""
     x, bi, bj, xi, r0, v, inner = plate(layers)
     across = xi[:, 2] != 0
-    count = len(x)
     fields = {mode: field(mode, x, layers) for mode in ("stretch", "biaxial", "shear", "bend")}
-    omega0 = 1.0 / r0
-    m = per_particle(omega0 * r0 * r0 * v, bi, count)
 
     def ratios(p):
         a, b, g = p
-        out = {}
-        for mode, (u, reference, _) in fields.items():
-            e = np.einsum("ba,ba->b", xi, u[bj] - u[bi]) / r0
-            theta = 3 / m * per_particle(np.where(across, 0.0, a) * omega0 * r0 * e * v, bi,
-                                         count)
-            ed = e - theta[bi] * r0 / 3
-            w = 0.5 * K * theta ** 2 + 7.5 * G / m * per_particle(
-                np.where(across, g, b) * omega0 * ed * ed * v, bi, count)
-            out[mode] = w[inner].mean() / reference
-        return out
+        factors = (np.where(across, 0.0, a), np.where(across, g, b))
+        return {mode: lps_energy(x, bi, bj, xi, r0, v, u, factors=factors)[inner].mean() /
+                reference for mode, (u, reference, _) in fields.items()}
 
     p = np.ones(3)
     for _ in range(40):

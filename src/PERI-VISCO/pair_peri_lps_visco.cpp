@@ -510,7 +510,7 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   if (energy_from_forces) {
     // the particles' family terms with the bonds intact before the force pass, which may
     // break some (its sum w e t takes their halves before they break), and the volumetric
-    // Prony terms' W_vol - p theta / 2 = 1/2 sum_k K_k thb_k (thb_k - theta)
+    // Prony terms' W_vol - p theta / 2 (volumetric_energy_term)
     const double *wvolume = fix_family->wvolume;
     const int *type = atom->type;
     const bool back = !dashpot_weight_r0_sq.empty();
@@ -522,10 +522,9 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
       const Material &m = materials[type_material[type[i]]];
       if (m.volumetric_prony.empty()) continue;
       const double *h = fix_family->atom_history[i];
-      for (size_t k = 0; k < m.volumetric_prony.size(); k++) {
-        const double modulus = m.volumetric_prony[k].fraction * m.bulk;
-        eng_vdwl += 0.5 * modulus * h[1 + k] * (h[1 + k] - theta[i]);
-      }
+      for (size_t k = 0; k < m.volumetric_prony.size(); k++)
+        eng_vdwl += volumetric_energy_term(m.volumetric_prony[k].fraction * m.bulk, h[1 + k],
+                                           theta[i]);
     }
   }
   compute_pair_forces(threads, eflag);

@@ -353,6 +353,12 @@ namespace PeriVisco {
     return -0.5 * shear_term * folded_theta3 * (m * theta3 - folded_theta3 * sum_r0_sq) +
         0.5 * shear_term * fold * (1.0 - fold) * back_theta3 * back_theta3 * sum_r0_sq_back;
   }
+  // one volumetric Prony term's part of W_vol - p theta / 2, with W_vol = K_inf theta^2 / 2 +
+  // sum_k K_k (theta - thb_k)^2 / 2 and p = K theta - sum_k K_k thb_k: K_k thb_k (thb_k - theta) / 2
+  inline double volumetric_energy_term(double modulus, double back_theta, double theta)
+  {
+    return 0.5 * modulus * back_theta * (back_theta - theta);
+  }
 
   // The deviatoric strain energy of one particle's halves of its bonds (Silling et al. 2007,
   // Eq. 95, with the Prony split: 7.5 w / m [G_inf ed^2 + G_1 (ed - eb_i)^2] per half, as
