@@ -29,7 +29,8 @@ peri_test_executable(peri_visco_tests
   test_fix_peri_adhesion.cpp
   test_fix_peri_impactor.cpp
   test_stability.cpp
-  test_pair_search.cpp)
+  test_pair_search.cpp
+  test_surface_correction.cpp)
 
 peri_test_executable(peri_visco_plugin_tests test_plugin.cpp)
 target_compile_definitions(peri_visco_plugin_tests PRIVATE
@@ -211,8 +212,18 @@ add_test(NAME example_plate_energy_smoke
 set_tests_properties(example_plate_energy_smoke PROPERTIES ENVIRONMENT "${PERI_EXAMPLE_ENV}"
   FIXTURES_REQUIRED smoke_folders FIXTURES_SETUP plate_energy_outputs
   PASS_REGULAR_EXPRESSION "plate-energy smoke run: sane")
+# the same plate with the surface correction (pair_style ... surface pals-theta)
+add_test(NAME example_plate_energy_pals_theta_smoke
+  COMMAND ${PERI_PYTHON3} plate_energy.py --quick --surface "surface pals-theta"
+          --runs ${PERI_SMOKE}/plate-energy
+  WORKING_DIRECTORY ${PERI_EXAMPLES}/plate-energy)
+set_tests_properties(example_plate_energy_pals_theta_smoke PROPERTIES
+  ENVIRONMENT "${PERI_EXAMPLE_ENV}" FIXTURES_REQUIRED smoke_folders
+  FIXTURES_SETUP plate_energy_outputs PASS_REGULAR_EXPRESSION "plate-energy smoke run: sane")
 # an independent model of those plates' energies (numpy) reproduces peri/lps-tc's on the
-# 2-layer plate, whose every family is cut by its faces; with the corrections it compares
+# 2-layer plate, whose every family is cut by its faces, without a correction and with
+# pals-theta (its dilatation influence functions solved per particle, its own cross sum in
+# the force state); with the other corrections it compares
 add_test(NAME example_plate_energy_model_agrees
   COMMAND ${PERI_PYTHON3} corrections.py --layers 2 --check ${PERI_SMOKE}/plate-energy
   WORKING_DIRECTORY ${PERI_EXAMPLES}/plate-energy)

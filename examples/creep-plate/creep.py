@@ -35,16 +35,20 @@ STAGES = (reference.T0, reference.T1, 0.03)
 RUNS = os.path.join(HERE, "runs")
 
 
-def run_name(dx, edges, width, tend):
+def run_name(dx, edges, width, tend, surface="none"):
     name = f"{edges}-w{width * 1e3:g}mm-dx{dx * 1e3:g}mm"
+    if surface != "none":
+        name += f"-{surface}"
     return name if tend >= 0.03 else name + f"-t{tend * 1e3:g}ms"
 
 
-def run_case(dx, edges, width, sigma0, dtfrac, tend, force, nprocs=1):
-    name = run_name(dx, edges, width, tend)
+def run_case(dx, edges, width, sigma0, dtfrac, tend, force, nprocs=1, surface="none"):
+    name = run_name(dx, edges, width, tend, surface)
     out = os.path.join(RUNS, name)
     summary = os.path.join(out, "summary.json")
     variables = {"dx": dx, "edges": edges, "width": width, "sigma0": sigma0}
+    if surface != "none":
+        variables["surface"] = surface
     probe_out = os.path.join(out, "probe")
     probe_settings = dict(variables, tend=0.0)
     if force or not pdcases.reusable(probe_out, HERE, "in.creep-plate", probe_settings):
@@ -59,7 +63,7 @@ def run_case(dx, edges, width, sigma0, dtfrac, tend, force, nprocs=1):
           flush=True)
     facts = pdcases.run_lammps(HERE, "in.creep-plate", settings, out, nprocs=nprocs)
     facts.update({"name": name, "dx": dx, "edges": edges, "width": width, "sigma0": sigma0,
-                  "tend": tend})
+                  "tend": tend, "surface": surface})
     pdcases.save_json(summary, facts)
     print(f"  {facts['wall_s']} s", flush=True)
     return facts
@@ -99,7 +103,9 @@ def plot(rows, curves, results):
                     label=f"analytic viscoelastic cantilever ({facts['edges']} edges)")
             drawn.add(facts["edges"])
         ax.plot(times * 1e3, ours * 1e6, lw=1, ls="--",
-                label=f"peri/lps-visco, {key[0]}, dx = {key[1] * 1e3:g} mm ({facts['wall_s']} s)")
+                label=f"peri/lps-visco, {key[0]}, dx = {key[1] * 1e3:g} mm"
+                f"{'' if facts.get('surface', 'none') == 'none' else ', ' + facts['surface']}"
+                f" ({facts['wall_s']} s)")
     # the quasi-static elastic bounds: instantaneous and long-term modulus
     beam = reference.Cantilever(MITCHELL["bulk"], MITCHELL["shear"], [], MITCHELL["rho"],
                                 rows[0]["dx"], rows[0]["edges"])
@@ -155,6 +161,8 @@ def main():
     parser.add_argument("--dtfrac", type=float, default=0.8)
     parser.add_argument("--tend", type=float, default=0.03)
     parser.add_argument("--np", type=int, default=1)
+    parser.add_argument("--surface", default="none", choices=("none", "pals-theta"),
+                        help="the pair style's surface correction")
     parser.add_argument("--runs", default=os.path.join(HERE, "runs"), help="folder of the runs")
     parser.add_argument("--out", default=None,
                         help="folder of creep.json and the plots (default: the runs folder)")
@@ -167,11 +175,12 @@ def main():
         args.dx, args.tend = [1.5e-3], 0.002
 
     widths = [args.width if args.width > 0 else 7 * dx for dx in args.dx]
-    wanted = [run_name(dx, args.edges, w, args.tend) for dx, w in zip(args.dx, widths)]
+    wanted = [run_name(dx, args.edges, w, args.tend, args.surface)
+              for dx, w in zip(args.dx, widths)]
     if not args.plot:
         for dx, width in zip(args.dx, widths):
             run_case(dx, args.edges, width, args.sigma0, args.dtfrac, args.tend, args.force,
-                     args.np)
+                     args.np, args.surface)
     # every run made so far goes into the table (the quick one only when asked for)
     rows, folders = [], []
     runs = RUNS

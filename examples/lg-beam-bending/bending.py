@@ -211,18 +211,26 @@ def run_case(dx, m, variables, name, runs, force):
     return at_rest, abs(at_rest - data[-1, 1]) / abs(at_rest), facts.get("loop_s"), out
 
 
-def laminated(G, dx, m, runs, force):
+def surface_variables(surface):
+    """the scene's variables and the run's name suffix of a surface correction"""
+    return ({}, "") if surface == "none" else ({"surface": surface}, f"-{surface}")
+
+
+def laminated(G, dx, m, runs, force, surface="none"):
     h1, t, h2 = model_thicknesses(dx)
     section = Section(h1, t, h2)
-    # 'none''s factors for a glass bar of the ply's section (the numpy model)
-    axial, bending = corrections.bar_moduli(int(round(WIDTH / dx)), int(round(h1 / dx)), m)
+    # the correction's factors for a glass bar of the ply's section (the numpy model)
+    axial, bending = corrections.bar_moduli(int(round(WIDTH / dx)), int(round(h1 / dx)), m,
+                                            correction=surface)
     plies = Section(h1, t, h2, bending=bending, axial=axial)
     sandwich = section.sandwich(G)
-    variables = dict(damping_to_rest(sandwich, section.mass(), dx), G=G)
-    name = f"dx{dx * 1e3:g}mm-m{m:g}-G{G:g}"
+    extra, suffix = surface_variables(surface)
+    variables = dict(damping_to_rest(sandwich, section.mass(), dx), G=G, **extra)
+    name = f"dx{dx * 1e3:g}mm-m{m:g}-G{G:g}{suffix}"
     deflection, not_at_rest, wall, out = run_case(dx, m, variables, name, runs, force)
     return {
-        "G": G, "dx": dx, "m": m, "deflection": deflection, "not_at_rest": not_at_rest,
+        "G": G, "dx": dx, "m": m, "surface": surface, "deflection": deflection,
+        "not_at_rest": not_at_rest,
         "layered": section.point_load(section.I_layered),
         "monolithic": section.point_load(section.I_monolithic),
         "eet": section.eet(G), "sandwich": sandwich,
@@ -233,17 +241,20 @@ def laminated(G, dx, m, runs, force):
     }
 
 
-def glass_beam(dx, m, runs, force):
+def glass_beam(dx, m, runs, force, surface="none"):
     """the same beam all glass: the peridynamic beam against Timoshenko's"""
     depth = BOTTOM + PVB + TOP
     bending_part = point_load(E_GLASS * WIDTH * depth ** 3 / 12.0)
     shear_part = glass_shear(WIDTH * depth)
+    extra, suffix = surface_variables(surface)
     variables = dict(damping_to_rest(bending_part, SPAN * WIDTH * depth * RHO_GLASS, dx),
-                     section="glass")
-    deflection, not_at_rest, wall, out = run_case(dx, m, variables,
-                                                  f"dx{dx * 1e3:g}mm-m{m:g}-glass", runs, force)
-    axial, bending = corrections.bar_moduli(int(round(WIDTH / dx)), int(round(depth / dx)), m)
-    return {"dx": dx, "m": m, "deflection": deflection, "not_at_rest": not_at_rest,
+                     section="glass", **extra)
+    deflection, not_at_rest, wall, out = run_case(
+        dx, m, variables, f"dx{dx * 1e3:g}mm-m{m:g}-glass{suffix}", runs, force)
+    axial, bending = corrections.bar_moduli(int(round(WIDTH / dx)), int(round(depth / dx)), m,
+                                            correction=surface)
+    return {"dx": dx, "m": m, "surface": surface, "deflection": deflection,
+            "not_at_rest": not_at_rest,
             "timoshenko": bending_part + shear_part,
             "lps_bar": bending_part / bending + shear_part, "bar_factors": [axial, bending],
             "wall_s": wall, "run": out}
@@ -257,12 +268,12 @@ def ratio_text(row):
 
 def table(rows, glass):
     um = lambda v: f"{v * 1e6:.2f}"  # noqa: E731
-    lines = ["| dx (mm) | G (MPa) | PD (um) | layered | EET | sandwich + shear | "
+    lines = ["| surface | dx (mm) | G (MPa) | PD (um) | layered | EET | sandwich + shear | "
              "sandwich, LPS plies | monolithic | PD / EET | PD / (sandwich + shear) | "
              "PD / (sandwich, LPS plies) | G_eff / G | EET / sandwich | not at rest |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['dx'] * 1e3:g} | {r['G'] / 1e6:g} | {um(r['deflection'])} | "
+        lines.append(f"| {r.get('surface', 'none')} | {r['dx'] * 1e3:g} | {r['G'] / 1e6:g} | {um(r['deflection'])} | "
                      f"{um(r['layered'])} | {um(r['eet'])} | {um(r['sandwich_shear'])} | "
                      f"{um(r['lps_plies'])} | {um(r['monolithic'])} | "
                      f"{r['deflection'] / r['eet']:.3f} | "
@@ -270,11 +281,11 @@ def table(rows, glass):
                      f"{r['deflection'] / r['lps_plies']:.3f} | {ratio_text(r)} | "
                      f"{r['eet'] / r['sandwich']:.3f} | {r['not_at_rest']:.1e} |")
     if glass:
-        lines += ["", "| dx (mm) | all glass: PD (um) | Timoshenko | Timoshenko, LPS bar | "
+        lines += ["", "| surface | dx (mm) | all glass: PD (um) | Timoshenko | Timoshenko, LPS bar | "
                   "PD / Timoshenko | PD / (Timoshenko, LPS bar) | not at rest |",
-                  "|---|---|---|---|---|---|---|"]
+                  "|---|---|---|---|---|---|---|---|"]
         for g in glass:
-            lines.append(f"| {g['dx'] * 1e3:g} | {um(g['deflection'])} | {um(g['timoshenko'])} | "
+            lines.append(f"| {g.get('surface', 'none')} | {g['dx'] * 1e3:g} | {um(g['deflection'])} | {um(g['timoshenko'])} | "
                          f"{um(g['lps_bar'])} | {g['deflection'] / g['timoshenko']:.3f} | "
                          f"{g['deflection'] / g['lps_bar']:.3f} | {g['not_at_rest']:.1e} |")
     return "\n".join(lines)
@@ -302,12 +313,15 @@ def main():
     parser.add_argument("--out", default=None)
     parser.add_argument("--force", action="store_true")
     parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--surface", nargs="+", default=["none"], choices=("none", "pals-theta"),
+                        help="the pair style's surface corrections to run (each a column)")
     args = parser.parse_args()
     if args.quick:
         args.dx, args.G, args.no_glass = [2.0e-3], [1.0e4], False
-    rows = [laminated(G, dx, args.m, args.runs, args.force) for dx in args.dx for G in args.G]
-    glass = [] if args.no_glass else [glass_beam(dx, args.m, args.runs, args.force)
-                                      for dx in args.dx]
+    rows = [laminated(G, dx, args.m, args.runs, args.force, s)
+            for s in args.surface for dx in args.dx for G in args.G]
+    glass = [] if args.no_glass else [glass_beam(dx, args.m, args.runs, args.force, s)
+                                      for s in args.surface for dx in args.dx]
     print(table(rows, glass))
     out = args.out or args.runs
     os.makedirs(out, exist_ok=True)

@@ -380,7 +380,10 @@ def main():
     names = ("none", "pals", "energy", "pals-theta")
     modes = ("stretch", "bend", "biaxial", "shear")
     results = []
-    worst = 0.0
+    # the runs of plate_energy.py that each of the model's corrections is compared with: the
+    # pair style's own (none, and pals-theta: pair_style ... surface pals-theta)
+    run_suffix = {"none": "", "pals-theta": "-surface_pals-theta"}
+    worst = {name: 0.0 for name in run_suffix}
     for layers in args.layers:
         x, bi, bj, xi, r0, v, inner = plate(layers)
         pals = pals_weights(x, bi, xi, r0, v)
@@ -394,11 +397,12 @@ def main():
                 w = lps_energy(x, bi, bj, xi, r0, v, u, **corrections[name])
                 mean = w[inner].mean()
                 row[f"{mode}_{name}"] = mean / reference
-                if name == "none" and args.check and mode in ("stretch", "bend"):
-                    path = os.path.join(args.check, f"{mode}-{layers}layers", "energy.txt")
+                if name in run_suffix and args.check and mode in ("stretch", "bend"):
+                    path = os.path.join(args.check, f"{mode}-{layers}layers{run_suffix[name]}",
+                                        "energy.txt")
                     if os.path.exists(path):
                         total, n = (float(s) for s in open(path).read().split())
-                        worst = max(worst, abs(mean / (total / n) - 1))
+                        worst[name] = max(worst[name], abs(mean / (total / n) - 1))
         results.append(row)
     for title, pair in (("uniaxial in-plane stress / continuum, bending / Kirchhoff",
                          ("stretch", "bend")),
@@ -424,11 +428,12 @@ def main():
                  "functions do not meet their constraints)")
     if args.check:
         # the same sums but for the linearized extensions: O(strain) = 1e-6 apart
-        print(f"\n'none' against pair peri/lps-tc (plate_energy.py's runs): largest relative "
-              f"difference {worst:.2e}")
-        if worst == 0.0 or worst > 1e-5:
-            sys.exit("corrections.py: the model's 'none' does not reproduce peri/lps-tc's runs "
-                     f"in {args.check} (or found none)")
+        for name, off in worst.items():
+            print(f"\n'{name}' against pair peri/lps-tc surface {name} (plate_energy.py's "
+                  f"runs): largest relative difference {off:.2e}")
+            if off == 0.0 or off > 1e-5:
+                sys.exit(f"corrections.py: the model's '{name}' does not reproduce "
+                         f"peri/lps-tc's runs in {args.check} (or found none)")
     print("corrections: sane")
     if args.json:
         with open(args.json, "w") as f:

@@ -14,6 +14,7 @@
 #include "neighbor.h"
 #include "pair.h"
 #include "peri_lps_kernel.h"
+#include "peri_surface_correction.h"
 #include "peri_visco_compat.h"
 #include "update.h"
 
@@ -33,10 +34,11 @@ using namespace PeriVisco;
 
 FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
     FixPeriNeigh(lmp, narg, arg), history_per_bond(0), history_per_atom(0),
-    history_split_offset(0), atom_history(nullptr), breaks(nullptr), history_step(-1),
+    history_split_offset(0), atom_history(nullptr), factors_per_bond(0),
+    dilatation_factor(nullptr), breaks(nullptr), history_step(-1),
     partner_local(nullptr), partner_local_valid(false), partner_local_generation(0),
     neighbor_refreshes(0), atom_index_generation(0), local_count(-1), owner(nullptr),
-    unstable_step_distance(0.0)
+    unstable_step_distance(0.0), dilatation_shape(nullptr), dilatation_shape_rows(0)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix PERI_NEIGH/VISCO command: it takes no arguments");
   owner = dynamic_cast<BondFamilyOwner *>(force->pair);
@@ -46,6 +48,9 @@ FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
 
   // none for purely elastic scenes (PairPeriLPSVisco::history_layout)
   owner->history_layout(history_per_bond, history_per_atom, history_split_offset);
+  factors_per_bond = owner->surface_correction() != SURFACE_NONE ? 2 : 0;
+  // the dilatation shapes of the ghosts, when the factors are built
+  comm_forward = 6;
 
   // the base constructor allocated its own arrays; add ours at the same size
   grow_arrays(atom->nmax);
@@ -59,7 +64,8 @@ FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
 
 void FixPeriNeighVisco::update_maxexchange()
 {
-  maxexchange = 4 + maxpartner * (2 + history_per_bond) + history_per_atom + BREAK_RECORD_SIZE;
+  maxexchange = 4 + maxpartner * (2 + history_per_bond + factors_per_bond) + history_per_atom +
+      BREAK_RECORD_SIZE;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -67,6 +73,8 @@ void FixPeriNeighVisco::update_maxexchange()
 FixPeriNeighVisco::~FixPeriNeighVisco()
 {
   memory->destroy(atom_history);
+  memory->destroy(dilatation_factor);
+  memory->destroy(dilatation_shape);
   memory->destroy(breaks);
   memory->destroy(partner_local);
 }
@@ -262,6 +270,7 @@ void FixPeriNeighVisco::build_family()
   memory->destroy(r0);
   memory->destroy(npartner);
   memory->destroy(partner_local);
+  memory->destroy(dilatation_factor);
   grow_arrays(atom->nmax);
 
   const double half_lc = owner->lattice_half_spacing();
@@ -296,6 +305,7 @@ void FixPeriNeighVisco::build_family()
   }
   history_step = -1;
   partner_local_valid = false;
+  if (factors_per_bond > 0) build_dilatation_factors(family_j);
 
   bigint nhist = 0;
   for (int i = 0; i < nlocal; i++) nhist += bond_history[i].size() / MAX(history_per_bond, 1);
@@ -393,6 +403,16 @@ void FixPeriNeighVisco::check_history_layout()
     error->all(FLERR, "Fix PERI_NEIGH/VISCO needs pair style peri/lps-visco or peri/lps-tc");
   int per_bond, per_atom, split_offset;
   owner->history_layout(per_bond, per_atom, split_offset);
+  const int factors = owner->surface_correction() != SURFACE_NONE ? 2 : 0;
+  if (factors != factors_per_bond) {
+    if (!first)
+      error->all(FLERR, "Pair style {}: the surface correction cannot change once the bond "
+                 "family is built", force->pair_style);
+    factors_per_bond = factors;
+    update_maxexchange();
+    memory->destroy(dilatation_factor);
+    grow_arrays(atom->nmax);
+  }
   if (per_bond == history_per_bond && per_atom == history_per_atom) return;
   if (!first)
     error->all(FLERR, "Pair style {}: the materials now need {} history values per bond and {} "
@@ -434,6 +454,9 @@ void FixPeriNeighVisco::grow_arrays(int nmax)
   memory->grow(breaks, nmax, BREAK_RECORD_SIZE, "peri_neigh:breaks");
   if (history_per_atom > 0)
     memory->grow(atom_history, nmax, history_per_atom, "peri_neigh:atom_history");
+  if (factors_per_bond > 0)
+    memory->grow(dilatation_factor, nmax, factors_per_bond * maxpartner,
+                 "peri_neigh:dilatation_factor");
   // local indices are stale once arrays move
   partner_local_valid = false;
 }
@@ -447,6 +470,8 @@ void FixPeriNeighVisco::copy_arrays(int i, int j, int /*delflag*/)
   for (int m = 0; m < npartner[i]; m++) {
     partner[j][m] = partner[i][m];
     r0[j][m] = r0[i][m];
+    for (int k = 0; k < factors_per_bond; k++)
+      dilatation_factor[j][factors_per_bond * m + k] = dilatation_factor[i][factors_per_bond * m + k];
   }
   bond_history[j] = bond_history[i];
   for (int k = 0; k < BREAK_RECORD_SIZE; k++) breaks[j][k] = breaks[i][k];
@@ -471,6 +496,8 @@ int FixPeriNeighVisco::pack_exchange(int i, double *buf)
     buf[m++] = r0[i][n];
     if (hist)
       for (int k = 0; k < history_per_bond; k++) buf[m++] = bond_history[i][n * history_per_bond + k];
+    for (int k = 0; k < factors_per_bond; k++)
+      buf[m++] = dilatation_factor[i][factors_per_bond * n + k];
     count++;
   }
   buf[0] = count;
@@ -496,6 +523,8 @@ int FixPeriNeighVisco::unpack_exchange(int nlocal, double *buf)
     if (hist)
       for (int k = 0; k < history_per_bond; k++)
         bond_history[nlocal][n * history_per_bond + k] = buf[m++];
+    for (int k = 0; k < factors_per_bond; k++)
+      dilatation_factor[nlocal][factors_per_bond * n + k] = buf[m++];
   }
   vinter[nlocal] = buf[m++];
   wvolume[nlocal] = buf[m++];
@@ -564,6 +593,8 @@ int FixPeriNeighVisco::pack_restart(int i, double *buf)
     buf[m++] = r0[i][n];
     if (hist)
       for (int k = 0; k < history_per_bond; k++) buf[m++] = bond_history[i][n * history_per_bond + k];
+    for (int k = 0; k < factors_per_bond; k++)
+      buf[m++] = dilatation_factor[i][factors_per_bond * n + k];
   }
   buf[m++] = vinter[i];
   buf[m++] = wvolume[i];
@@ -579,9 +610,18 @@ void FixPeriNeighVisco::unpack_restart(int nlocal, int nth)
   double **extra = atom->extra;
   int m = 0;
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
-  m++;
+  const int size = static_cast<int>(extra[nlocal][m++]);
   npartner[nlocal] = static_cast<int>(extra[nlocal][m++]);
   const bool hist = extra[nlocal][m++] > 0.5;
+  // a record written with or without the surface correction's factors has another size: the
+  // global record (restart()) cannot tell, so each atom's does
+  const int expected = 5 + npartner[nlocal] * (2 + (hist ? history_per_bond : 0) + factors_per_bond) +
+      history_per_atom + BREAK_RECORD_SIZE;
+  if (size != expected)
+    PeriVisco::error_one(lmp, FLERR, "Restart file's bond family of atom {} holds {} values, pair style {} "
+               "needs {}: restart with the same surface correction (pair_style ... surface) "
+               "as the file was written with", atom->tag[nlocal], size, force->pair_style,
+               expected);
   bond_history[nlocal].assign(hist ? npartner[nlocal] * history_per_bond : 0, 0.0);
   for (int n = 0; n < npartner[nlocal]; n++) {
     partner[nlocal][n] = (tagint) ubuf(extra[nlocal][m++]).i;
@@ -589,6 +629,8 @@ void FixPeriNeighVisco::unpack_restart(int nlocal, int nth)
     if (hist)
       for (int k = 0; k < history_per_bond; k++)
         bond_history[nlocal][n * history_per_bond + k] = extra[nlocal][m++];
+    for (int k = 0; k < factors_per_bond; k++)
+      dilatation_factor[nlocal][factors_per_bond * n + k] = extra[nlocal][m++];
   }
   vinter[nlocal] = extra[nlocal][m++];
   wvolume[nlocal] = extra[nlocal][m++];
@@ -602,10 +644,84 @@ void FixPeriNeighVisco::unpack_restart(int nlocal, int nth)
 int FixPeriNeighVisco::size_restart(int nlocal)
 {
   const int hist = bond_history[nlocal].empty() ? 0 : history_per_bond;
-  return 5 + npartner[nlocal] * (2 + hist) + history_per_atom + BREAK_RECORD_SIZE;
+  return 5 + npartner[nlocal] * (2 + hist + factors_per_bond) + history_per_atom +
+      BREAK_RECORD_SIZE;
 }
 
 int FixPeriNeighVisco::maxsize_restart()
 {
-  return 5 + maxpartner * (2 + history_per_bond) + history_per_atom + BREAK_RECORD_SIZE;
+  return 5 + maxpartner * (2 + history_per_bond + factors_per_bond) + history_per_atom +
+      BREAK_RECORD_SIZE;
+}
+
+/* ----------------------------------------------------------------------
+   the surface correction's dilatation factors of the family just built (positions are the
+   reference configuration, ghosts their closest images): each local particle's dilatation
+   shape L_i from its family (PeriVisco::DilatationShapeSystem), the ghosts' by forward
+   communication, then per bond q_ij = n.L_i.n and q_ji = n.L_j.n. A family too flat for a
+   solution keeps LPS's dilatation (q = 1), and rank 0 says how many
+------------------------------------------------------------------------- */
+
+void FixPeriNeighVisco::build_dilatation_factors(const std::vector<std::vector<int>> &family_j)
+{
+  double **x = atom->x;
+  double *vfrac = atom->vfrac;
+  int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const double half_lc = owner->lattice_half_spacing();
+  memory->destroy(dilatation_shape);
+  dilatation_shape_rows = atom->nmax;
+  memory->create(dilatation_shape, dilatation_shape_rows, 6, "peri_neigh:dilatation_shape");
+  bigint flat = 0;
+  for (int i = 0; i < nlocal; i++) {
+    DilatationShapeSystem system;
+    for (int j : family_j[i]) {
+      const double d[3] = {x[j][0] - x[i][0], x[j][1] - x[i][1], x[j][2] - x[i][2]};
+      const double bond0 = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      const double n[3] = {d[0] / bond0, d[1] / bond0, d[2] / bond0};
+      const double beta =
+          partial_volume_factor(bond0, owner->bond_horizon(type[i], type[j]), half_lc);
+      system.add_bond(influence(bond0) * vfrac[j] * beta, bond0, n);
+    }
+    if (family_j[i].empty() || !system.solve(wvolume[i], dilatation_shape[i])) {
+      for (int k = 0; k < 6; k++) dilatation_shape[i][k] = k < 3 ? 1.0 : 0.0;
+      if (!family_j[i].empty()) flat++;
+    }
+  }
+  PeriVisco::forward_comm(lmp, this);
+  for (int i = 0; i < nlocal; i++) {
+    int n = 0;
+    for (int j : family_j[i]) {
+      const double dx = x[j][0] - x[i][0], dy = x[j][1] - x[i][1], dz = x[j][2] - x[i][2];
+      dilatation_factor[i][2 * n] = PeriVisco::dilatation_factor(dilatation_shape[i], dx, dy, dz);
+      dilatation_factor[i][2 * n + 1] = PeriVisco::dilatation_factor(dilatation_shape[j], dx, dy, dz);
+      n++;
+    }
+  }
+  memory->destroy(dilatation_shape);
+  dilatation_shape_rows = 0;
+  bigint flat_all = 0;
+  MPI_Allreduce(&flat, &flat_all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (flat_all > 0 && comm->me == 0)
+    error->warning(FLERR, "Pair style {} surface pals-theta: {} particles have a family too flat "
+                   "for the dilatation shape (one layer of particles?); they keep LPS's "
+                   "dilatation", force->pair_style, flat_all);
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixPeriNeighVisco::pack_forward_comm(int n, int *list, double *buf, int /*pbc_flag*/,
+                                         int * /*pbc*/)
+{
+  int m = 0;
+  for (int i = 0; i < n; i++)
+    for (int k = 0; k < 6; k++) buf[m++] = dilatation_shape[list[i]][k];
+  return m;
+}
+
+void FixPeriNeighVisco::unpack_forward_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++)
+    for (int k = 0; k < 6; k++) dilatation_shape[i][k] = buf[m++];
 }

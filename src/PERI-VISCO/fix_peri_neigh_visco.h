@@ -56,6 +56,8 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   void unpack_restart(int, int) override;
   int size_restart(int) override;
   int maxsize_restart() override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
 
   // read access for other PERI-VISCO styles and tests
   int bond_count(int i) const { return npartner[i]; }
@@ -95,6 +97,11 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   // (glass in a laminated scene carries no viscoelastic history)
   std::vector<std::vector<double>> bond_history;
   double **atom_history;    // [atom][k]
+  // with a surface correction (BondFamilyOwner::surface_correction), 2 per bond, else 0:
+  // [atom][2 jj] the bond's dilatation factor q_ij at i, [2 jj + 1] q_ji at its partner
+  // (peri_surface_correction.h), from the reference family when it is built, fixed after
+  int factors_per_bond;
+  double **dilatation_factor;
   double **breaks;          // [atom][BREAK_RECORD_SIZE]
   bigint history_step;      // timestep the stored history belongs to, -1 before the first force
 
@@ -124,6 +131,11 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   // the owner's copy of the viscoelastic history back into the family (when it is read)
   void store_pair_history();
   void build_family();
+  // the dilatation factors of the family just built (factors_per_bond > 0)
+  void build_dilatation_factors(const std::vector<std::vector<int>> &family_j);
+  // the particles' dilatation shapes while the factors are built, ghosts' by forward comm
+  double **dilatation_shape;
+  int dilatation_shape_rows;
   void update_maxexchange();
 };
 

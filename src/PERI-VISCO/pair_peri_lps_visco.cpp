@@ -88,6 +88,8 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   dissipation_setting = DISSIPATION_AUTO;
   tally_dissipation = steps_untallied = false;
   generic_kernel = false;
+  surface = SURFACE_NONE;
+  surface_pressure = nullptr;
   nmax = 0;
 
   bonds_broken_tension = bonds_broken_compression = bonds_lost = energy_dissipated = 0.0;
@@ -95,8 +97,9 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   pvector = new double[nextra];
   for (int i = 0; i < nextra; i++) pvector[i] = 0.0;
 
-  // what a bond needs of each ghost: particle_coef and bond_end_coef
-  comm_forward = PARTICLE_COEFFICIENTS + BOND_END_COEFFICIENTS;
+  // what a bond needs of each ghost: particle_coef and bond_end_coef (and with a surface
+  // correction its surface_pressure)
+  comm_forward = PARTICLE_COEFFICIENTS + BOND_END_COEFFICIENTS + 1;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -128,6 +131,7 @@ PairPeriLPSVisco::~PairPeriLPSVisco()
   memory->destroy(dashpot_coef);
   memory->destroy(dashpot_sum);
   memory->destroy(deviatoric_energy_sum);
+  memory->destroy(surface_pressure);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -176,11 +180,13 @@ void PairPeriLPSVisco::allocate()
 
 void PairPeriLPSVisco::settings(int narg, char **arg)
 {
-  // pair_style peri/lps-visco [horizon delta] [kernel fast|generic] [dissipation auto|yes|no]:
-  // the horizon of materials that do not give one; the loop elastic bonds take (generic: the
-  // general one, for checking); whether the dashpots' work is tallied (compute pair, [4])
+  // pair_style peri/lps-visco [horizon delta] [kernel fast|generic] [surface none|pals-theta]
+  // [dissipation auto|yes|no]: the horizon of materials that do not give one; the loop elastic
+  // bonds take (generic: the general one, for checking); the surface correction; whether the
+  // dashpots' work is tallied (compute pair, [4])
   default_horizon = 0.0;
   generic_kernel = false;
+  surface = SURFACE_NONE;
   dissipation_setting = DISSIPATION_AUTO;
   // a keyword that takes one of two words: true for 'second'
   auto one_of = [&](int iarg, const char *first, const char *second) {
@@ -205,6 +211,9 @@ void PairPeriLPSVisco::settings(int narg, char **arg)
       iarg += 2;
     } else if (strcmp(arg[iarg], "kernel") == 0) {
       generic_kernel = one_of(iarg, "fast", "generic");
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "surface") == 0) {
+      surface = one_of(iarg, "none", "pals-theta") ? SURFACE_PALS_THETA : SURFACE_NONE;
       iarg += 2;
     } else if (strcmp(arg[iarg], "dissipation") == 0) {
       if (!viscoelastic_allowed)
@@ -410,6 +419,14 @@ void PairPeriLPSVisco::init_style()
   fix_family = static_cast<FixPeriNeighVisco *>(existing);
   fix_family->check_history_layout();
   split_history = history_splits();
+  // the correction's cross sum needs each bond's back extension before the force pass, which
+  // the split history advances there (one shared Prony term); the general series advances its
+  // halves in the force pass itself
+  if (surface != SURFACE_NONE && deviatoric_terms_max() > 0 && !split_history)
+    error->all(FLERR, "Pair style {} surface pals-theta takes viscoelastic materials with one "
+               "deviatoric Prony term each, all with the same relaxation time; these have up to "
+               "{} terms or different times (use surface none)", force->pair_style,
+               deviatoric_terms_max());
   // the dashpots' work is a sum over every step: it costs a fifth of the time of an
   // all-viscoelastic body, so that (dissipation auto) it is tallied in the runs that can report
   // it, those with a compute pair (any: the 2021 compute pair does not say which pair style it
@@ -449,6 +466,7 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
     memory->destroy(dashpot_coef);
     memory->destroy(dashpot_sum);
     memory->destroy(deviatoric_energy_sum);
+    memory->destroy(surface_pressure);
     nmax = atom->nmax;
     memory->create(theta, nmax, "pair:theta");
     memory->create(particle_coef, nmax, PARTICLE_COEFFICIENTS, "pair:particle_coef");
@@ -457,6 +475,7 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
     memory->create(dashpot_sum, nmax, DASHPOT_SUMS, "pair:dashpot_sum");
     memory->create(deviatoric_energy_sum, nmax, DEVIATORIC_ENERGY_SUMS,
                    "pair:deviatoric_energy_sum");
+    memory->create(surface_pressure, nmax, "pair:surface_pressure");
   }
 
   // before the family exists (the setup of the first run), contact over the whole list
@@ -486,7 +505,7 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   if (update->setupflag) check_densities();
   const bool ev = eflag || vflag_either;
   // threads (the /omp styles) on steps without energy or virial, whose tallies are serial
-  const int threads = (threads_wanted > 1 && !ev && !generic_kernel) ? threads_wanted : 1;
+  const int threads = (threads_wanted > 1 && !ev && !bonds_from_both_ends()) ? threads_wanted : 1;
   partition_threads(threads);
   const bool visco = fix_family->history_per_bond > 0 || fix_family->history_per_atom > 0;
   // the global energy alone from the bond loop's force states (PeriVisco::
@@ -528,16 +547,9 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
     }
   }
   compute_pair_forces(threads, eflag);
-  if (visco) {
-    // the energy from the forces has no per-particle part there either (its list is empty)
-    if (eflag && !energy_from_forces) compute_directed_bonds<1, 1>();
-    else compute_directed_bonds<1, 0>();
-  } else {
-    // an elastic scene's energy from the forces has no per-particle part here (compute():
-    // the family terms; this list is empty then)
-    if (eflag && !energy_from_forces) compute_directed_bonds<0, 1>();
-    else compute_directed_bonds<0, 0>();
-  }
+  // the energy from the forces has no per-particle part there (compute(): the family terms;
+  // the list from both ends is empty then)
+  directed_bond_steps(visco, eflag && !energy_from_forces);
   if (visco) {
     if (history_advances && !tally_dissipation) steps_untallied = true;
     fix_family->history_step = update->ntimestep;
@@ -560,6 +572,7 @@ int PairPeriLPSVisco::pack_forward_comm(int n, int *list, double *buf, int /*pbc
     const int j = list[i];
     for (int k = 0; k < PARTICLE_COEFFICIENTS; k++) buf[m++] = particle_coef[j][k];
     for (int k = 0; k < BOND_END_COEFFICIENTS; k++) buf[m++] = bond_end_coef[j][k];
+    if (surface) buf[m++] = surface_pressure[j];
   }
   return m;
 }
@@ -573,6 +586,7 @@ void PairPeriLPSVisco::unpack_forward_comm(int n, int first, double *buf)
   for (int i = first; i < last; i++) {
     for (int k = 0; k < PARTICLE_COEFFICIENTS; k++) particle_coef[i][k] = buf[m++];
     for (int k = 0; k < BOND_END_COEFFICIENTS; k++) bond_end_coef[i][k] = buf[m++];
+    if (surface) surface_pressure[i] = buf[m++];
   }
 }
 
@@ -639,6 +653,7 @@ void PairPeriLPSVisco::write_restart(FILE *fp)
   out << "kernel " << (generic_kernel ? "generic" : "fast") << "\n";
   const char *setting[] = {"auto", "yes", "no"};
   out << "dissipation " << setting[dissipation_setting] << "\n";
+  out << "surface " << (surface == SURFACE_PALS_THETA ? "pals-theta" : "none") << "\n";
   const std::string text = out.str();
   const int length = (int) text.size();
   fwrite(&length, sizeof(int), 1, fp);
@@ -688,6 +703,9 @@ void PairPeriLPSVisco::read_restart(FILE *fp)
     dissipation_setting = tally == "auto" ? DISSIPATION_AUTO
         : tally == "yes"                  ? DISSIPATION_YES
                                           : DISSIPATION_NO;
+  std::string correction;
+  if (in >> word >> correction && word == "surface")
+    surface = correction == "pals-theta" ? SURFACE_PALS_THETA : SURFACE_NONE;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -695,8 +713,9 @@ void PairPeriLPSVisco::read_restart(FILE *fp)
 double PairPeriLPSVisco::memory_usage()
 {
   // theta, particle_coef, bond_end_coef, dashpot_coef, dashpot_sum, deviatoric_energy_sum
-  double bytes = (1.0 + PARTICLE_COEFFICIENTS + BOND_END_COEFFICIENTS + DASHPOT_COEFFICIENTS +
+  double bytes = (2.0 + PARTICLE_COEFFICIENTS + BOND_END_COEFFICIENTS + DASHPOT_COEFFICIENTS +
                   DASHPOT_SUMS + DEVIATORIC_ENERGY_SUMS) * nmax * sizeof(double);
+  bytes += surface_sums.capacity() * sizeof(double);
   for (const auto &v : thread_force) bytes += v.capacity() * sizeof(double);
   for (const auto &v : thread_theta) bytes += v.capacity() * sizeof(double);
   for (const auto &v : thread_dashpot_sum) bytes += v.capacity() * sizeof(double);
@@ -710,7 +729,8 @@ double PairPeriLPSVisco::memory_usage()
     bytes += (l->start.capacity() + l->partner.capacity() + l->slot.capacity() +
               l->partner_type.capacity()) * sizeof(int) +
         (l->length0.capacity() + l->weight.capacity() + l->weight_partner.capacity() +
-         l->length.capacity() + l->extension.capacity() + l->inverse_length.capacity()) *
+         l->length.capacity() + l->extension.capacity() + l->inverse_length.capacity() +
+         l->factor.capacity() + l->factor_partner.capacity()) *
             sizeof(double);
   return bytes;
 }

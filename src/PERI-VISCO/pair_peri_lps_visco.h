@@ -16,6 +16,7 @@ PairStyle(peri/lps-visco,PairPeriLPSVisco);
 #include "peri_lps_kernel.h"
 #include "peri_material.h"
 #include "peri_pair_search.h"
+#include "peri_surface_correction.h"
 
 #include <cstdio>
 #include <string>
@@ -70,6 +71,7 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   {
     return dt_stable_silling < dt_stable_wave ? dt_stable_silling : dt_stable_wave;
   }
+  int surface_correction() const override { return surface; }
   void restart_totals(double *totals) const override;
   void set_restart_totals(const double *totals) override;
   // smallest stable time step over the particles (Silling & Askari 2005) and over the
@@ -135,6 +137,9 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
     // per local particle: 1 where one of its bonds here has a ghost partner (whose virial the
     // force pass corrects, PeriVisco::add_ghost_bond_virial)
     std::vector<char> ghost_partner;
+    // with a surface correction (the list from both ends): the bond's dilatation factors at
+    // its particle, q_ij, and at its partner, q_ji (FixPeriNeighVisco::dilatation_factor)
+    std::vector<double> factor, factor_partner;
     // partner_weights: weight_partner kept; without it (both ends of every bond with the same
     // volume) the partner's weight is the bond's own
     void resize(int nlocal, size_t count, bool pairs, bool partner_weights);
@@ -149,6 +154,10 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   // once from each end, each particle summing its own in the family's order
   BondList pair_bonds, directed_bonds;
   bool generic_kernel;    // pair_style ... kernel generic: every bond from both ends, one loop
+  // pair_style ... surface none|pals-theta (PeriVisco::SurfaceCorrection,
+  // peri_surface_correction.h); a correction takes every bond from both ends, as generic
+  int surface;
+  bool bonds_from_both_ends() const { return generic_kernel || surface != 0; }
   // the family's counts that the bond lists and the contact pairs follow
   bigint bond_cache_generation, contact_generation, lists_reneighbouring;
   size_t bonds_broken_in_lists;    // entries broken since the lists were built
@@ -213,6 +222,11 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   // per local particle, from the dilatation pass: 1 where one of its pair-list bonds may break
   // or has a contact this step (the force pass then takes the loop with those tests)
   std::vector<char> bonds_near_limit;
+  // with a surface correction, per particle, local and ghost (forward communicated with the
+  // coefficients below): P_i of the force state (PeriVisco::surface_pressure_term), and per
+  // local particle its sums over its bonds, sum w r0 e, sum w r0^2, sum w r0 eb
+  double *surface_pressure;
+  std::vector<double> surface_sums;
   // per particle, local and ghost (forward communicated): PeriVisco::ParticleCoefficient,
   // theta / 3, 1 / m (0: no bonds), 3 p / m (the bulk term) and thb (the split history's, 0
   // without it); PeriVisco::BondEndCoefficient, A = 3 p / m - b theta / 3 + g thb,
@@ -250,7 +264,8 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   std::vector<double> force_before;
   void partition_threads(int threads);
   void compute_pair_forces(int threads, int eflag);
-  template <int VISCO, int EFLAG> void compute_directed_bonds();
+  template <int VISCO, int EFLAG, int SURFACE> void compute_directed_bonds();
+  void directed_bond_steps(bool visco, bool eflag);
   template <int VISCO, int EVFLAG> double compute_pair_bonds(int ilo, int ihi, double *f_beyond);
   // the per-atom virial of a bond's two halves, as ev_tally(i, i, ...) and (j, j, ...) add it
   void tally_bond_virial_atom(int i, int j, double fpair_i, double fpair_j, double delx,

@@ -63,7 +63,7 @@ void PairPeriLPSVisco::refresh_bond_cache()
   auto kind = [&](int i, int jj) {
     const int j = local[i][jj];
     if (partner[i][jj] == 0 || j < 0) return -1;
-    if (generic_kernel) return 0;
+    if (bonds_from_both_ends()) return 0;
     return (j >= nlocal || i < j) ? 1 : -1;
   };
 
@@ -79,6 +79,11 @@ void PairPeriLPSVisco::refresh_bond_cache()
       if (k == 1 && vfrac[local[i][jj]] != vfrac[i]) same_volumes = false;
     }
   directed_bonds.resize(nlocal, count[0], false, false);
+  // the surface correction's factors of each bond (the list from both ends)
+  const bool factors = surface != SURFACE_NONE;
+  directed_bonds.factor.resize(factors ? count[0] : 0);
+  directed_bonds.factor_partner.resize(factors ? count[0] : 0);
+  double **dilatation_factor = fix_family->dilatation_factor;
   pair_bonds.resize(nlocal, count[1], true, !same_volumes);
 
   size_t next[2] = {0, 0};
@@ -109,6 +114,10 @@ void PairPeriLPSVisco::refresh_bond_cache()
         l.length0[b] = bond0;
         l.weight[b] = omega_beta * vfrac[j];
         if (k == 1 && !same_volumes) l.weight_partner[b] = omega_beta * vfrac[i];
+        if (k == 0 && factors) {
+          l.factor[b] = dilatation_factor[i][2 * jj];
+          l.factor_partner[b] = dilatation_factor[i][2 * jj + 1];
+        }
       }
     }
   }

@@ -13,6 +13,7 @@
 #include "fix_peri_neigh_visco.h"
 #include "peri_pmb_law.h"
 #include "peri_simd.h"
+#include "peri_surface_correction.h"
 #include "update.h"
 
 #include <algorithm>
@@ -436,18 +437,43 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
     }
   }
 
-  // bonds listed from both ends
+  // bonds listed from both ends; with the surface correction (peri_surface_correction.h)
+  // theta's terms take their bond's factor q_ij, and each particle sums what its cross sum
+  // needs: sum w r0 e, sum w r0^2 and, where its bonds have the split history, sum w r0 eb with
+  // eb advanced as the force pass will advance it (the same operation on the same values)
+  const bool corrected = surface != SURFACE_NONE;
+  if (corrected) surface_sums.assign(3 * (size_t) nlocal, 0.0);
   {
     const int *start = directed_bonds.start.data();
     const int *partner_index = directed_bonds.partner.data();
+    const int *slot = directed_bonds.slot.data();
     const double *length0 = directed_bonds.length0.data();
     const double *weight = directed_bonds.weight.data();
+    const double *factor = directed_bonds.factor.data();
     double *length = directed_bonds.length.data();
     double *inverse_length = directed_bonds.inverse_length.data();
+    const int per_bond = fix_family->history_per_bond;
     for (int i = 0; i < nlocal; i++) {
       if (start[i] == start[i + 1]) continue;
       const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
       double sum = 0.0;
+      if (!corrected) {
+        for (int b = start[i]; b < start[i + 1]; b++) {
+          const int j = partner_index[b];
+          const double delx = xi - x[j][0];
+          const double dely = yi - x[j][1];
+          const double delz = zi - x[j][2];
+          const double r = sqrt(delx * delx + dely * dely + delz * delz);
+          length[b] = r;
+          inverse_length[b] = inverse_or_zero(r);
+          sum += weight[b] * length0[b] * bond_extension(r, length0[b]);
+        }
+        theta[i] += sum;
+        continue;
+      }
+      const double *history_i = (split_history && fix_family->has_bond_history(i))
+          ? fix_family->bond_history[i].data() : nullptr;
+      double r0_e = 0.0, r0_r0 = 0.0, r0_eb = 0.0;
       for (int b = start[i]; b < start[i + 1]; b++) {
         const int j = partner_index[b];
         const double delx = xi - x[j][0];
@@ -456,9 +482,21 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
         const double r = sqrt(delx * delx + dely * dely + delz * delz);
         length[b] = r;
         inverse_length[b] = inverse_or_zero(r);
-        sum += weight[b] * length0[b] * bond_extension(r, length0[b]);
+        const double e = bond_extension(r, length0[b]);
+        const double w_r0 = weight[b] * length0[b];
+        sum += factor[b] * (w_r0 * e);
+        r0_e += w_r0 * e;
+        r0_r0 += w_r0 * length0[b];
+        if (history_i && slot[b] >= 0) {
+          const double *h = history_i + slot[b] * per_bond;
+          r0_eb += w_r0 * (advance ? split_step.advance(h[0], e, h[1]) : h[1]);
+        }
       }
       theta[i] += sum;
+      double *sums = surface_sums.data() + 3 * i;
+      sums[0] = r0_e;
+      sums[1] = r0_r0;
+      sums[2] = r0_eb;
     }
   }
 
@@ -538,6 +576,14 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
             back_energy_coefficient(fold_i, c[BULK_TERM], ce[SHEAR_TERM], theta3, back);
       }
     }
-    ce[SUM_TERM] = c[BULK_TERM] - ce[SHEAR_TERM] * theta3 + ce[BACK_TERM] * back;
+    // P_i of the corrected force state, where it has a dilatation (not the PMB law's)
+    double pressure_term = c[BULK_TERM];
+    if (corrected && !pmb) {
+      const double *sums = surface_sums.data() + 3 * i;
+      pressure_term = surface_pressure_term(c[BULK_TERM], ce[SHEAR_TERM], back_fraction[itype],
+                                            inv_m, theta3, back, sums[0], sums[1], sums[2]);
+    }
+    surface_pressure[i] = pressure_term;
+    ce[SUM_TERM] = pressure_term - ce[SHEAR_TERM] * theta3 + ce[BACK_TERM] * back;
   }
 }

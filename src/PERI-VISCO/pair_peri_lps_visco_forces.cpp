@@ -617,11 +617,14 @@ PERI_VISCO_SIMD_CLONES double PairPeriLPSVisco::pair_bond_steps_tallied(int visc
    paper Eqs. 13-19). Force density on i: (t_ij + t_ji) V_j beta along the bond.
    Written with the particle coefficients a = 3 p / m, b = 15 G / m and the bond weight
    w = omega beta V_j: f = -(a_i r0 + b_i ed_i - (15 / m_i) sum_k G_ik eb_ik + (j's half)) w / r.
-   Bonds listed from both ends (a viscoelastic half, or kernel generic) take this loop; the
-   elastic pairs take compute_pair_bonds().
+   Bonds listed from both ends (a viscoelastic half, kernel generic, a surface correction)
+   take this loop; the elastic pairs take compute_pair_bonds().
+   SURFACE: the surface correction's force state (peri_surface_correction.h), the halves'
+   r0 q P instead of r0 P: r0 ((q_ij - 1) P_i + (q_ji - 1) P_j) more, P the particles'
+   surface_pressure, whose SUM_TERM holds r0 P already.
 ------------------------------------------------------------------------- */
 
-template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
+template <int VISCO, int EFLAG, int SURFACE> void PairPeriLPSVisco::compute_directed_bonds()
 {
   double **f = atom->f;
   double **x = atom->x;
@@ -638,6 +641,8 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
   double *weight = directed_bonds.weight.data();
   const double *length = directed_bonds.length.data();
   const double *inverse_length = directed_bonds.inverse_length.data();
+  const double *factor = directed_bonds.factor.data();
+  const double *factor_partner = directed_bonds.factor_partner.data();
 
   const double contact_max = 1.35 * lattice_spacing;
   const DeviatoricHalf *half = deviatoric_half.data();
@@ -704,6 +709,9 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
       } else {
         t = bond_force_state(bond0, e, bi, bj);
       }
+      if (SURFACE)
+        t += bond0 *
+            ((factor[b] - 1.0) * surface_pressure[i] + (factor_partner[b] - 1.0) * surface_pressure[j]);
 
       double fbond = -t * w * inverse_length[b];
       if (r < contact_max && r < 0.9 * bond0) {
@@ -759,8 +767,15 @@ template <int VISCO, int EFLAG> void PairPeriLPSVisco::compute_directed_bonds()
   if (tally_dissipation) energy_dissipated += dissipated;
 }
 
-// the four forms that compute() calls
-template void PairPeriLPSVisco::compute_directed_bonds<0, 0>();
-template void PairPeriLPSVisco::compute_directed_bonds<0, 1>();
-template void PairPeriLPSVisco::compute_directed_bonds<1, 0>();
-template void PairPeriLPSVisco::compute_directed_bonds<1, 1>();
+// the forms that compute() calls: with or without history, energy, surface correction
+void PairPeriLPSVisco::directed_bond_steps(bool visco, bool eflag)
+{
+  if (surface != SURFACE_NONE) {
+    if (visco) eflag ? compute_directed_bonds<1, 1, 1>() : compute_directed_bonds<1, 0, 1>();
+    else eflag ? compute_directed_bonds<0, 1, 1>() : compute_directed_bonds<0, 0, 1>();
+  } else if (visco) {
+    eflag ? compute_directed_bonds<1, 1, 0>() : compute_directed_bonds<1, 0, 0>();
+  } else {
+    eflag ? compute_directed_bonds<0, 1, 0>() : compute_directed_bonds<0, 0, 0>();
+  }
+}

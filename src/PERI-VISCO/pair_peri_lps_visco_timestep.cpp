@@ -79,6 +79,24 @@ void PairPeriLPSVisco::report_stable_timestep()
   double *vfrac = atom->vfrac;
   double **r0 = fix_family->r0;
 
+  // with the surface correction the bond's dilatation terms are q_ij and q_ji times LPS's, and
+  // a particle's dilatation couples all its bonds (a rank-one stiffness over the family, whose
+  // row sum is |q_ij| times the family's mean |q| with the dilatation's weights w r0): the bulk
+  // part of the bond's stiffness scaled by that at each end, at least LPS's (a ghost end's mean
+  // taken as the local end's)
+  double **factor = fix_family->dilatation_factor;
+  const bool corrected = surface != SURFACE_NONE && factor != nullptr;
+  std::vector<double> mean_q(corrected ? nlocal : 0, 1.0);
+  for (int i = 0; i < (int) mean_q.size(); i++) {
+    double sum_q = 0.0, sum_w = 0.0;
+    for (int jj = 0; jj < fix_family->npartner[i]; jj++) {
+      const int j = fix_family->partner_local[i][jj];
+      if (fix_family->partner[i][jj] == 0 || j < 0) continue;
+      sum_q += std::fabs(factor[i][2 * jj]) * vfrac[j];
+      sum_w += vfrac[j];
+    }
+    if (sum_w > 0.0) mean_q[i] = sum_q / sum_w;
+  }
   std::vector<double> silling(ntypes + 1, HUGE_VAL), silling_all(ntypes + 1);
   for (int i = 0; i < nlocal; i++) {
     const Material &mi = materials[type_material[type[i]]];
@@ -88,7 +106,11 @@ void PairPeriLPSVisco::report_stable_timestep()
       const int j = fix_family->partner_local[i][jj];
       if (j < 0) continue;
       const Material &mj = materials[type_material[type[j]]];
-      const double k = MAX(MAX(9.0 * mi.bulk, 15.0 * mi.shear), MAX(9.0 * mj.bulk, 15.0 * mj.shear));
+      const double q = !corrected ? 1.0
+          : MAX(1.0, MAX(std::fabs(factor[i][2 * jj]) * mean_q[i],
+                         std::fabs(factor[i][2 * jj + 1]) * mean_q[j < nlocal ? j : i]));
+      const double k = MAX(MAX(9.0 * q * mi.bulk, 15.0 * mi.shear),
+                           MAX(9.0 * q * mj.bulk, 15.0 * mj.shear));
       const double c = (particle_coef[i][INV_M] + particle_coef[j][INV_M]) * k;
       sum += vfrac[j] * c / r0[i][jj];
     }

@@ -31,6 +31,9 @@ namespace PeriVisco {
     // the owner's working copy of the bonds' history back into the family's, before the
     // family's is read (atoms exchanged, sorted, written)
     virtual void store_bond_history() = 0;
+    // the surface correction (PeriVisco::SurfaceCorrection, peri_surface_correction.h): with
+    // one, the family keeps each bond's dilatation factors from its reference family
+    virtual int surface_correction() const = 0;
     // the smallest stable time step of the bonds at the last report, 0 before the first
     virtual double stable_timestep_bound() const = 0;
     // the running totals of this process that a restart file keeps (RESTART_TOTALS doubles:

@@ -129,6 +129,16 @@ namespace PeriVisco {
 #endif
   }
 
+  // the same for a fix's per-atom values
+  inline void forward_comm(LAMMPS *lmp, Fix *fix)
+  {
+#if PERI_VISCO_NEW_API
+    lmp->comm->forward_comm(fix);
+#else
+    lmp->comm->forward_comm_fix(fix);
+#endif
+  }
+
   // the closest periodic image of a separation; file and line name the caller in the error that
   // newer LAMMPS raises when the separation spans several box lengths
   inline void minimum_image(Domain *domain, const std::string &file, int line, double &dx,
