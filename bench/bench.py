@@ -134,6 +134,12 @@ cyl_cases = [
     # not make (the inputs have no compute pair: the default, dissipation auto, does not tally)
     ("peri/lps-visco dissipation yes",
      f"bulk {K} shear {G} horizon {DELTA} s0t {S0} lambda 0.5 tau 0.001", "peri/ves"),
+    # the surface correction (pair_style ... surface pals-theta): every bond from both ends,
+    # with its factors; other dynamics, the cost of the correction
+    ("peri/lps-tc surface pals-theta", f"bulk {K} shear {G} horizon {DELTA} s0t {S0}",
+     "peri/lps"),
+    ("peri/lps-visco surface pals-theta",
+     f"bulk {K} shear {G} horizon {DELTA} s0t {S0} lambda 0.5 tau 0.001", "peri/ves"),
 ]
 
 

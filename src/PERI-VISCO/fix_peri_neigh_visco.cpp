@@ -104,6 +104,22 @@ void FixPeriNeighVisco::store_pair_history()
 
 void FixPeriNeighVisco::init()
 {
+  // a restart file's per-atom records of another layout (unpack_restart)
+  int mine = restart_mismatch.empty() ? 0 : 1, any = 0;
+  MPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, world);
+  if (any) {
+    const int rank = mine ? comm->me : comm->nprocs;
+    int lowest = 0;
+    MPI_Allreduce(&rank, &lowest, 1, MPI_INT, MPI_MIN, world);
+    int length = lowest == comm->me ? (int) restart_mismatch.size() : 0;
+    MPI_Bcast(&length, 1, MPI_INT, lowest, world);
+    std::string text(length, ' ');
+    if (lowest == comm->me) text = restart_mismatch;
+    MPI_Bcast(&text[0], length, MPI_CHAR, lowest, world);
+    error->all(FLERR, "Restart file's bond family does not fit pair style {} ({}): restart with "
+               "the surface correction (pair_style ... surface) the file was written with",
+               force->pair_style, text);
+  }
   // the base requests the occasional full list (portable across LAMMPS versions)
   FixPeriNeigh::init();
 }
@@ -617,11 +633,17 @@ void FixPeriNeighVisco::unpack_restart(int nlocal, int nth)
   // global record (restart()) cannot tell, so each atom's does
   const int expected = 5 + npartner[nlocal] * (2 + (hist ? history_per_bond : 0) + factors_per_bond) +
       history_per_atom + BREAK_RECORD_SIZE;
-  if (size != expected)
-    PeriVisco::error_one(lmp, FLERR, "Restart file's bond family of atom {} holds {} values, pair style {} "
-               "needs {}: restart with the same surface correction (pair_style ... surface) "
-               "as the file was written with", atom->tag[nlocal], size, force->pair_style,
-               expected);
+  if (size != expected) {
+    // reported by every process at the run's init (restart_mismatch), not here, where only
+    // the processes with such atoms know of it; the atom keeps no bonds meanwhile
+    if (restart_mismatch.empty())
+      restart_mismatch = fmt::format("atom {} holds {} values, pair style {} needs {}",
+                                     atom->tag[nlocal], size, force->pair_style, expected);
+    npartner[nlocal] = 0;
+    bond_history[nlocal].clear();
+    partner_local_valid = false;
+    return;
+  }
   bond_history[nlocal].assign(hist ? npartner[nlocal] * history_per_bond : 0, 0.0);
   for (int n = 0; n < npartner[nlocal]; n++) {
     partner[nlocal][n] = (tagint) ubuf(extra[nlocal][m++]).i;

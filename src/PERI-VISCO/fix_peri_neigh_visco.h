@@ -14,6 +14,7 @@ FixStyle(PERI_NEIGH/VISCO,FixPeriNeighVisco);
 #include "fix_peri_neigh.h"
 #include "peri_bond_family_owner.h"
 
+#include <string>
 #include <vector>
 
 namespace LAMMPS_NS {
@@ -136,6 +137,8 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   // the particles' dilatation shapes while the factors are built, ghosts' by forward comm
   double **dilatation_shape;
   int dilatation_shape_rows;
+  // the first per-atom restart record of another layout met on this process ("": none)
+  std::string restart_mismatch;
   void update_maxexchange();
 };
 
