@@ -95,6 +95,22 @@ def study_bending(log, _):
          os.path.join(RESULTS, "lg-beam-bending")], os.path.join(EX, "lg-beam-bending"), log)
 
 
+def study_surface(log, _):
+    """issue 23's checks with pair_style ... surface pals-theta beside none: the thin plates'
+    energies, the laminated beam in bending, the creep strip"""
+    out = os.path.join(RESULTS, "surface-correction")
+    plates = os.path.join(EX, "plate-energy")
+    for name, surface in (("plates-none", []), ("plates-pals-theta", ["--surface",
+                                                                        "surface pals-theta"])):
+        run([PY, "plate_energy.py", "--layers", "2", "3", "4", "6", *surface, "--out",
+             os.path.join(out, name)], plates, log)
+    run([PY, "bending.py", "--dx", "2e-3", "1.5e-3", "--surface", "pals-theta", "--out",
+         os.path.join(out, "bending")], os.path.join(EX, "lg-beam-bending"), log)
+    creep = os.path.join(EX, "creep-plate")
+    run([PY, "creep.py", "--surface", "pals-theta", "--runs", os.path.join(creep, "runs-pals-theta"),
+         "--out", os.path.join(out, "creep")], creep, log)
+
+
 def study_plate(log, _):
     plate = os.path.join(EX, "lg-plate")
     folder = os.path.join(plate, "runs", "dx1mm")
@@ -133,6 +149,7 @@ STUDIES = {
     "sweeps-dx1mm": (study_sweeps(1.0e-3, "dx1mm", "lg-beam-sweeps"), 40),
     "beam": (study_beam, 25),
     "bending": (study_bending, 33),
+    "surface": (study_surface, 60),
     "creep": (study_creep, 20),
     "spread-plate": (study_spread("plate"), 20),
     "sweeps-dx1.5mm": (study_sweeps(1.5e-3, "dx1.5mm", "lg-beam-sweeps-dx1.5mm"), 7),
@@ -425,6 +442,75 @@ def sweeps_section():
     return "\n".join(out)
 
 
+def surface_section():
+    """issue 23's checks with the surface correction beside those without"""
+    case = "surface-correction"
+    out = ["## Surface correction: pair_style ... surface pals-theta (issue 23)\n"]
+    out.append("The position-aware dilatation of Mitchell, Silling & Littlewood (J. Mech. Mater. "
+               "Struct. 10 (2015) 539-557) with LPS's own deviatoric sum around it "
+               "(doc/pair_peri_lps_tc.rst, \"Surface correction\"), against no correction, on "
+               "issue 23's checks. The thin glass plates of examples/plate-energy (30 x 30 mm, dx "
+               "1 mm, horizon 3.015 dx; the energy of the particles more than two horizons from "
+               "the edges): in plane, under uniaxial stress, against the continuum; in bending, "
+               "under a cylindrical curvature, against the Kirchhoff plate (h = layers x dx).\n")
+    none = load(case, os.path.join("plates-none", "plate_energy.json"))
+    pals = load(case, os.path.join("plates-pals-theta", "plate_energy.json"))
+    if none and pals:
+        out.append("| layers | in plane: none | pals-theta | bending: none | pals-theta |")
+        out.append("|---|---|---|---|---|")
+        for a, b in zip(none["plates"], pals["plates"]):
+            out.append(f"| {a['layers']} | {a['stretch']:.3f} | {b['stretch']:.3f} | "
+                       f"{a['bend']:.3f} | {b['bend']:.3f} |")
+        out.append("")
+        out.append(made(case, os.path.join("plates-pals-theta", "plate_energy.json")))
+    else:
+        out.append("(not stored yet: `scripts/results.py --run --only surface`)\n")
+    beams = load("lg-beam-bending", "bending.json")
+    corrected = load(case, os.path.join("bending", "bending.json"))
+    if beams and corrected:
+        out.append("The laminated beam in three-point bending (the section above), the "
+                   "peridynamic mid-span deflection over the EET's:\n")
+        out.append("| dx | G (MPa) | none | pals-theta |")
+        out.append("|---|---|---|---|")
+        for r in corrected["laminated"]:
+            match = [b for b in beams["laminated"] if b["dx"] == r["dx"] and b["G"] == r["G"]]
+            before = f"{match[0]['deflection'] / match[0]['eet']:.3f}" if match else "-"
+            out.append(f"| {r['dx'] * 1e3:g} mm | {r['G'] / 1e6:.3g} | {before} | "
+                       f"{r['deflection'] / r['eet']:.3f} |")
+        for g in corrected["glass"]:
+            match = [b for b in beams["glass"] if b["dx"] == g["dx"]]
+            before = f"{match[0]['deflection'] / match[0]['timoshenko']:.3f}" if match else "-"
+            out.append(f"| {g['dx'] * 1e3:g} mm | all glass, over Timoshenko | {before} | "
+                       f"{g['deflection'] / g['timoshenko']:.3f} |")
+        out.append("")
+        out.append(made(case, os.path.join("bending", "bending.json")))
+    creep = load("creep-plate", "creep.json")
+    creep_corrected = load(case, os.path.join("creep", "creep.json"))
+    if creep and creep_corrected:
+        out.append("The creep strip of case 3.1 (the section above), rms error over the history "
+                   "against the analytic viscoelastic cantilever:\n")
+        out.append("| dx | none | pals-theta | run time, pals-theta |")
+        out.append("|---|---|---|---|")
+        for r in creep_corrected:
+            match = [c for c in creep if c["dx"] == r["dx"] and c["edges"] == r["edges"]]
+            before = f"{match[0]['rms_error']:.1%}" if match else "-"
+            out.append(f"| {r['dx'] * 1e3:g} mm | {before} | {r['rms_error']:.1%} | "
+                       f"{r['wall_s']} s |")
+        out.append("")
+        out.append(made(case, os.path.join("creep", "creep.json")))
+    out.append("What it says: the correction mends what LPS's cut families do to narrow bars "
+               "(free on four sides) and to stretching in plane, and makes thin plates (free on "
+               "two sides) softer in bending. The laminated beam comes within 5 % of the EET "
+               "from 0.01 to 30 MPa at dx 2 mm (-11 to -9 % without); at 100 MPa, where the "
+               "adhesion springs' compliance shows, it is 8 % too soft. The creep strip, a plate "
+               "of 7 particles across and 2-3 through its thickness bending about its width, "
+               "moves further from the analytic cantilever, as the plates' bending says. So the "
+               "correction is offered, not the default: the paper's plate cases (3.1, 3.2) "
+               "crack where their plies bend. Not run: the beam at dx 1.5 mm, the creep strip "
+               "at 1 mm, the paper's cases with the correction (issue 23's check 4).\n")
+    return "\n".join(out)
+
+
 def bending_section():
     sys.path.insert(0, os.path.join(EX, "lg-beam-bending"))
     import bending  # noqa: E402 (its beam theory, for the effective interlayer modulus)
@@ -433,7 +519,8 @@ def bending_section():
     out.append("Issue 23's check 3: the section of case 3.3 (glass 10 / PVB 4 / glass 10 mm, 10 "
                "mm wide) simply supported over 190 mm, 100 N at mid-span, elastic PVB of shear "
                "modulus G (bulk modulus the paper's PVB's, 263 MPa), the scenes' adhesion "
-               "springs, damped to rest; no surface correction (the package has none). Against "
+               "springs, damped to rest; no surface correction (surface none; with pals-theta in "
+               "the next section). Against "
                "the enhanced effective thickness (EET) of Galuppi & Royer-Carfagni, Eng. Struct. "
                "38 (2012) 53-67, laminated-glass design's model; the exact solution of the beam "
                "model it approximates (sandwich: two Euler-Bernoulli plies coupled in shear) with "
@@ -786,7 +873,7 @@ def main():
             "Struct. 230 (2019) 111722. Run times are on this project's 2-core machine (one core "
             "per run unless stated).\n",
             creep_section(), beam_section(), convergence_section(), sweeps_section(),
-            bending_section(),
+            bending_section(), surface_section(),
             plate_section(), spread_section(), changes_section()]
     with open(os.path.join(TOP, "doc", "results.md"), "w") as f:
         f.write("\n".join(text))

@@ -49,11 +49,9 @@ template <class Keep> std::vector<Bond> family(Keep keep)
   return bonds;
 }
 
-// theta = (3 / m) sum q w r0 e of a linear field eps on those bonds (e = r0 n.eps.n), with the
-// factors of the shape solved from them (q = 1: LPS)
-template <class Keep> double dilatation_of(Keep keep, const double eps[3][3], bool corrected)
+// the dilatation shape of those bonds (m their weighted volume); false where it has none
+bool shape_of(const std::vector<Bond> &bonds, double *shape)
 {
-  const auto bonds = family(keep);
   DilatationShapeSystem system;
   double m = 0.0;
   for (const auto &b : bonds) {
@@ -61,8 +59,18 @@ template <class Keep> double dilatation_of(Keep keep, const double eps[3][3], bo
     system.add_bond(b.weight, b.r0, n);
     m += b.weight * b.r0 * b.r0;
   }
+  return system.solve(m, shape);
+}
+
+// theta = (3 / m) sum q w r0 e of a linear field eps on those bonds (e = r0 n.eps.n), with the
+// factors of the shape solved from them (q = 1: LPS)
+template <class Keep> double dilatation_of(Keep keep, const double eps[3][3], bool corrected)
+{
+  const auto bonds = family(keep);
+  double m = 0.0;
+  for (const auto &b : bonds) m += b.weight * b.r0 * b.r0;
   double shape[6];
-  EXPECT_TRUE(system.solve(m, shape));
+  EXPECT_TRUE(shape_of(bonds, shape));
   double theta = 0.0;
   for (const auto &b : bonds) {
     double strain = 0.0;
@@ -115,15 +123,8 @@ std::string glass_and_pvb(const std::string &style, const std::string &settings,
 TEST(DilatationShape, WholeFamilyKeepsLPS)
 {
   const auto bonds = family([](int, int, int) { return true; });
-  DilatationShapeSystem system;
-  double m = 0.0;
-  for (const auto &b : bonds) {
-    const double n[3] = {b.d[0] / b.r0, b.d[1] / b.r0, b.d[2] / b.r0};
-    system.add_bond(b.weight, b.r0, n);
-    m += b.weight * b.r0 * b.r0;
-  }
   double shape[6];
-  ASSERT_TRUE(system.solve(m, shape));
+  ASSERT_TRUE(shape_of(bonds, shape));
   for (const auto &b : bonds)
     EXPECT_NEAR(dilatation_factor(shape, b.d[0], b.d[1], b.d[2]), 1.0, 1.0e-12);
 }
@@ -155,16 +156,8 @@ TEST(DilatationShape, LinearFieldsAreExactOnCutFamilies)
 // a family in one plane has no bond out of it: no shape, LPS's kept
 TEST(DilatationShape, FlatFamilyFallsBackToLPS)
 {
-  const auto bonds = family([](int, int, int c) { return c == 0; });
-  DilatationShapeSystem system;
-  double m = 0.0;
-  for (const auto &b : bonds) {
-    const double n[3] = {b.d[0] / b.r0, b.d[1] / b.r0, b.d[2] / b.r0};
-    system.add_bond(b.weight, b.r0, n);
-    m += b.weight * b.r0 * b.r0;
-  }
   double shape[6];
-  EXPECT_FALSE(system.solve(m, shape));
+  EXPECT_FALSE(shape_of(family([](int, int, int c) { return c == 0; }), shape));
   EXPECT_DOUBLE_EQ(dilatation_factor(shape, 1.0, 2.0, 0.0), 1.0);
 }
 
@@ -187,7 +180,6 @@ static double worst_gradient_error(const std::string &pair_lines, bool moving = 
   // particles at a corner, an edge, a face, inside (ids of the 6 x 5 x 3 block)
   for (int id : {1, 3, 14, 45, 52, 90}) {
     for (int k = 0; k < 3; k++) {
-      const std::string axis = k == 0 ? "x" : k == 1 ? "y" : "z";
       auto energy_at = [&](double shift) {
         lmp.command(fmt::format("group one id {}", id));
         lmp.command(fmt::format("displace_atoms one move {} {} {} units box", k == 0 ? shift : 0.0,
@@ -202,7 +194,6 @@ static double worst_gradient_error(const std::string &pair_lines, bool moving = 
       const double gradient = (energy_at(h) - energy_at(-h)) / (2.0 * h);
       const double force = f[3 * (id - 1) + k];
       worst = std::fmax(worst, std::fabs(force + gradient) / scale);
-      (void) axis;
     }
   }
   return worst;

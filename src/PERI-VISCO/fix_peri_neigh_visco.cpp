@@ -486,8 +486,8 @@ void FixPeriNeighVisco::copy_arrays(int i, int j, int /*delflag*/)
   for (int m = 0; m < npartner[i]; m++) {
     partner[j][m] = partner[i][m];
     r0[j][m] = r0[i][m];
-    for (int k = 0; k < factors_per_bond; k++)
-      dilatation_factor[j][factors_per_bond * m + k] = dilatation_factor[i][factors_per_bond * m + k];
+    for (int k = factors_per_bond * m; k < factors_per_bond * (m + 1); k++)
+      dilatation_factor[j][k] = dilatation_factor[i][k];
   }
   bond_history[j] = bond_history[i];
   for (int k = 0; k < BREAK_RECORD_SIZE; k++) breaks[j][k] = breaks[i][k];
@@ -631,8 +631,8 @@ void FixPeriNeighVisco::unpack_restart(int nlocal, int nth)
   const bool hist = extra[nlocal][m++] > 0.5;
   // a record written with or without the surface correction's factors has another size: the
   // global record (restart()) cannot tell, so each atom's does
-  const int expected = 5 + npartner[nlocal] * (2 + (hist ? history_per_bond : 0) + factors_per_bond) +
-      history_per_atom + BREAK_RECORD_SIZE;
+  const int per_bond = 2 + (hist ? history_per_bond : 0) + factors_per_bond;
+  const int expected = 5 + npartner[nlocal] * per_bond + history_per_atom + BREAK_RECORD_SIZE;
   if (size != expected) {
     // reported by every process at the run's init (restart_mismatch), not here, where only
     // the processes with such atoms know of it; the atom keeps no bonds meanwhile
@@ -715,8 +715,9 @@ void FixPeriNeighVisco::build_dilatation_factors(const std::vector<std::vector<i
     int n = 0;
     for (int j : family_j[i]) {
       const double dx = x[j][0] - x[i][0], dy = x[j][1] - x[i][1], dz = x[j][2] - x[i][2];
-      dilatation_factor[i][2 * n] = PeriVisco::dilatation_factor(dilatation_shape[i], dx, dy, dz);
-      dilatation_factor[i][2 * n + 1] = PeriVisco::dilatation_factor(dilatation_shape[j], dx, dy, dz);
+      double *factors = dilatation_factor[i] + 2 * n;
+      factors[0] = PeriVisco::dilatation_factor(dilatation_shape[i], dx, dy, dz);
+      factors[1] = PeriVisco::dilatation_factor(dilatation_shape[j], dx, dy, dz);
       n++;
     }
   }

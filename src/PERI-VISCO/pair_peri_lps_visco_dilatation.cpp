@@ -457,21 +457,7 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       if (start[i] == start[i + 1]) continue;
       const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
       double sum = 0.0;
-      if (!corrected) {
-        for (int b = start[i]; b < start[i + 1]; b++) {
-          const int j = partner_index[b];
-          const double delx = xi - x[j][0];
-          const double dely = yi - x[j][1];
-          const double delz = zi - x[j][2];
-          const double r = sqrt(delx * delx + dely * dely + delz * delz);
-          length[b] = r;
-          inverse_length[b] = inverse_or_zero(r);
-          sum += weight[b] * length0[b] * bond_extension(r, length0[b]);
-        }
-        theta[i] += sum;
-        continue;
-      }
-      const double *history_i = (split_history && fix_family->has_bond_history(i))
+      const double *history_i = (corrected && split_history && fix_family->has_bond_history(i))
           ? fix_family->bond_history[i].data() : nullptr;
       double r0_e = 0.0, r0_r0 = 0.0, r0_eb = 0.0;
       for (int b = start[i]; b < start[i + 1]; b++) {
@@ -483,6 +469,10 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
         length[b] = r;
         inverse_length[b] = inverse_or_zero(r);
         const double e = bond_extension(r, length0[b]);
+        if (!corrected) {
+          sum += weight[b] * length0[b] * e;
+          continue;
+        }
         const double w_r0 = weight[b] * length0[b];
         sum += factor[b] * (w_r0 * e);
         r0_e += w_r0 * e;
@@ -493,6 +483,7 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
         }
       }
       theta[i] += sum;
+      if (!corrected) continue;
       double *sums = surface_sums.data() + 3 * i;
       sums[0] = r0_e;
       sums[1] = r0_r0;

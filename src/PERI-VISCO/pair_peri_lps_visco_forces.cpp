@@ -710,8 +710,8 @@ template <int VISCO, int EFLAG, int SURFACE> void PairPeriLPSVisco::compute_dire
         t = bond_force_state(bond0, e, bi, bj);
       }
       if (SURFACE)
-        t += bond0 *
-            ((factor[b] - 1.0) * surface_pressure[i] + (factor_partner[b] - 1.0) * surface_pressure[j]);
+        t += bond0 * ((factor[b] - 1.0) * surface_pressure[i] +
+                      (factor_partner[b] - 1.0) * surface_pressure[j]);
 
       double fbond = -t * w * inverse_length[b];
       if (r < contact_max && r < 0.9 * bond0) {
