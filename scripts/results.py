@@ -472,16 +472,16 @@ def surface_section():
                    "peridynamic mid-span deflection over the EET's:\n")
         out.append("| dx | G (MPa) | none | pals-theta |")
         out.append("|---|---|---|---|")
+        def row(kind, r, keys, reference, label):
+            """one row: the run without the correction (same keys) beside the one with it"""
+            match = [b for b in beams[kind] if all(b[k] == r[k] for k in keys)]
+            before = f"{match[0]['deflection'] / match[0][reference]:.3f}" if match else "-"
+            out.append(f"| {r['dx'] * 1e3:g} mm | {label} | {before} | "
+                       f"{r['deflection'] / r[reference]:.3f} |")
         for r in corrected["laminated"]:
-            match = [b for b in beams["laminated"] if b["dx"] == r["dx"] and b["G"] == r["G"]]
-            before = f"{match[0]['deflection'] / match[0]['eet']:.3f}" if match else "-"
-            out.append(f"| {r['dx'] * 1e3:g} mm | {r['G'] / 1e6:.3g} | {before} | "
-                       f"{r['deflection'] / r['eet']:.3f} |")
+            row("laminated", r, ("dx", "G"), "eet", f"{r['G'] / 1e6:.3g}")
         for g in corrected["glass"]:
-            match = [b for b in beams["glass"] if b["dx"] == g["dx"]]
-            before = f"{match[0]['deflection'] / match[0]['timoshenko']:.3f}" if match else "-"
-            out.append(f"| {g['dx'] * 1e3:g} mm | all glass, over Timoshenko | {before} | "
-                       f"{g['deflection'] / g['timoshenko']:.3f} |")
+            row("glass", g, ("dx",), "timoshenko", "all glass, over Timoshenko")
         out.append("")
         out.append(made(case, os.path.join("bending", "bending.json")))
     creep = load("creep-plate", "creep.json")

@@ -202,6 +202,28 @@ inline double relative_net_force(Instance &lmp)
 
 int world_rank();
 
+// kinetic + strain + dissipated energy (the fourth value of a compute pair named p, c_p[4]) of
+// a run continued 'rounds' times by 'steps': it stays within 'tolerance' of its value at the
+// start, and the dissipated energy never decreases. Returns the start's energy and the energy
+// dissipated in the end.
+struct EnergyBalance {
+  double initial, dissipated;
+};
+inline EnergyBalance expect_energy_balance(Instance &lmp, int rounds, int steps, double tolerance)
+{
+  const double e0 = lmp.equal("ke") + lmp.equal("pe");
+  double last = 0.0;
+  for (int k = 0; k < rounds; k++) {
+    lmp.command("run " + std::to_string(steps));
+    const double d = lmp.equal("c_p[4]");
+    EXPECT_GE(d, last);
+    last = d;
+    EXPECT_NEAR(lmp.equal("ke") + lmp.equal("pe") + d, e0, tolerance * e0)
+        << "after " << steps * (k + 1);
+  }
+  return {e0, last};
+}
+
 // runs 'check' with a LAMMPS instance of its own on rank 0 alone (the serial reference of a
 // parallel run); the other ranks wait
 template <class Check> inline void on_serial_instance(Check check)

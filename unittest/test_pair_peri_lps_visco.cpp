@@ -307,16 +307,8 @@ TEST(PairPeriLPSVisco, EnergyBalances)
   lmp.commands(pulled_bar(visco_coeff("lambda 0.5 tau 2.0e-6"), 5.0, 1.0e-8) +
                "thermo_style custom step ke pe c_p[4]\n"
                "run 0\n");
-  const double e0 = lmp.equal("ke") + lmp.equal("pe");
-  double last = 0.0;
-  for (int k = 0; k < 20; k++) {
-    lmp.command("run 50");
-    const double d = lmp.equal("c_p[4]");
-    EXPECT_GE(d, last);
-    last = d;
-    EXPECT_NEAR(lmp.equal("ke") + lmp.equal("pe") + d, e0, 2.0e-3 * e0) << "after " << 50 * (k + 1);
-  }
-  EXPECT_GT(last, 0.05 * e0);
+  const EnergyBalance balance = expect_energy_balance(lmp, 20, 50, 2.0e-3);
+  EXPECT_GT(balance.dissipated, 0.05 * balance.initial);
 }
 
 // family of the instance's pair style

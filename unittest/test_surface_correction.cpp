@@ -105,6 +105,17 @@ std::string displaced_block(const std::string &pair_lines, bool moving = false)
   return deck + "run 0\n";
 }
 
+// the two ends (2 lattice spacings each) of a 16 lc long block set moving apart at 'speed'
+std::string ends_pulled_apart(double speed)
+{
+  return "region left block INF 2 INF INF INF INF\n"
+         "region right block 14 INF INF INF INF INF\n"
+         "group left region left\n"
+         "group right region right\n" +
+      fmt::format("velocity left set -{} 0 0 units box\n", speed) +
+      fmt::format("velocity right set {} 0 0 units box\n", speed);
+}
+
 std::string glass_and_pvb(const std::string &style, const std::string &settings,
                           const std::string &prony = "")
 {
@@ -239,24 +250,11 @@ TEST(SurfaceCorrection, ViscoelasticEnergyBalances)
                "fix 1 all nve\n"
                "compute p all pair peri/lps-visco\n"
                "thermo_style custom step ke pe c_p[4]\n"
-               "run 2\n"
-               "region left block INF 2 INF INF INF INF\n"
-               "region right block 14 INF INF INF INF INF\n"
-               "group left region left\n"
-               "group right region right\n"
-               "velocity left set -5 0 0 units box\n"
-               "velocity right set 5 0 0 units box\n"
+               "run 2\n" +
+               ends_pulled_apart(5.0) +
                "run 0\n");
-  const double e0 = lmp.equal("ke") + lmp.equal("pe");
-  double last = 0.0;
-  for (int k = 0; k < 10; k++) {
-    lmp.command("run 50");
-    const double d = lmp.equal("c_p[4]");
-    EXPECT_GE(d, last);
-    last = d;
-    EXPECT_NEAR(lmp.equal("ke") + lmp.equal("pe") + d, e0, 2.0e-3 * e0) << "after " << 50 * (k + 1);
-  }
-  EXPECT_GT(last, 0.02 * e0);
+  const EnergyBalance balance = expect_energy_balance(lmp, 10, 50, 2.0e-3);
+  EXPECT_GT(balance.dissipated, 0.02 * balance.initial);
 }
 
 // write_restart / read_restart and continue while the glass breaks: the factors travel with
@@ -273,13 +271,8 @@ TEST(SurfaceCorrection, RestartContinuesAndRankCountIndependent)
       "fix 1 all nve\n"
       "compute d all damage/atom\n"
       "thermo 0\n"
-      "run 2\n"
-      "region left block INF 2 INF INF INF INF\n"
-      "region right block 14 INF INF INF INF INF\n"
-      "group left region left\n"
-      "group right region right\n"
-      "velocity left set -30 0 0 units box\n"
-      "velocity right set 30 0 0 units box\n"
+      "run 2\n" +
+      ends_pulled_apart(30.0) +
       "run 150\n";
   char file[64];
   snprintf(file, sizeof(file), "peri_surface_restart_%d.bin", world_size());
@@ -342,5 +335,18 @@ TEST(SurfaceCorrection, BadInputIsNamed)
                     K_PVB, G_PVB, HORIZON) +
         "run 0\n");
     EXPECT_NE(message.find("one deviatoric Prony term"), std::string::npos) << message;
+  }
+  {
+    // pair_style naming the same style keeps the pair style and its family: not switchable
+    Instance lmp;
+    const std::string message = lmp.error_of(
+        block_deck(4, 4, 4, LC) + "pair_style peri/lps-tc\n" +
+        fmt::format("pair_coeff * * bulk {} shear {} horizon {}\n", K_GLASS, G_GLASS, HORIZON) +
+        "run 0\n"
+        "pair_style peri/lps-tc surface pals-theta\n" +
+        fmt::format("pair_coeff * * bulk {} shear {} horizon {}\n", K_GLASS, G_GLASS, HORIZON) +
+        "run 0\n");
+    EXPECT_NE(message.find("cannot change once the bond family is built"), std::string::npos)
+        << message;
   }
 }

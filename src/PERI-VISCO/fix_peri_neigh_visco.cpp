@@ -38,7 +38,7 @@ FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
     dilatation_factor(nullptr), breaks(nullptr), history_step(-1),
     partner_local(nullptr), partner_local_valid(false), partner_local_generation(0),
     neighbor_refreshes(0), atom_index_generation(0), local_count(-1), owner(nullptr),
-    unstable_step_distance(0.0), dilatation_shape(nullptr), dilatation_shape_rows(0)
+    unstable_step_distance(0.0), dilatation_shape(nullptr), restart_mismatch(MAXTAGINT)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix PERI_NEIGH/VISCO command: it takes no arguments");
   owner = dynamic_cast<BondFamilyOwner *>(force->pair);
@@ -105,21 +105,13 @@ void FixPeriNeighVisco::store_pair_history()
 void FixPeriNeighVisco::init()
 {
   // a restart file's per-atom records of another layout (unpack_restart)
-  int mine = restart_mismatch.empty() ? 0 : 1, any = 0;
-  MPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, world);
-  if (any) {
-    const int rank = mine ? comm->me : comm->nprocs;
-    int lowest = 0;
-    MPI_Allreduce(&rank, &lowest, 1, MPI_INT, MPI_MIN, world);
-    int length = lowest == comm->me ? (int) restart_mismatch.size() : 0;
-    MPI_Bcast(&length, 1, MPI_INT, lowest, world);
-    std::string text(length, ' ');
-    if (lowest == comm->me) text = restart_mismatch;
-    MPI_Bcast(&text[0], length, MPI_CHAR, lowest, world);
-    error->all(FLERR, "Restart file's bond family does not fit pair style {} ({}): restart with "
-               "the surface correction (pair_style ... surface) the file was written with",
-               force->pair_style, text);
-  }
+  tagint first_bad = MAXTAGINT;
+  MPI_Allreduce(&restart_mismatch, &first_bad, 1, MPI_LMP_TAGINT, MPI_MIN, world);
+  if (first_bad != MAXTAGINT)
+    error->all(FLERR, "Restart file's bond family does not fit pair style {}: the record of atom "
+               "{} (and perhaps others) has another size; restart with the surface correction "
+               "(pair_style ... surface) the file was written with", force->pair_style,
+               first_bad);
   // the base requests the occasional full list (portable across LAMMPS versions)
   FixPeriNeigh::init();
 }
@@ -419,6 +411,8 @@ void FixPeriNeighVisco::check_history_layout()
     error->all(FLERR, "Fix PERI_NEIGH/VISCO needs pair style peri/lps-visco or peri/lps-tc");
   int per_bond, per_atom, split_offset;
   owner->history_layout(per_bond, per_atom, split_offset);
+  // a pair_style command naming the same style keeps the pair style (and this family) and
+  // gives it its new settings
   const int factors = owner->surface_correction() != SURFACE_NONE ? 2 : 0;
   if (factors != factors_per_bond) {
     if (!first)
@@ -636,9 +630,7 @@ void FixPeriNeighVisco::unpack_restart(int nlocal, int nth)
   if (size != expected) {
     // reported by every process at the run's init (restart_mismatch), not here, where only
     // the processes with such atoms know of it; the atom keeps no bonds meanwhile
-    if (restart_mismatch.empty())
-      restart_mismatch = fmt::format("atom {} holds {} values, pair style {} needs {}",
-                                     atom->tag[nlocal], size, force->pair_style, expected);
+    restart_mismatch = MIN(restart_mismatch, atom->tag[nlocal]);
     npartner[nlocal] = 0;
     bond_history[nlocal].clear();
     partner_local_valid = false;
@@ -692,8 +684,7 @@ void FixPeriNeighVisco::build_dilatation_factors(const std::vector<std::vector<i
   const int nlocal = atom->nlocal;
   const double half_lc = owner->lattice_half_spacing();
   memory->destroy(dilatation_shape);
-  dilatation_shape_rows = atom->nmax;
-  memory->create(dilatation_shape, dilatation_shape_rows, 6, "peri_neigh:dilatation_shape");
+  memory->create(dilatation_shape, atom->nmax, 6, "peri_neigh:dilatation_shape");
   bigint flat = 0;
   for (int i = 0; i < nlocal; i++) {
     DilatationShapeSystem system;
@@ -722,7 +713,6 @@ void FixPeriNeighVisco::build_dilatation_factors(const std::vector<std::vector<i
     }
   }
   memory->destroy(dilatation_shape);
-  dilatation_shape_rows = 0;
   bigint flat_all = 0;
   MPI_Allreduce(&flat, &flat_all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
   if (flat_all > 0 && comm->me == 0)

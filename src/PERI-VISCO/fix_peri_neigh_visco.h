@@ -136,9 +136,9 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   void build_dilatation_factors(const std::vector<std::vector<int>> &family_j);
   // the particles' dilatation shapes while the factors are built, ghosts' by forward comm
   double **dilatation_shape;
-  int dilatation_shape_rows;
-  // the first per-atom restart record of another layout met on this process ("": none)
-  std::string restart_mismatch;
+  // the smallest atom id of this process's per-atom restart records of another layout
+  // (MAXTAGINT: none), reported at init
+  tagint restart_mismatch;
   void update_maxexchange();
 };
 

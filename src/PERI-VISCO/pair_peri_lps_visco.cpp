@@ -715,7 +715,7 @@ double PairPeriLPSVisco::memory_usage()
   // theta, particle_coef, bond_end_coef, dashpot_coef, dashpot_sum, deviatoric_energy_sum
   double bytes = (2.0 + PARTICLE_COEFFICIENTS + BOND_END_COEFFICIENTS + DASHPOT_COEFFICIENTS +
                   DASHPOT_SUMS + DEVIATORIC_ENERGY_SUMS) * nmax * sizeof(double);
-  bytes += surface_sums.capacity() * sizeof(double);
+  bytes += (surface_sums.capacity() + surface_weight_r0_sq.capacity()) * sizeof(double);
   for (const auto &v : thread_force) bytes += v.capacity() * sizeof(double);
   for (const auto &v : thread_theta) bytes += v.capacity() * sizeof(double);
   for (const auto &v : thread_dashpot_sum) bytes += v.capacity() * sizeof(double);

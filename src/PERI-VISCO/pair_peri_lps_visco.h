@@ -224,9 +224,10 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   std::vector<char> bonds_near_limit;
   // with a surface correction, per particle, local and ghost (forward communicated with the
   // coefficients below): P_i of the force state (PeriVisco::surface_pressure_term), and per
-  // local particle its sums over its bonds, sum w r0 e, sum w r0^2, sum w r0 eb
+  // local particle its sums over its bonds of the step, sum w r0 e and sum w r0 eb, and
+  // sum w r0^2 over its intact bonds (made with the list from both ends, lowered by break_bond)
   double *surface_pressure;
-  std::vector<double> surface_sums;
+  std::vector<double> surface_sums, surface_weight_r0_sq;
   // per particle, local and ghost (forward communicated): PeriVisco::ParticleCoefficient,
   // theta / 3, 1 / m (0: no bonds), 3 p / m (the bulk term) and thb (the split history's, 0
   // without it); PeriVisco::BondEndCoefficient, A = 3 p / m - b theta / 3 + g thb,

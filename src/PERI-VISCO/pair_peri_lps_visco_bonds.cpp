@@ -122,6 +122,13 @@ void PairPeriLPSVisco::refresh_bond_cache()
     }
   }
   for (int k = 0; k < 2; k++) lists[k]->start[nlocal] = (int) next[k];
+  // the correction's sum of w r0^2 over each particle's intact bonds: it moves only when one
+  // breaks (break_bond), not each step
+  surface_weight_r0_sq.assign(factors ? nlocal : 0, 0.0);
+  for (int i = 0; factors && i < nlocal; i++)
+    for (int b = directed_bonds.start[i]; b < directed_bonds.start[i + 1]; b++)
+      surface_weight_r0_sq[i] +=
+          directed_bonds.weight[b] * directed_bonds.length0[b] * directed_bonds.length0[b];
   load_bond_history();
 }
 
@@ -151,6 +158,9 @@ void PairPeriLPSVisco::hand_broken_bonds_to_contact()
 void PairPeriLPSVisco::break_bond(int i, int b, int kind, double partner_volume)
 {
   fix_family->break_bond(i, directed_bonds.slot[b], kind, partner_volume);
+  if (!surface_weight_r0_sq.empty())
+    surface_weight_r0_sq[i] -=
+        directed_bonds.weight[b] * directed_bonds.length0[b] * directed_bonds.length0[b];
   directed_bonds.slot[b] = -1 - directed_bonds.slot[b];
   directed_bonds.weight[b] = 0.0;
   bonds_broken_in_lists++;

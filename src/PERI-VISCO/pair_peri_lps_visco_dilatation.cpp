@@ -439,10 +439,11 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
 
   // bonds listed from both ends; with the surface correction (peri_surface_correction.h)
   // theta's terms take their bond's factor q_ij, and each particle sums what its cross sum
-  // needs: sum w r0 e, sum w r0^2 and, where its bonds have the split history, sum w r0 eb with
-  // eb advanced as the force pass will advance it (the same operation on the same values)
+  // needs: sum w r0 e and, where its bonds have the split history, sum w r0 eb with eb advanced
+  // as the force pass will advance it (the same operation on the same values); its sum w r0^2
+  // is kept with the list (surface_weight_r0_sq)
   const bool corrected = surface != SURFACE_NONE;
-  if (corrected) surface_sums.assign(3 * (size_t) nlocal, 0.0);
+  if (corrected) surface_sums.assign(2 * (size_t) nlocal, 0.0);
   {
     const int *start = directed_bonds.start.data();
     const int *partner_index = directed_bonds.partner.data();
@@ -459,7 +460,7 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       double sum = 0.0;
       const double *history_i = (corrected && split_history && fix_family->has_bond_history(i))
           ? fix_family->bond_history[i].data() : nullptr;
-      double r0_e = 0.0, r0_r0 = 0.0, r0_eb = 0.0;
+      double r0_e = 0.0, r0_eb = 0.0;
       for (int b = start[i]; b < start[i + 1]; b++) {
         const int j = partner_index[b];
         const double delx = xi - x[j][0];
@@ -476,7 +477,6 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
         const double w_r0 = weight[b] * length0[b];
         sum += factor[b] * (w_r0 * e);
         r0_e += w_r0 * e;
-        r0_r0 += w_r0 * length0[b];
         if (history_i && slot[b] >= 0) {
           const double *h = history_i + slot[b] * per_bond;
           r0_eb += w_r0 * (advance ? split_step.advance(h[0], e, h[1]) : h[1]);
@@ -484,10 +484,9 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       }
       theta[i] += sum;
       if (!corrected) continue;
-      double *sums = surface_sums.data() + 3 * i;
+      double *sums = surface_sums.data() + 2 * i;
       sums[0] = r0_e;
-      sums[1] = r0_r0;
-      sums[2] = r0_eb;
+      sums[1] = r0_eb;
     }
   }
 
@@ -570,9 +569,10 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
     // P_i of the corrected force state, where it has a dilatation (not the PMB law's)
     double pressure_term = c[BULK_TERM];
     if (corrected && !pmb) {
-      const double *sums = surface_sums.data() + 3 * i;
+      const double *sums = surface_sums.data() + 2 * i;
       pressure_term = surface_pressure_term(c[BULK_TERM], ce[SHEAR_TERM], back_fraction[itype],
-                                            inv_m, theta3, back, sums[0], sums[1], sums[2]);
+                                            inv_m, theta3, back, sums[0],
+                                            surface_weight_r0_sq[i], sums[1]);
     }
     surface_pressure[i] = pressure_term;
     ce[SUM_TERM] = pressure_term - ce[SHEAR_TERM] * theta3 + ce[BACK_TERM] * back;

@@ -655,6 +655,8 @@ template <int VISCO, int EFLAG, int SURFACE> void PairPeriLPSVisco::compute_dire
 
   for (int i = 0; i < nlocal; i++) {
     const double *ci = coef[i], *bi = end_coef[i];
+    // P_i of the surface correction's force state (read once: f may alias it to the compiler)
+    const double pressure_i = SURFACE ? surface_pressure[i] : 0.0;
     if (ci[INV_M] == 0.0) continue;
     // the volumetric energy below is per particle, also of particles with pair bonds only
     if (!EFLAG && start[i] == start[i + 1]) continue;
@@ -710,7 +712,7 @@ template <int VISCO, int EFLAG, int SURFACE> void PairPeriLPSVisco::compute_dire
         t = bond_force_state(bond0, e, bi, bj);
       }
       if (SURFACE)
-        t += bond0 * ((factor[b] - 1.0) * surface_pressure[i] +
+        t += bond0 * ((factor[b] - 1.0) * pressure_i +
                       (factor_partner[b] - 1.0) * surface_pressure[j]);
 
       double fbond = -t * w * inverse_length[b];
