@@ -218,6 +218,10 @@ TEST(SurfaceCorrection, ForcesAreMinusTheEnergyGradient)
                                                "lambda 0.6 tau 1.0e-7"),
                                  true),
             1.0e-6);
+  EXPECT_LT(worst_gradient_error(glass_and_pvb("peri/lps-visco", "kernel generic surface pals-theta",
+                                               "lambda 0.6 tau 1.0e-7"),
+                                 true),
+            1.0e-6);
   // the same measure of LPS itself, whose forces are its energy's gradient too
   EXPECT_LT(worst_gradient_error(glass_and_pvb("peri/lps-tc", "")), 1.0e-6);
 }
@@ -257,23 +261,33 @@ TEST(SurfaceCorrection, ViscoelasticEnergyBalances)
   EXPECT_GT(balance.dissipated, 0.02 * balance.initial);
 }
 
-// write_restart / read_restart and continue while the glass breaks: the factors travel with
-// the atoms and the file; the same as the uninterrupted run (bit for bit on one rank, every
-// bond from both ends in the family's order on any number)
-TEST(SurfaceCorrection, RestartContinuesAndRankCountIndependent)
+// a bar of glass and viscoelastic PVB (one Prony term), its ends pulled until the glass breaks,
+// with the surface correction and the pair_style's further settings
+std::string breaking_bar(const std::string &settings, const std::string &style = "peri/lps-visco")
 {
-  const std::string deck = block_deck(16, 4, 4, LC, 2) +
+  return block_deck(16, 4, 4, LC, 2) +
       "region upper block INF INF INF INF 2 INF\n"
       "set region upper type 2\n" +
-      glass_and_pvb("peri/lps-visco", "surface pals-theta", "lambda 0.5 tau 2.0e-6") +
+      glass_and_pvb(style, "surface pals-theta " + settings, "lambda 0.5 tau 2.0e-6") +
       "pair_coeff 1 1 bulk 4.0e10 shear 3.0e10 horizon 0.003015 s0t 2.0e-3\n"
       "timestep 2.0e-8\n"
       "fix 1 all nve\n"
-      "compute d all damage/atom\n"
+      "compute d all damage/atom\n";
+}
+
+// write_restart / read_restart and continue while the glass breaks: the factors travel with
+// the atoms and the file; the same as the uninterrupted run, and as the run on one rank. Bit
+// for bit ('exact') on one rank, and with every bond from both ends in the family's order
+// (kernel generic) on any number; the pair kernel's sums to a partner follow the decomposition
+static void expect_restart_continues(const std::string &kernel, bool exact)
+{
+  SCOPED_TRACE(kernel.empty() ? "pair kernel" : kernel);
+  const std::string deck = breaking_bar(kernel) +
       "thermo 0\n"
       "run 2\n" +
       ends_pulled_apart(30.0) +
       "run 150\n";
+  const double tolerance = exact ? 0.0 : 1.0e-12 * LC;
   char file[64];
   snprintf(file, sizeof(file), "peri_surface_restart_%d.bin", world_size());
   std::vector<double> x_full, d_full;
@@ -294,7 +308,7 @@ TEST(SurfaceCorrection, RestartContinuesAndRankCountIndependent)
                    "fix 1 all nve\n"
                    "compute d all damage/atom\n"
                    "run 150\n");
-    EXPECT_EQ(max_abs_diff(again.gather_by_position("x", 3), x_full), 0.0);
+    EXPECT_LE(max_abs_diff(again.gather_by_position("x", 3), x_full), tolerance);
     EXPECT_EQ(max_abs_diff(again.gather_by_position("c_d", 1), d_full), 0.0);
   }
   // and a pair style without the correction cannot read the file's bond family
@@ -310,11 +324,67 @@ TEST(SurfaceCorrection, RestartContinuesAndRankCountIndependent)
   if (world_size() > 1) {
     on_serial_instance([&](Instance &serial) {
       serial.commands(deck + "run 150\n");
-      EXPECT_EQ(max_abs_diff(serial.gather_by_position("x", 3), x_full), 0.0);
+      EXPECT_LE(max_abs_diff(serial.gather_by_position("x", 3), x_full), tolerance);
       EXPECT_EQ(max_abs_diff(serial.gather_by_position("c_d", 1), d_full), 0.0);
     });
   }
   if (world_rank() == 0) remove(file);
+}
+
+TEST(SurfaceCorrection, RestartContinuesAndRankCountIndependent)
+{
+  expect_restart_continues("kernel generic", true);
+  expect_restart_continues("", world_size() == 1);
+}
+
+// The pair kernel (each bond once: the corrected theta's terms and the cross sum's sums to both
+// ends, the correction's part of the force state once for both) computes what kernel generic
+// computes (every bond from both ends), to round-off, while the glass breaks: the positions,
+// the broken bonds, the dashpots' work, the strain energy per particle and in all (its
+// deviatoric part from the dilatation pass's sums there), the pressure; with one volume (one
+// weight per pair bond) and with smaller PVB particles (both ends' weights), and on 3 threads
+// of the /omp style (the sums beyond a thread's share)
+TEST(SurfaceCorrection, PairKernelEqualsGenericKernel)
+{
+  auto run = [](const std::string &kernel, const std::string &volumes,
+                const std::string &style = "peri/lps-visco", const std::string &package = "") {
+    Instance lmp;
+    lmp.commands(package + breaking_bar(kernel, style) + volumes +
+        "compute p all pair " + style + "\n"
+        "compute pea all pe/atom\n"
+        "compute pesum all reduce sum c_pea\n"
+        "thermo_style custom step c_p[4] pe press c_pesum\n"
+        "thermo 50\n"
+        "run 2\n" +
+        ends_pulled_apart(30.0) + "run 200\n");
+    return std::make_tuple(lmp.gather_by_position("x", 3), lmp.gather_by_position("c_d", 1),
+                           lmp.equal("c_p[4]"), lmp.gather_by_position("c_pea", 1),
+                           lmp.equal("pe"), lmp.equal("press"));
+  };
+  for (const std::string &volumes :
+       {std::string(), fmt::format("set type 2 volume {:.17g}\n", 0.8 * LC * LC * LC)}) {
+    SCOPED_TRACE(volumes.empty() ? "one volume" : "smaller PVB particles");
+    const auto fast = run("", volumes);
+    const auto generic = run("kernel generic", volumes);
+    double damage = 0.0;
+    for (double d : std::get<1>(fast)) damage += d;
+    EXPECT_GT(damage, 1.0) << "the glass should have broken";
+    EXPECT_LT(max_abs_diff(std::get<0>(fast), std::get<0>(generic)), 1.0e-12 * LC);
+    EXPECT_EQ(max_abs_diff(std::get<1>(fast), std::get<1>(generic)), 0.0);
+    const double dissipated = std::get<2>(fast);
+    EXPECT_GT(dissipated, 0.0);
+    EXPECT_NEAR(dissipated, std::get<2>(generic), 1.0e-10 * dissipated);
+    const auto &energy = std::get<3>(fast);
+    EXPECT_GT(max_abs(energy), 0.0);
+    EXPECT_LT(max_abs_diff(energy, std::get<3>(generic)), 1.0e-9 * max_abs(energy));
+    EXPECT_NEAR(std::get<4>(fast), std::get<4>(generic), 1.0e-10 * std::fabs(std::get<4>(fast)));
+    EXPECT_NEAR(std::get<5>(fast), std::get<5>(generic), 1.0e-9 * std::fabs(std::get<5>(fast)));
+
+    const auto threaded = run("", volumes, "peri/lps-visco/omp", "package omp 3\n");
+    EXPECT_LT(max_abs_diff(std::get<0>(threaded), std::get<0>(fast)), 1.0e-12 * LC);
+    EXPECT_EQ(max_abs_diff(std::get<1>(threaded), std::get<1>(fast)), 0.0);
+    EXPECT_NEAR(std::get<2>(threaded), dissipated, 1.0e-10 * dissipated);
+  }
 }
 
 // the keyword's values, and the viscoelastic materials it takes, named in the errors

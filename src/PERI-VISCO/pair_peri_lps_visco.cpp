@@ -505,17 +505,18 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   if (update->setupflag) check_densities();
   const bool ev = eflag || vflag_either;
   // threads (the /omp styles) on steps without energy or virial, whose tallies are serial
-  const int threads = (threads_wanted > 1 && !ev && !bonds_from_both_ends()) ? threads_wanted : 1;
+  const int threads = (threads_wanted > 1 && !ev && !generic_kernel) ? threads_wanted : 1;
   partition_threads(threads);
   const bool visco = fix_family->history_per_bond > 0 || fix_family->history_per_atom > 0;
   // the global energy alone from the bond loop's force states (PeriVisco::
   // bond_energy_from_force), where every bond is in the pair list, no tally compute takes the
   // bonds' energies one by one, and the bonds have no history or the split one folded into
-  // their extensions (the general series advances its halves in the bond loop)
+  // their extensions (the general series advances its halves in the bond loop), and without
+  // the surface correction (its family terms are not LPS's)
   const bool history_folded =
       pair_history.empty() || (split_history && pair_history_split && fold_back_extension);
   energy_from_forces = eflag_global && !eflag_atom && threads == 1 && history_folded &&
-      directed_bonds.partner.empty() && num_tally_compute == 0;
+      directed_bonds.partner.empty() && num_tally_compute == 0 && surface == SURFACE_NONE;
   if (energy_from_forces && !weight_r0_sq_current) sum_weight_r0_sq();
   // else the pair list's deviatoric energy from per-particle sums (deviatoric_energy), but
   // for the general series, whose halves' history advances in the bond loop
@@ -719,6 +720,7 @@ double PairPeriLPSVisco::memory_usage()
   for (const auto &v : thread_force) bytes += v.capacity() * sizeof(double);
   for (const auto &v : thread_theta) bytes += v.capacity() * sizeof(double);
   for (const auto &v : thread_dashpot_sum) bytes += v.capacity() * sizeof(double);
+  for (const auto &v : thread_surface_sums) bytes += v.capacity() * sizeof(double);
   bytes += (pair_history.capacity() + dashpot_weight_r0_sq.capacity() + weight_r0_sq.capacity()) *
           sizeof(double) +
       (history_first.capacity() + history_partner_slot.capacity() + contact_start.capacity() +

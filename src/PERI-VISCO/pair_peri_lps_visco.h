@@ -137,8 +137,8 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
     // per local particle: 1 where one of its bonds here has a ghost partner (whose virial the
     // force pass corrects, PeriVisco::add_ghost_bond_virial)
     std::vector<char> ghost_partner;
-    // with a surface correction (the list from both ends): the bond's dilatation factors at
-    // its particle, q_ij, and at its partner, q_ji (FixPeriNeighVisco::dilatation_factor)
+    // with a surface correction: the bond's dilatation factors at its particle, q_ij, and at
+    // its partner, q_ji (FixPeriNeighVisco::dilatation_factor)
     std::vector<double> factor, factor_partner;
     // partner_weights: weight_partner kept; without it (both ends of every bond with the same
     // volume) the partner's weight is the bond's own
@@ -155,9 +155,8 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   BondList pair_bonds, directed_bonds;
   bool generic_kernel;    // pair_style ... kernel generic: every bond from both ends, one loop
   // pair_style ... surface none|pals-theta (PeriVisco::SurfaceCorrection,
-  // peri_surface_correction.h); a correction takes every bond from both ends, as generic
+  // peri_surface_correction.h), in either kernel
   int surface;
-  bool bonds_from_both_ends() const { return generic_kernel || surface != 0; }
   // the family's counts that the bond lists and the contact pairs follow
   bigint bond_cache_generation, contact_generation, lists_reneighbouring;
   size_t bonds_broken_in_lists;    // entries broken since the lists were built
@@ -224,10 +223,12 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   std::vector<char> bonds_near_limit;
   // with a surface correction, per particle, local and ghost (forward communicated with the
   // coefficients below): P_i of the force state (PeriVisco::surface_pressure_term), and per
-  // local particle its sums over its bonds of the step, sum w r0 e and sum w r0 eb, and
-  // sum w r0^2 over its intact bonds (made with the list from both ends, lowered by break_bond)
+  // local particle its sums over its bonds of the step (SurfaceSum: the pair list's pass sums
+  // the corrected theta there, a thread's for the particles beyond its share), and
+  // sum w r0^2 over its intact bonds (made with the lists, lowered when a bond breaks)
   double *surface_pressure;
   std::vector<double> surface_sums, surface_weight_r0_sq;
+  std::vector<std::vector<double>> thread_surface_sums;
   // per particle, local and ghost (forward communicated): PeriVisco::ParticleCoefficient,
   // theta / 3, 1 / m (0: no bonds), 3 p / m (the bulk term) and thb (the split history's, 0
   // without it); PeriVisco::BondEndCoefficient, A = 3 p / m - b theta / 3 + g thb,
@@ -251,7 +252,8 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   std::vector<double> weight_r0_sq;
   bool weight_r0_sq_current;
   void sum_weight_r0_sq();
-  void dilatation_pairs(int ilo, int ihi, double *theta_beyond, double *sum_beyond);
+  void dilatation_pairs(int ilo, int ihi, double *theta_beyond, double *sum_beyond,
+                        double *surface_beyond);
   void compute_dilatation(int threads);
 
   // ---- the force pass (pair_peri_lps_visco_forces.cpp) ----
@@ -267,7 +269,8 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   void compute_pair_forces(int threads, int eflag);
   template <int VISCO, int EFLAG, int SURFACE> void compute_directed_bonds();
   void directed_bond_steps(bool visco, bool eflag);
-  template <int VISCO, int EVFLAG> double compute_pair_bonds(int ilo, int ihi, double *f_beyond);
+  template <int VISCO, int EVFLAG, bool SURFACE>
+  double compute_pair_bonds(int ilo, int ihi, double *f_beyond);
   // the per-atom virial of a bond's two halves, as ev_tally(i, i, ...) and (j, j, ...) add it
   void tally_bond_virial_atom(int i, int j, double fpair_i, double fpair_j, double delx,
                               double dely, double delz);

@@ -63,7 +63,7 @@ void PairPeriLPSVisco::refresh_bond_cache()
   auto kind = [&](int i, int jj) {
     const int j = local[i][jj];
     if (partner[i][jj] == 0 || j < 0) return -1;
-    if (bonds_from_both_ends()) return 0;
+    if (generic_kernel) return 0;
     return (j >= nlocal || i < j) ? 1 : -1;
   };
 
@@ -79,12 +79,15 @@ void PairPeriLPSVisco::refresh_bond_cache()
       if (k == 1 && vfrac[local[i][jj]] != vfrac[i]) same_volumes = false;
     }
   directed_bonds.resize(nlocal, count[0], false, false);
-  // the surface correction's factors of each bond (the list from both ends)
-  const bool factors = surface != SURFACE_NONE;
-  directed_bonds.factor.resize(factors ? count[0] : 0);
-  directed_bonds.factor_partner.resize(factors ? count[0] : 0);
-  double **dilatation_factor = fix_family->dilatation_factor;
   pair_bonds.resize(nlocal, count[1], true, !same_volumes);
+  // the surface correction's factors of each bond, at its particle and at its partner
+  const bool factors = surface != SURFACE_NONE;
+  for (int k = 0; k < 2; k++) {
+    BondList &l = k ? pair_bonds : directed_bonds;
+    l.factor.resize(factors ? count[k] : 0);
+    l.factor_partner.resize(factors ? count[k] : 0);
+  }
+  double **dilatation_factor = fix_family->dilatation_factor;
 
   size_t next[2] = {0, 0};
   BondList *lists[2] = {&directed_bonds, &pair_bonds};
@@ -114,7 +117,7 @@ void PairPeriLPSVisco::refresh_bond_cache()
         l.length0[b] = bond0;
         l.weight[b] = omega_beta * vfrac[j];
         if (k == 1 && !same_volumes) l.weight_partner[b] = omega_beta * vfrac[i];
-        if (k == 0 && factors) {
+        if (factors) {
           l.factor[b] = dilatation_factor[i][2 * jj];
           l.factor_partner[b] = dilatation_factor[i][2 * jj + 1];
         }
@@ -122,13 +125,22 @@ void PairPeriLPSVisco::refresh_bond_cache()
     }
   }
   for (int k = 0; k < 2; k++) lists[k]->start[nlocal] = (int) next[k];
-  // the correction's sum of w r0^2 over each particle's intact bonds: it moves only when one
-  // breaks (break_bond), not each step
+  // the correction's sum of w r0^2 over each particle's intact bonds (a pair bond's to both
+  // local ends, with each end's weight): it moves only when one breaks (break_bond,
+  // break_pair_bond), not each step
   surface_weight_r0_sq.assign(factors ? nlocal : 0, 0.0);
-  for (int i = 0; factors && i < nlocal; i++)
+  for (int i = 0; factors && i < nlocal; i++) {
     for (int b = directed_bonds.start[i]; b < directed_bonds.start[i + 1]; b++)
       surface_weight_r0_sq[i] +=
           directed_bonds.weight[b] * directed_bonds.length0[b] * directed_bonds.length0[b];
+    const BondList &l = pair_bonds;
+    for (int b = l.start[i]; b < l.start[i + 1]; b++) {
+      const double r0_sq = l.length0[b] * l.length0[b];
+      surface_weight_r0_sq[i] += l.weight[b] * r0_sq;
+      if (l.partner[b] < nlocal)
+        surface_weight_r0_sq[l.partner[b]] += l.partner_weight()[b] * r0_sq;
+    }
+  }
   load_bond_history();
 }
 
@@ -190,12 +202,15 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
   // a bond with the split history leaves its ends' sums of w r0^2 (the dashpots' work)
   if (!dashpot_weight_r0_sq.empty() && b - l.start[i] < history_first[i + 1] - history_first[i])
     add_dashpot_weight_r0_sq(i, b, -1.0);
-  if (weight_r0_sq_current) {
-    // and its ends' sums of w r0^2 of the deviatoric energy (the subtraction of what was added)
-    const double r0_sq = l.length0[b] * l.length0[b];
-    weight_r0_sq[i] -= l.weight[b] * r0_sq;
-    if (j < atom->nlocal) weight_r0_sq[j] -= l.partner_weight()[b] * r0_sq;
-  }
+  // and its ends' sums of w r0^2 of the deviatoric energy and of the surface correction's
+  // cross sum (the subtraction of what was added)
+  const double r0_sq = l.length0[b] * l.length0[b];
+  auto lower = [&](std::vector<double> &sums) {
+    sums[i] -= l.weight[b] * r0_sq;
+    if (j < atom->nlocal) sums[j] -= l.partner_weight()[b] * r0_sq;
+  };
+  if (weight_r0_sq_current) lower(weight_r0_sq);
+  if (!surface_weight_r0_sq.empty()) lower(surface_weight_r0_sq);
   l.slot[b] = -1 - l.slot[b];
   l.weight[b] = 0.0;
   if (!l.weight_partner.empty()) l.weight_partner[b] = 0.0;

@@ -153,9 +153,24 @@ struct PartnerTerms {
   const double *bond_e, *bond_d;
   int with_history;
   double *energy;
+  // SURFACE: the bonds' factors q_ij, q_ji and the back extensions eb of the first
+  // 'with_history' (advanced, or null: none), the ends' PeriVisco::SurfaceSum rows (local of
+  // this share, local beyond it: surface_other), i's own continued in surface_i
+  const double *factor, *factor_partner, *back_extension;
+  double *surface, *surface_other, *surface_i;
 };
 
-template <bool ENERGY>
+// SURFACE: the corrected theta's term q w r0 e and the cross sum's w r0 eb of one bond end
+static inline void add_surface_terms(double *_noalias sums, double factor, double weight,
+                                     double length0, double term, const double *back_extension,
+                                     int k, int with_history)
+{
+  sums[SURFACE_R0_E] += factor * (weight * term);
+  if (back_extension && k < with_history)
+    sums[SURFACE_R0_EB] += weight * (length0 * back_extension[k]);
+}
+
+template <bool ENERGY, bool SURFACE>
 static PERI_VISCO_INLINE_BODY double partner_terms(const PartnerTerms &t, int count, int tallied,
                                                    int ihi, int nlocal, double sum,
                                                    double *_noalias dilatation,
@@ -173,8 +188,14 @@ static PERI_VISCO_INLINE_BODY double partner_terms(const PartnerTerms &t, int co
   for (int k = 0; k < count; k++) {
     const int j = partner_index[k];
     sum += weight[k] * term[k];
+    if (SURFACE)
+      add_surface_terms(t.surface_i, t.factor[k], weight[k], length0[k], term[k],
+                        t.back_extension, k, t.with_history);
     // j > i: a later particle, of this share or beyond it
     if (j < ihi) {
+      if (SURFACE)
+        add_surface_terms(t.surface + SURFACE_SUMS * j, t.factor_partner[k], weight_partner[k],
+                          length0[k], term[k], t.back_extension, k, t.with_history);
       // with ENERGY theta's sum goes to the partner's row of energy sums (ENERGY_R0_E: one
       // cache line per partner for all its sums), copied to theta after the pass
       if (ENERGY) t.energy[DEVIATORIC_ENERGY_SUMS * j + ENERGY_R0_E] += weight_partner[k] * term[k];
@@ -194,6 +215,10 @@ static PERI_VISCO_INLINE_BODY double partner_terms(const PartnerTerms &t, int co
       }
     } else if (j < nlocal) {
       dilatation_other[j] += weight_partner[k] * term[k];
+      if (SURFACE)
+        add_surface_terms(t.surface_other + SURFACE_SUMS * j, t.factor_partner[k],
+                          weight_partner[k], length0[k], term[k], t.back_extension, k,
+                          t.with_history);
       if (k < tallied)
         add_dashpot(dashpot_other + DASHPOT_SUMS * j, weight_partner[k], length0[k],
                     dashpot_x[k], dashpot_y[k]);
@@ -234,7 +259,7 @@ void PairPeriLPSVisco::sum_weight_r0_sq()
 ------------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
-                                        double *sum_beyond)
+                                        double *sum_beyond, double *surface_beyond)
 {
   const double *_noalias xp = atom->x[0];
   const int *type = atom->type;
@@ -259,6 +284,9 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
   double *_noalias dashpot = tally ? dashpot_sum[0] : nullptr;
   double *_noalias dashpot_other = sum_beyond;
   const RelaxationStep step = history_advances ? split_step : RelaxationStep();
+  // the surface correction's sums (peri_surface_correction.h) to both ends
+  const bool corrected = surface != SURFACE_NONE;
+  double *surface = corrected ? surface_sums.data() : nullptr;
   // three loops per particle: the gather of the squared lengths, then their square roots and
   // inverses (no gather, no scatter: the compiler's SIMD loop), then the sums; the same
   // operations in the same order as one loop
@@ -273,6 +301,7 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
     // i's bonds with history come first in its list (refresh_bond_cache)
     const int history_end = split ? start[i] + first_history[i + 1] - first_history[i] : 0;
     const double fold_i = split ? history_fold[itype] : 0.0;
+    double surface_i[SURFACE_SUMS] = {0.0, 0.0};
     for (int first = start[i]; first < start[i + 1]; first += TERM_CHUNK) {
       const int last = MIN(first + TERM_CHUNK, start[i + 1]);
       for (int b = first; b < last; b++) {
@@ -351,16 +380,27 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
                                      bond_e,
                                      bond_d,
                                      with_history,
-                                     energy_from_sums ? deviatoric_energy_sum[0] : nullptr};
-      if (energy_from_sums)
-        sum = partner_terms<true>(partners, last - first, tally ? with_history : 0, ihi, nlocal,
-                                  sum, dilatation, dilatation_other, dashpot, dashpot_other);
-      else
-        sum = partner_terms<false>(partners, last - first, tally ? with_history : 0, ihi, nlocal,
-                                   sum, dilatation, dilatation_other, dashpot, dashpot_other);
+                                     energy_from_sums ? deviatoric_energy_sum[0] : nullptr,
+                                     corrected ? pair_bonds.factor.data() + first : nullptr,
+                                     corrected ? pair_bonds.factor_partner.data() + first
+                                               : nullptr,
+                                     split ? history + first_history[i] + first - start[i]
+                                           : nullptr,
+                                     surface,
+                                     surface_beyond,
+                                     surface_i};
+      const int count = last - first, tallied = tally ? with_history : 0;
+#define PARTNER_TERMS(ENERGY, SURFACE)                                                           \
+  partner_terms<ENERGY, SURFACE>(partners, count, tallied, ihi, nlocal, sum, dilatation,         \
+                                 dilatation_other, dashpot, dashpot_other)
+      if (corrected) sum = energy_from_sums ? PARTNER_TERMS(true, true) : PARTNER_TERMS(false, true);
+      else sum = energy_from_sums ? PARTNER_TERMS(true, false) : PARTNER_TERMS(false, false);
+#undef PARTNER_TERMS
     }
     if (energy_from_sums) deviatoric_energy_sum[i][ENERGY_R0_E] += sum;
     else dilatation[i] += sum;
+    if (corrected)
+      for (int k = 0; k < SURFACE_SUMS; k++) surface[SURFACE_SUMS * i + k] += surface_i[k];
     near_limit[i] = (char) near_limit_i;
   }
 }
@@ -396,8 +436,16 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
     std::fill(deviatoric_energy_sum[0],
               deviatoric_energy_sum[0] + DEVIATORIC_ENERGY_SUMS * nlocal, 0.0);
   }
+  // the surface correction's sums (SurfaceSum), of both lists
+  const bool corrected = surface != SURFACE_NONE;
+  if (corrected) {
+    surface_sums.assign(SURFACE_SUMS * (size_t) nlocal, 0.0);
+    if (threads > 1)
+      for (auto &v : thread_surface_sums)
+        if (v.size() < SURFACE_SUMS * (size_t) nlocal) v.resize(SURFACE_SUMS * (size_t) nmax);
+  }
   if (threads == 1) {
-    dilatation_pairs(0, nlocal, nullptr, nullptr);
+    dilatation_pairs(0, nlocal, nullptr, nullptr, nullptr);
   } else {
 #if defined(_OPENMP)
 #pragma omp parallel num_threads(threads)
@@ -408,7 +456,9 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       std::fill(own, own + nlocal, 0.0);
       double *own_sum = tally_pairs ? thread_dashpot_sum[t].data() : nullptr;
       if (tally_pairs) std::fill(own_sum, own_sum + DASHPOT_SUMS * nlocal, 0.0);
-      dilatation_pairs(thread_first[t], thread_first[t + 1], own, own_sum);
+      double *own_surface = corrected ? thread_surface_sums[t].data() : nullptr;
+      if (corrected) std::fill(own_surface, own_surface + SURFACE_SUMS * nlocal, 0.0);
+      dilatation_pairs(thread_first[t], thread_first[t + 1], own, own_sum, own_surface);
 #if defined(_OPENMP)
 #pragma omp barrier
 #endif
@@ -417,6 +467,12 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       for (int s = 0; s < threads; s++) {
         const double *other = thread_theta[s].data();
         for (int k = klo; k < khi; k++) theta[k] += other[k];
+        if (corrected) {
+          const double *other_surface = thread_surface_sums[s].data();
+          double *sums = surface_sums.data();
+          for (int k = SURFACE_SUMS * klo; k < SURFACE_SUMS * khi; k++)
+            sums[k] += other_surface[k];
+        }
         if (!tally_pairs) continue;
         const double *other_sum = thread_dashpot_sum[s].data();
         double *sum = dashpot_sum[0];
@@ -436,14 +492,15 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       energy_i[ENERGY_R0_R0_BACK] = dashpot_weight_r0_sq.empty() ? 0.0 : dashpot_weight_r0_sq[i];
     }
   }
+  // the pair list's corrected sum for theta, its plain sum w r0 e for the cross sum
+  if (corrected)
+    for (int i = 0; i < nlocal; i++) std::swap(theta[i], surface_sums[SURFACE_SUMS * i]);
 
   // bonds listed from both ends; with the surface correction (peri_surface_correction.h)
   // theta's terms take their bond's factor q_ij, and each particle sums what its cross sum
   // needs: sum w r0 e and, where its bonds have the split history, sum w r0 eb with eb advanced
   // as the force pass will advance it (the same operation on the same values); its sum w r0^2
   // is kept with the list (surface_weight_r0_sq)
-  const bool corrected = surface != SURFACE_NONE;
-  if (corrected) surface_sums.assign(2 * (size_t) nlocal, 0.0);
   {
     const int *start = directed_bonds.start.data();
     const int *partner_index = directed_bonds.partner.data();
@@ -484,9 +541,9 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       }
       theta[i] += sum;
       if (!corrected) continue;
-      double *sums = surface_sums.data() + 2 * i;
-      sums[0] = r0_e;
-      sums[1] = r0_eb;
+      double *sums = surface_sums.data() + SURFACE_SUMS * i;
+      sums[SURFACE_R0_E] = r0_e;
+      sums[SURFACE_R0_EB] = r0_eb;
     }
   }
 
@@ -569,10 +626,10 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
     // P_i of the corrected force state, where it has a dilatation (not the PMB law's)
     double pressure_term = c[BULK_TERM];
     if (corrected && !pmb) {
-      const double *sums = surface_sums.data() + 2 * i;
+      const double *sums = surface_sums.data() + SURFACE_SUMS * i;
       pressure_term = surface_pressure_term(c[BULK_TERM], ce[SHEAR_TERM], back_fraction[itype],
-                                            inv_m, theta3, back, sums[0],
-                                            surface_weight_r0_sq[i], sums[1]);
+                                            inv_m, theta3, back, sums[SURFACE_R0_E],
+                                            surface_weight_r0_sq[i], sums[SURFACE_R0_EB]);
     }
     surface_pressure[i] = pressure_term;
     ce[SUM_TERM] = pressure_term - ce[SHEAR_TERM] * theta3 + ce[BACK_TERM] * back;

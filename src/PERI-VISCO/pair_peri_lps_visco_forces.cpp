@@ -39,6 +39,7 @@ void PairPeriLPSVisco::partition_threads(int threads)
     thread_force.resize(threads);
     thread_theta.resize(threads);
     thread_dashpot_sum.resize(threads);
+    thread_surface_sums.resize(threads);
     for (int t = 0; t < threads; t++) {
       if ((int) thread_force[t].size() < 3 * nall) thread_force[t].resize(3 * nmax);
       if ((int) thread_theta[t].size() < nlocal) thread_theta[t].resize(nmax);
@@ -102,7 +103,8 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
    own force f_i. BACK: the bonds' back extensions eb (the split history not folded into e),
    back_extension[b - b0]; FOLDED (with ENERGY): eb folded into e, read for the energy alone
    (PeriVisco::folded_bond_energy_from_force, fold_product f (1 - f)). ENERGY: the form of
-   the sum of w e t, BondEnergy. A loop of its own, so that the registers go to what it reads (in
+   the sum of w e t, BondEnergy. SURFACE: the surface correction's part of the force state,
+   r0 ((q_ij - 1) P_i + (q_ji - 1) P_j) (see compute_directed_bonds). A loop of its own, so that the registers go to what it reads (in
    one loop with the failure, contact and history paths the compiler spilled and reloaded its
    array pointers on every bond)
 ------------------------------------------------------------------------- */
@@ -110,6 +112,8 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
 struct QuietBonds {
   const int *partner;
   const double *length0, *extension, *inverse_length, *weight, *weight_partner, *vfrac;
+  // SURFACE: the bonds' factors q_ij, q_ji and the particles' P (surface_pressure)
+  const double *factor, *factor_partner, *pressure;
 };
 
 // the sum of w e t of the bonds' halves (PeriVisco::bond_energy_from_force): none, each half
@@ -135,7 +139,8 @@ static inline double bond_energy(double r0, double e, double eb, double t, const
                 : bond_energy_from_force(r0, e, t, bi, weight_i, weight_j_local);
 }
 
-template <bool BACK, bool VIRIAL = false, int ENERGY = NO_ENERGY, bool FOLDED = false>
+template <bool SURFACE, bool BACK, bool VIRIAL = false, int ENERGY = NO_ENERGY,
+          bool FOLDED = false>
 static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i, int b0, int b1,
                                                      const double *_noalias back_extension,
                                                      const double *_noalias end_coef,
@@ -155,6 +160,10 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
   const double *_noalias weight_partner = l.weight_partner;
   const double *bi = end_coef + BOND_END_COEFFICIENTS * i;
   const double *_noalias vfrac = l.vfrac;
+  const double *_noalias factor = l.factor;
+  const double *_noalias factor_partner = l.factor_partner;
+  const double *_noalias pressure = l.pressure;
+  const double pressure_i = SURFACE ? pressure[i] : 0.0;
   const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
   double fx = f_i[0], fy = f_i[1], fz = f_i[2];
   // VIRIAL: the bonds with a ghost partner's part of the virial (add_ghost_bond_virial; the
@@ -172,8 +181,10 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
     const double dely = yi - xp[3 * j + 1];
     const double delz = zi - xp[3 * j + 2];
     const double bond0 = length0[b], e = extension[b];
-    const double t = BACK ? bond_force_state(bond0, e, back_extension[b - b0], bi, bj)
-                          : bond_force_state(bond0, e, bi, bj);
+    double t = BACK ? bond_force_state(bond0, e, back_extension[b - b0], bi, bj)
+                    : bond_force_state(bond0, e, bi, bj);
+    if (SURFACE)
+      t += bond0 * ((factor[b] - 1.0) * pressure_i + (factor_partner[b] - 1.0) * pressure[j]);
     const double s = -t * inverse_length[b];
     const double force_i = s * weight[b];
     const double force_j = s * weight_partner[b];
@@ -215,7 +226,7 @@ struct QuietParticle {
   double fold_product;
 };
 
-template <bool VIRIAL, int ENERGY>
+template <bool SURFACE, bool VIRIAL, int ENERGY>
 static PERI_VISCO_INLINE_BODY void quiet_particle(const QuietBonds &l, const QuietParticle &p,
                                                   const double *end_coef, const double *xp,
                                                   int nlocal, int ihi, double *fp,
@@ -224,15 +235,16 @@ static PERI_VISCO_INLINE_BODY void quiet_particle(const QuietBonds &l, const Qui
 {
   const int i = p.i;
   if (p.back)
-    quiet_pair_forces<true, VIRIAL>(l, i, p.b0, p.b_history, p.history, end_coef, xp, nlocal,
-                                    ihi, fp, f_other, f_i, virial_i, arm_i);
+    quiet_pair_forces<SURFACE, true, VIRIAL>(l, i, p.b0, p.b_history, p.history, end_coef, xp,
+                                             nlocal, ihi, fp, f_other, f_i, virial_i, arm_i);
   if (ENERGY && p.folded_energy)
-    quiet_pair_forces<false, VIRIAL, ENERGY, true>(l, i, p.b0, p.b_history, p.history, end_coef,
-                                                   xp, nlocal, ihi, fp, f_other, f_i, virial_i,
-                                                   arm_i, energy_i, p.fold_product);
+    quiet_pair_forces<SURFACE, false, VIRIAL, ENERGY, true>(
+        l, i, p.b0, p.b_history, p.history, end_coef, xp, nlocal, ihi, fp, f_other, f_i,
+        virial_i, arm_i, energy_i, p.fold_product);
   const int b_rest = (p.back || (ENERGY && p.folded_energy)) ? p.b_history : p.b0;
-  quiet_pair_forces<false, VIRIAL, ENERGY>(l, i, b_rest, p.b1, nullptr, end_coef, xp, nlocal,
-                                           ihi, fp, f_other, f_i, virial_i, arm_i, energy_i);
+  quiet_pair_forces<SURFACE, false, VIRIAL, ENERGY>(l, i, b_rest, p.b1, nullptr, end_coef, xp,
+                                                    nlocal, ihi, fp, f_other, f_i, virial_i,
+                                                    arm_i, energy_i);
 }
 
 /* ----------------------------------------------------------------------
@@ -242,7 +254,7 @@ static PERI_VISCO_INLINE_BODY void quiet_particle(const QuietBonds &l, const Qui
    w_i = omega beta V_j, w_j = omega beta V_i, with t_ij + t_ji = PeriVisco::bond_force_state
    (VISCO 1: with the split history's eb advanced once per bond; VISCO 2: both halves of the
    general series advanced once and kept in both ends' copies); energy and virial of each
-   end's half as there
+   end's half as there. SURFACE: with the surface correction's part, as there
 ------------------------------------------------------------------------- */
 
 /* ----------------------------------------------------------------------
@@ -263,7 +275,7 @@ void PairPeriLPSVisco::tally_bond_virial_atom(int i, int j, double fpair_i, doub
       for (int k = 0; k < 6; k++) vatom[j][k] += 0.5 * (d[k] * fpair_j);
 }
 
-template <int VISCO, int EVFLAG>
+template <int VISCO, int EVFLAG, bool SURFACE>
 PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi,
                                                                     double *f_beyond)
 {
@@ -299,8 +311,12 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   // the history bonds' e is e - fold eb (lengths_and_terms); the failure test and the
   // energy take e from r. The split history's dashpots' work is summed by the dilatation pass
   const bool fold = VISCO == 1 && fold_back_extension;
-  const QuietBonds quiet = {partner_index, length0, extension, inverse_length,
-                            weight,        pair_bonds.partner_weight(), vfrac};
+  const double *_noalias factor = pair_bonds.factor.data();
+  const double *_noalias factor_partner = pair_bonds.factor_partner.data();
+  const double *_noalias pressure = surface_pressure;
+  const QuietBonds quiet = {partner_index,  length0, extension, inverse_length,
+                            weight,         pair_bonds.partner_weight(), vfrac,
+                            factor,         factor_partner, pressure};
 
   const int per_bond = fix_family->history_per_bond;
   const int stride_half = per_bond / 2;
@@ -346,6 +362,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
     if (start[i] == start[i + 1]) continue;
     const double *ci = coef + PARTICLE_COEFFICIENTS * i;
     const double *bi = end_coef + BOND_END_COEFFICIENTS * i;
+    const double pressure_i = SURFACE ? pressure[i] : 0.0;
     const int itype = type[i];
     const TensionCompressionFailure *failure_i = failure[itype];
     // the bond loop's failure and contact tests where the dilatation pass found them needed
@@ -383,8 +400,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       double w_e_t = 0.0;
       double v[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
 #define QUIET_PARTICLE(VIRIAL, ENERGY)                                                           \
-  quiet_particle<VIRIAL, ENERGY>(quiet, particle, end_coef, xp, nlocal, ihi, fp, f_other, f_i, v, \
-                                 arm_i, &w_e_t)
+  quiet_particle<SURFACE, VIRIAL, ENERGY>(quiet, particle, end_coef, xp, nlocal, ihi, fp,         \
+                                          f_other, f_i, v, arm_i, &w_e_t)
       // the virial of the forces after the loop; in the loop that of bonds to ghosts alone (the
       // loop without it for a particle with none: fewer registers taken, the same forces)
       if (force_virial && ghost_partner[i]) {
@@ -442,6 +459,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       } else {
         t = bond_force_state(bond0, e, bi, bj);
       }
+      if (SURFACE)
+        t += bond0 * ((factor[b] - 1.0) * pressure_i + (factor_partner[b] - 1.0) * pressure[j]);
       const double s = -t * inverse_length[b];
       double f_i = s * weight[b];
       double f_j = s * weight_j;
@@ -595,9 +614,13 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
 PERI_VISCO_SIMD_CLONES double PairPeriLPSVisco::pair_bond_steps(int visco, int ilo, int ihi,
                                                                 double *f_beyond)
 {
-  if (visco == 1) return compute_pair_bonds<1, 0>(ilo, ihi, f_beyond);
-  if (visco == 2) return compute_pair_bonds<2, 0>(ilo, ihi, f_beyond);
-  return compute_pair_bonds<0, 0>(ilo, ihi, f_beyond);
+  // the surface correction with the split history alone (init_style refuses the general one)
+  if (surface != SURFACE_NONE)
+    return visco ? compute_pair_bonds<1, 0, true>(ilo, ihi, f_beyond)
+                 : compute_pair_bonds<0, 0, true>(ilo, ihi, f_beyond);
+  if (visco == 1) return compute_pair_bonds<1, 0, false>(ilo, ihi, f_beyond);
+  if (visco == 2) return compute_pair_bonds<2, 0, false>(ilo, ihi, f_beyond);
+  return compute_pair_bonds<0, 0, false>(ilo, ihi, f_beyond);
 }
 
 // the steps with energy or virial (serial), compiled for each ISA the same way: the general
@@ -605,9 +628,12 @@ PERI_VISCO_SIMD_CLONES double PairPeriLPSVisco::pair_bond_steps(int visco, int i
 PERI_VISCO_SIMD_CLONES double PairPeriLPSVisco::pair_bond_steps_tallied(int visco)
 {
   const int nlocal = atom->nlocal;
-  if (visco == 1) return compute_pair_bonds<1, 1>(0, nlocal, nullptr);
-  if (visco == 2) return compute_pair_bonds<2, 1>(0, nlocal, nullptr);
-  return compute_pair_bonds<0, 1>(0, nlocal, nullptr);
+  if (surface != SURFACE_NONE)
+    return visco ? compute_pair_bonds<1, 1, true>(0, nlocal, nullptr)
+                 : compute_pair_bonds<0, 1, true>(0, nlocal, nullptr);
+  if (visco == 1) return compute_pair_bonds<1, 1, false>(0, nlocal, nullptr);
+  if (visco == 2) return compute_pair_bonds<2, 1, false>(0, nlocal, nullptr);
+  return compute_pair_bonds<0, 1, false>(0, nlocal, nullptr);
 }
 
 /* ----------------------------------------------------------------------
@@ -617,8 +643,8 @@ PERI_VISCO_SIMD_CLONES double PairPeriLPSVisco::pair_bond_steps_tallied(int visc
    paper Eqs. 13-19). Force density on i: (t_ij + t_ji) V_j beta along the bond.
    Written with the particle coefficients a = 3 p / m, b = 15 G / m and the bond weight
    w = omega beta V_j: f = -(a_i r0 + b_i ed_i - (15 / m_i) sum_k G_ik eb_ik + (j's half)) w / r.
-   Bonds listed from both ends (a viscoelastic half, kernel generic, a surface correction)
-   take this loop; the elastic pairs take compute_pair_bonds().
+   Bonds listed from both ends (kernel generic) take this loop; the pair list takes
+   compute_pair_bonds().
    SURFACE: the surface correction's force state (peri_surface_correction.h), the halves'
    r0 q P instead of r0 P: r0 ((q_ij - 1) P_i + (q_ji - 1) P_j) more, P the particles'
    surface_pressure, whose SUM_TERM holds r0 P already.

@@ -42,6 +42,11 @@ namespace PeriVisco {
   // pair_style ... surface none|pals-theta
   enum SurfaceCorrection { SURFACE_NONE = 0, SURFACE_PALS_THETA };
 
+  // a particle's sums over its bonds on a step, for P_i: sum w r0 e and sum w r0 eb (the
+  // pair list's dilatation pass sums the corrected theta's sum in the first until the pass
+  // ends, its plain sum in theta, and then swaps them)
+  enum SurfaceSum { SURFACE_R0_E = 0, SURFACE_R0_EB, SURFACE_SUMS };
+
   // the six quadratic monomials of a bond's unit vector n, in the order xx yy zz xy xz yz
   inline void quadratic_monomials(const double *n, double *q)
   {
