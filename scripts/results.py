@@ -79,14 +79,21 @@ def study_beam_strong(log, _):
     run([PY, "plot.py", strong, os.path.join(RESULTS, "lg-beam-glass-1e-3")], beam, log)
 
 
+def sweeps_once(dx, root, results, glass, log, surface=None):
+    """the thickness sweeps at dx into runs/<root>, their table and plots into results"""
+    sweeps = os.path.join(EX, "lg-beam-sweeps")
+    folder = os.path.join(sweeps, "runs", root)
+    variables = {"glass": glass, "dt": 1.2e-7, "dx": dx, "root": folder}
+    if surface:
+        variables["surface"] = surface
+    lammps_once(sweeps, "in.lg-beam-sweeps", variables, folder, log)
+    run([PY, "plot.py", "--dx", str(dx), "--root", folder, "--out",
+         os.path.join(RESULTS, results)], sweeps, log)
+
+
 def study_sweeps(dx, root, results):
     def study(log, args):
-        sweeps = os.path.join(EX, "lg-beam-sweeps")
-        folder = os.path.join(sweeps, "runs", root)
-        lammps_once(sweeps, "in.lg-beam-sweeps", {"glass": args.glass_sweeps, "dt": 1.2e-7,
-                                                  "dx": dx, "root": folder}, folder, log)
-        run([PY, "plot.py", "--dx", str(dx), "--root", folder, "--out",
-             os.path.join(RESULTS, results)], sweeps, log)
+        sweeps_once(dx, root, results, args.glass_sweeps, log)
     return study
 
 
@@ -95,20 +102,45 @@ def study_bending(log, _):
          os.path.join(RESULTS, "lg-beam-bending")], os.path.join(EX, "lg-beam-bending"), log)
 
 
+SURFACE_RESULTS = os.path.join(RESULTS, "surface-correction")
+
+
 def study_surface(log, _):
-    """issue 23's checks with pair_style ... surface pals-theta beside none: the thin plates'
-    energies, the laminated beam in bending, the creep strip"""
-    out = os.path.join(RESULTS, "surface-correction")
+    """issue 23's checks 1 and 2 with pair_style ... surface pals-theta beside none: the thin
+    plates' energies, the creep strip"""
+    out = SURFACE_RESULTS
     plates = os.path.join(EX, "plate-energy")
     for name, surface in (("plates-none", []), ("plates-pals-theta", ["--surface",
                                                                         "surface pals-theta"])):
         run([PY, "plate_energy.py", "--layers", "2", "3", "4", "6", *surface, "--out",
              os.path.join(out, name)], plates, log)
-    run([PY, "bending.py", "--dx", "2e-3", "1.5e-3", "--surface", "pals-theta", "--out",
-         os.path.join(out, "bending")], os.path.join(EX, "lg-beam-bending"), log)
     creep = os.path.join(EX, "creep-plate")
     run([PY, "creep.py", "--surface", "pals-theta", "--runs", os.path.join(creep, "runs-pals-theta"),
          "--out", os.path.join(out, "creep")], creep, log)
+
+
+def study_surface_bending(log, _):
+    """issue 23's check 3 with pair_style ... surface pals-theta: the laminated beam in bending"""
+    run([PY, "bending.py", "--dx", "2e-3", "1.5e-3", "--surface", "pals-theta", "--out",
+         os.path.join(SURFACE_RESULTS, "bending")], os.path.join(EX, "lg-beam-bending"), log)
+
+
+def study_surface_cases(log, args):
+    """issue 23's check 4: the paper's cases 3.3 (the beam at its resolution, the thickness
+    sweeps at dx 1.5 mm) and 3.2 (the coarse plate) with surface pals-theta (3.1 is the creep
+    strip of study_surface)"""
+    beam = os.path.join(EX, "lg-beam")
+    folder = os.path.join(beam, "runs", "dx1.5mm-m3-pals-theta")
+    lammps_once(beam, "in.lg-beam", {"surface": "pals-theta"}, folder, log)
+    run([PY, "plot.py", folder, os.path.join(SURFACE_RESULTS, "lg-beam")], beam, log)
+    plate = os.path.join(EX, "lg-plate")
+    folder = os.path.join(plate, "runs", "dx1mm-pals-theta")
+    lammps_once(plate, "in.lg-plate", {"surface": "pals-theta"}, folder, log)
+    run([PY, "plot.py", "--run", folder, "--out", os.path.join(SURFACE_RESULTS, "lg-plate")],
+        plate, log)
+    sweeps_once(1.5e-3, "dx1.5mm-pals-theta",
+                os.path.join("surface-correction", "lg-beam-sweeps-dx1.5mm"), args.glass_sweeps,
+                log, surface="pals-theta")
 
 
 def study_plate(log, _):
@@ -149,7 +181,9 @@ STUDIES = {
     "sweeps-dx1mm": (study_sweeps(1.0e-3, "dx1mm", "lg-beam-sweeps"), 40),
     "beam": (study_beam, 25),
     "bending": (study_bending, 33),
-    "surface": (study_surface, 60),
+    "surface": (study_surface, 45),
+    "surface-bending": (study_surface_bending, 45),
+    "surface-cases": (study_surface_cases, 20),
     "creep": (study_creep, 20),
     "spread-plate": (study_spread("plate"), 20),
     "sweeps-dx1.5mm": (study_sweeps(1.5e-3, "dx1.5mm", "lg-beam-sweeps-dx1.5mm"), 7),
