@@ -224,6 +224,40 @@ inline EnergyBalance expect_energy_balance(Instance &lmp, int rounds, int steps,
   return {e0, last};
 }
 
+// what two kernels (or thread counts) of one breaking run are compared by: positions and
+// damage (a compute damage/atom named d), the dashpots' work (c_p[4]), the strain energy per
+// particle (a compute pe/atom named pea) and in all, the pressure
+struct KernelRun {
+  std::vector<double> x, damage, energy;
+  double dissipated, pe, press;
+};
+inline KernelRun kernel_run(Instance &lmp)
+{
+  return {lmp.gather_by_position("x", 3), lmp.gather_by_position("c_d", 1),
+          lmp.gather_by_position("c_pea", 1), lmp.equal("c_p[4]"), lmp.equal("pe"),
+          lmp.equal("press")};
+}
+// the pair kernel's run against kernel generic's, to round-off, where the glass has broken
+// (the same bonds), and the /omp style's on threads against the pair kernel's
+inline void expect_kernels_agree(const KernelRun &fast, const KernelRun &generic,
+                                 const KernelRun &threaded, double spacing)
+{
+  double damage = 0.0;
+  for (double d : fast.damage) damage += d;
+  EXPECT_GT(damage, 1.0) << "the glass should have broken";
+  EXPECT_LT(max_abs_diff(fast.x, generic.x), 1.0e-12 * spacing);
+  EXPECT_EQ(max_abs_diff(fast.damage, generic.damage), 0.0);
+  EXPECT_GT(fast.dissipated, 0.0);
+  EXPECT_NEAR(fast.dissipated, generic.dissipated, 1.0e-10 * fast.dissipated);
+  EXPECT_GT(max_abs(fast.energy), 0.0);
+  EXPECT_LT(max_abs_diff(fast.energy, generic.energy), 1.0e-9 * max_abs(fast.energy));
+  EXPECT_NEAR(fast.pe, generic.pe, 1.0e-10 * std::fabs(fast.pe));
+  EXPECT_NEAR(fast.press, generic.press, 1.0e-9 * std::fabs(fast.press));
+  EXPECT_LT(max_abs_diff(threaded.x, fast.x), 1.0e-12 * spacing);
+  EXPECT_EQ(max_abs_diff(threaded.damage, fast.damage), 0.0);
+  EXPECT_NEAR(threaded.dissipated, fast.dissipated, 1.0e-10 * fast.dissipated);
+}
+
 // runs 'check' with a LAMMPS instance of its own on rank 0 alone (the serial reference of a
 // parallel run); the other ranks wait
 template <class Check> inline void on_serial_instance(Check check)

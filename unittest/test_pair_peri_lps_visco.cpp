@@ -634,39 +634,17 @@ TEST(Laminated, PairKernelEqualsGenericKernel)
                  "thermo_style custom step c_p[4] pe press c_pesum\n"
                  "thermo 50\n" +
                  pulled_apart());
-    return std::make_tuple(lmp.gather_by_position("x", 3), lmp.gather_by_position("c_d", 1),
-                           lmp.equal("c_p[4]"), lmp.gather_by_position("c_pea", 1),
-                           lmp.equal("pe"), lmp.equal("press"));
+    return kernel_run(lmp);
   };
   for (const std::string &volumes :
        {std::string(), fmt::format("set type 2 volume {:.17g}\n", 0.8 * LC * LC * LC)}) {
     SCOPED_TRACE(volumes.empty() ? "one volume" : "smaller PVB particles");
-    const auto fast = run("", volumes);
-    const auto generic = run("kernel generic", volumes);
-    double damage = 0.0;
-    for (double d : std::get<1>(fast)) damage += d;
-    EXPECT_GT(damage, 1.0) << "the glass should have broken";
-    EXPECT_LT(max_abs_diff(std::get<0>(fast), std::get<0>(generic)), 1.0e-12 * LC);
-    EXPECT_EQ(max_abs_diff(std::get<1>(fast), std::get<1>(generic)), 0.0);
-    // the dashpots' work: per particle from the dilatation pass's sums (fast) and per bond half
-    // (generic)
-    const double dissipated = std::get<2>(fast);
-    EXPECT_GT(dissipated, 0.0);
-    EXPECT_NEAR(dissipated, std::get<2>(generic), 1.0e-10 * dissipated);
-    // the strain energy, per particle and in all: from the dilatation pass's sums of the split
-    // and elastic bonds (fast) and per bond half (generic); the pressure
-    const auto &energy = std::get<3>(fast);
-    EXPECT_GT(max_abs(energy), 0.0);
-    EXPECT_LT(max_abs_diff(energy, std::get<3>(generic)), 1.0e-9 * max_abs(energy));
-    EXPECT_NEAR(std::get<4>(fast), std::get<4>(generic), 1.0e-10 * std::fabs(std::get<4>(fast)));
-    EXPECT_NEAR(std::get<5>(fast), std::get<5>(generic), 1.0e-9 * std::fabs(std::get<5>(fast)));
-
     // the /omp style on 3 threads (shares of different sizes, bonds and contact across them,
-    // the partners' dashpot sums beyond a thread's share)
-    const auto threaded = run("", volumes, "peri/lps-visco/omp", "package omp 3\n");
-    EXPECT_LT(max_abs_diff(std::get<0>(threaded), std::get<0>(fast)), 1.0e-12 * LC);
-    EXPECT_EQ(max_abs_diff(std::get<1>(threaded), std::get<1>(fast)), 0.0);
-    EXPECT_NEAR(std::get<2>(threaded), dissipated, 1.0e-10 * dissipated);
+    // the partners' dashpot sums beyond a thread's share); the dashpots' work per particle
+    // from the dilatation pass's sums (fast) and per bond half (generic), the strain energy
+    // from the dilatation pass's sums of the split and elastic bonds (fast) and per bond half
+    expect_kernels_agree(run("", volumes), run("kernel generic", volumes),
+                         run("", volumes, "peri/lps-visco/omp", "package omp 3\n"), LC);
   }
 }
 
