@@ -532,6 +532,7 @@ def surface_section():
                        f"{r['wall_s']} s |")
         out.append("")
         out.append(made(case, os.path.join("creep", "creep.json")))
+    out.append(cases_with_surface())
     out.append("What it says: the correction mends what LPS's cut families do to narrow bars "
                "(free on four sides) and to stretching in plane, and makes thin plates (free on "
                "two sides) softer in bending. The laminated beam comes within 5 % of the EET "
@@ -542,6 +543,82 @@ def surface_section():
                "correction is offered, not the default: the paper's plate cases (3.1, 3.2) "
                "crack where their plies bend. Not run: the beam at dx 1.5 mm, the creep strip "
                "at 1 mm, the paper's cases with the correction (issue 23's check 4).\n")
+    return "\n".join(out)
+
+
+def cases_with_surface():
+    """issue 23's check 4: the paper's cases 3.3 and 3.2 with surface pals-theta beside none"""
+    case = "surface-correction"
+    out = []
+    beam = load("lg-beam", "beam.json")
+    beam_corrected = load(case, os.path.join("lg-beam", "beam.json"))
+    if beam and beam_corrected:
+        paper, fem = beam["paper"], beam["paper_fem"]
+        out.append("Check 4, the paper's cases with the correction. The beam of case 3.3 at the "
+                   "paper's resolution (dx 1.5 mm, glass s0t 1e-4):\n")
+        out.append("| | paper (PD) | paper (FEM) | none | pals-theta |")
+        out.append("|---|---|---|---|---|")
+        for key, label in (("top_start_us", "top ply crack starts"),
+                           ("top_through_us", "top ply cracked through"),
+                           ("bottom_start_us", "bottom ply crack starts"),
+                           ("bottom_through_us", "bottom ply cracked through")):
+            out.append(f"| {label} | {us(paper.get(key))} | {us(fem.get(key))} | "
+                       f"{us(beam.get(key))} | {us(beam_corrected.get(key))} |")
+        out.append(f"| contact force peak | - | - | {beam['force_peak_N']:.0f} N at "
+                   f"{beam['force_peak_us']:.0f} us | {beam_corrected['force_peak_N']:.0f} N at "
+                   f"{beam_corrected['force_peak_us']:.0f} us |")
+        out.append(f"| run time (one core) | | | {beam['wall_s']} s | "
+                   f"{beam_corrected['wall_s']} s |")
+        out.append("")
+        out.append(made(case, os.path.join("lg-beam", "beam.json")))
+    sweeps = load("lg-beam-sweeps-dx1.5mm", "sweeps.json")
+    sweeps_corrected = load(case, os.path.join("lg-beam-sweeps-dx1.5mm", "sweeps.json"))
+    if sweeps and sweeps_corrected:
+        out.append("Its thickness sweeps (dx 1.5 mm, glass s0t 1e-3 as in the section above): the "
+                   "bottom ply's crack start, without and with the correction:\n")
+        out.append("| sweep | thickness | none | pals-theta |")
+        out.append("|---|---|---|---|")
+        for r in sweeps_corrected:
+            match = [b for b in sweeps if b["sweep"] == r["sweep"] and
+                     b["thickness_mm"] == r["thickness_mm"]]
+            before = us(match[0]["bottom_start_us"]) if match else "-"
+            name = "PVB" if r["sweep"] == "pvb" else "top glass"
+            out.append(f"| {name} | {r['thickness_mm']} mm | {before} | "
+                       f"{us(r['bottom_start_us'])} |")
+        out.append("")
+        out.append(made(case, os.path.join("lg-beam-sweeps-dx1.5mm", "sweeps.json")))
+    plate = load("lg-plate", "plate.json")
+    plate_corrected = load(case, os.path.join("lg-plate", "plate.json"))
+    if plate and plate_corrected:
+        paper = plate["paper"]
+        out.append("The plate of case 3.2 at the default dx 1 mm (plies of 2, 1 and 3 particle "
+                   "layers):\n")
+        out.append("| | paper | none | pals-theta |")
+        out.append("|---|---|---|---|")
+
+        def cracks(r):
+            last = r["cracks"][-1] if r["cracks"] else None
+            if not last:
+                return "-"
+            return (f"{last['bottom']['radial']} radial, {last['bottom']['circular']} circular "
+                    f"at {last['time_us']:.0f} us")
+        peak = paper["force_peak_N"]
+        rows = (("contact force peak", f"{peak[0]:.0f}-{peak[1]:.0f} N",
+                 lambda r: f"{r['force_peak_N']:.0f} N at {r['force_peak_us']:.0f} us"),
+                ("bottom ply crack starts", f"radial cracks at {paper['radial_start_us']:.0f} us",
+                 lambda r: us(r["bottom_start_us"])),
+                ("top ply crack starts", "-", lambda r: us(r["top_start_us"])),
+                ("bottom ply's cracks", f"{paper['radial_at_232us']} radial at 232 us, "
+                 "circular by 112 us", cracks),
+                ("run time (one core)", "-", lambda r: f"{r['wall_s']} s"))
+        for label, paper_value, cell in rows:
+            out.append(f"| {label} | {paper_value} | {cell(plate)} | {cell(plate_corrected)} |")
+        out.append("")
+        out.append(made(case, os.path.join("lg-plate", "plate.json")))
+        out.append(picture(case, os.path.join("lg-plate", "damage.png"),
+                           "The plate's damage with surface pals-theta"))
+    if not (beam_corrected or plate_corrected):
+        out.append("(check 4 not stored yet: `scripts/results.py --run --only surface-cases`)\n")
     return "\n".join(out)
 
 

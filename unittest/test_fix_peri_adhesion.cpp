@@ -5,6 +5,9 @@
 #include "fix_peri_adhesion.h"
 #include "force.h"
 #include "modify.h"
+#include "my_page.h"
+#include "neigh_list.h"
+#include "neighbor.h"
 #include "pair_peri_lps_visco.h"
 
 #include <cmath>
@@ -203,4 +206,44 @@ TEST(FixPeriAdhesion, EntersTheStableTimeStep)
                                                  1.0 / (dt_springs * dt_springs)),
               1e-12 * dt_bonds);
   EXPECT_LT(fix->stable_timestep(), dt_bonds);
+}
+
+// The occasional neighbor lists that made the springs and the bond family are emptied once used
+// (PeriVisco::release_list_pages): after the run's setup each holds one page, where the family's
+// pairs of this block take several; the springs and bonds they made stay, and a second run
+// (whose setup builds nothing again) moves the same as one run of both lengths
+TEST(FixPeriAdhesion, NeighborListsAreReleasedOnceUsed)
+{
+  const std::string deck = block_deck(14, 14, 8, LC, 2) +
+      "region upper block INF INF INF INF 3.5 INF\n"
+      "set region upper type 2\n"
+      "set type 2 density 1000\n"
+      "group glass type 1\n"
+      "group pvb type 2\n"
+      "pair_style peri/lps-tc\n"
+      "pair_coeff 1 1 youngs 74e9 poisson 0.2 horizon 0.003015\n" +
+      fmt::format("pair_coeff 2 2 bulk {} shear 5.3e6 horizon 0.003015\n", K_PVB) +
+      "pair_coeff 1 2 none\n"
+      "timestep 1.0e-8\n"
+      "fix adh glass peri/adhesion pvb\n"
+      "fix 1 all nve\n"
+      "velocity pvb set 0.5 0 0 units box\n";
+  Instance lmp;
+  lmp.commands(deck + "run 20\n");
+  auto *neighbor = lmp.lmp->neighbor;
+  int occasional = 0;
+  for (int k = 0; k < neighbor->nlist; k++) {
+    const auto *list = neighbor->lists[k];
+    if (!list->occasional || list->copy) continue;
+    occasional++;
+    EXPECT_LE(list->ipage[0].size(), (double) list->pgsize * sizeof(int)) << "list " << k;
+    EXPECT_EQ(list->inum, 0) << "list " << k;
+  }
+  EXPECT_EQ(occasional, 2);    // the springs' and the family's
+  EXPECT_GT(lmp.equal("f_adh[1]"), 100.0);
+  lmp.command("run 20");
+  Instance once;
+  once.commands(deck + "run 40\n");
+  EXPECT_LT(max_abs_diff(lmp.gather_by_position("x", 3), once.gather_by_position("x", 3)),
+            1.0e-12 * LC);
 }

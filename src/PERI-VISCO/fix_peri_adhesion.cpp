@@ -129,7 +129,8 @@ FixPeriAdhesion::~FixPeriAdhesion()
 
 int FixPeriAdhesion::setmask()
 {
-  return POST_FORCE | MIN_POST_FORCE;
+  // PRE_FORCE for setup_pre_force() alone (no pre_force() of its own)
+  return PRE_FORCE | POST_FORCE | MIN_POST_FORCE;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -235,6 +236,8 @@ void FixPeriAdhesion::make_springs()
     }
   }
   tied = true;
+  // the springs are made once: the list's memory goes
+  PeriVisco::release_list_pages(lmp, list);
 
   int mine[2] = {0, untied}, all[2];
   for (int i = 0; i < nlocal; i++)
@@ -272,8 +275,19 @@ void FixPeriAdhesion::make_springs()
 
 /* ---------------------------------------------------------------------- */
 
+// the springs are made before the first force call of a run: before the pair style's bond
+// lists are made, and before the bond family is built (its fix, which the pair style adds at
+// its first init, comes after the fixes of the input script), so that the neighbor list that
+// finds them holds its pages while nothing else of that size is there (the paper's plate at
+// dx 0.3 mm: 0.5 GB on one rank, on top of 4.2 GB of bonds when they were made in setup())
+void FixPeriAdhesion::setup_pre_force(int /*vflag*/)
+{
+  if (!tied) make_springs();
+}
+
 void FixPeriAdhesion::setup(int vflag)
 {
+  // (a minimization, which has no setup_pre_force for this fix)
   if (!tied) make_springs();
   report_stable_timestep();
   post_force(vflag);

@@ -28,6 +28,7 @@ class FixPeriAdhesion : public Fix {
   int setmask() override;
   void init() override;
   void init_list(int, class NeighList *) override;
+  void setup_pre_force(int) override;
   void setup(int) override;
   void min_setup(int) override;
   void post_force(int) override;

@@ -266,6 +266,8 @@ void FixPeriNeighVisco::build_family()
     });
     for (const auto &p : found) family_j[i].push_back(p.second);
   }
+  // the list is not needed again: its memory goes before the family's arrays are made
+  PeriVisco::release_list_pages(lmp, list);
 
   int maxlocal = 0;
   for (int i = 0; i < nlocal; i++) maxlocal = MAX(maxlocal, (int) family_j[i].size());

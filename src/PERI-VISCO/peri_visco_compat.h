@@ -14,6 +14,8 @@
 #include "error.h"
 #include "lammps.h"
 #include "modify.h"
+#include "my_page.h"
+#include "neigh_list.h"
 #include "neigh_request.h"
 #include "neighbor.h"
 #include "utils.h"
@@ -117,6 +119,29 @@ namespace PeriVisco {
     lmp->neighbor->requests[irequest]->full = 1;
     lmp->neighbor->requests[irequest]->occasional = 1;
 #endif
+  }
+
+  // Frees the pages of an occasional neighbor list once its pairs have been used. LAMMPS keeps
+  // them for the list's next build, which the bond family and the adhesion springs do not ask
+  // for (both are made once): on the paper's plate at dx 0.3 mm each list held about 0.5 GB on
+  // one rank, three of them (doc/performance.md). The list is left empty, with pages as at its
+  // creation (NeighList::setup_pages, the same in 29 Sep 2021 to 4 Jul 2026), ready for a build
+  // in a later step's neighbor build. A list whose pages are another's (a copy), or whose pairs
+  // another list takes (copy, half from full, skip), is kept as it is
+  inline void release_list_pages(LAMMPS *lmp, NeighList *list)
+  {
+    if (list->copy || list->ipage == nullptr) return;
+    const Neighbor *neighbor = lmp->neighbor;
+    for (int k = 0; k < neighbor->nlist; k++) {
+      const NeighList *other = neighbor->lists[k];
+      if (other != list &&
+          (other->listcopy == list || other->listfull == list || other->listskip == list))
+        return;
+    }
+    delete[] list->ipage;
+    list->ipage = nullptr;
+    list->inum = list->gnum = 0;
+    list->setup_pages(list->pgsize, list->oneatom);
   }
 
   // the ghosts' copies of a pair style's per-atom values (its pack/unpack_forward_comm)
