@@ -728,8 +728,7 @@ double PairPeriLPSVisco::memory_usage()
       contact_reference_x.capacity() * sizeof(double) +
       contact_found.capacity() * sizeof(std::pair<int, int>) + contact_search.memory_usage();
   for (const BondList *l : {&pair_bonds, &directed_bonds})
-    bytes += (l->start.capacity() + l->partner.capacity() + l->slot.capacity() +
-              l->partner_type.capacity()) * sizeof(int) +
+    bytes += (l->start.capacity() + l->partner.capacity() + l->slot.capacity()) * sizeof(int) +
         (l->length0.capacity() + l->weight.capacity() + l->weight_partner.capacity() +
          l->length.capacity() + l->extension.capacity() + l->inverse_length.capacity() +
          l->factor.capacity() + l->factor_partner.capacity()) *

@@ -125,12 +125,13 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   // ---- the compact bond lists (pair_peri_lps_visco_bonds.cpp) ----
   // A compact list of the intact bonds of the local particles (CSR: the bonds of i are
   // start[i] .. start[i + 1]), rebuilt when the local partner indices change (reneighbouring):
-  // partner's local index, its slot jj in i's family (-1 - jj once broken), partner type,
-  // reference length, weight omega beta V_j (0 once broken), for a list of pairs also the
-  // partner's weight omega beta V_i (where it differs), and the deformed length of the step
-  // (from the dilatation pass, reused by the force pass, with its inverse)
+  // partner's local index, its slot jj in i's family (-1 - jj once broken), reference length,
+  // weight omega beta V_j (0 once broken), for a list of pairs also the partner's weight
+  // omega beta V_i (where it differs), and the deformed length of the step (from the dilatation
+  // pass, reused by the force pass, with its inverse). The partner's type is atom->type's (the
+  // paths that need it are rare: 4 bytes per bond less)
   struct BondList {
-    std::vector<int> start, partner, slot, partner_type;
+    std::vector<int> start, partner, slot;
     // per step: the deformed length r (the list from both ends) or the extension e = r - r0
     // (the pair list, whose force pass needs r only where a bond may break or touch), and 1 / r
     std::vector<double> length0, weight, weight_partner, length, extension, inverse_length;

@@ -22,7 +22,6 @@ void PairPeriLPSVisco::BondList::resize(int nlocal, size_t count, bool pairs,
   ghost_partner.assign(nlocal, 0);
   partner.resize(count);
   slot.resize(count);
-  partner_type.resize(count);
   length0.resize(count);
   weight.resize(count);
   weight_partner.resize(partner_weights ? count : 0);
@@ -113,7 +112,6 @@ void PairPeriLPSVisco::refresh_bond_cache()
         l.partner[b] = j;
         if (j >= nlocal) l.ghost_partner[i] = 1;
         l.slot[b] = jj;
-        l.partner_type[b] = type[j];
         l.length0[b] = bond0;
         l.weight[b] = omega_beta * vfrac[j];
         if (k == 1 && !same_volumes) l.weight_partner[b] = omega_beta * vfrac[i];

@@ -296,7 +296,6 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   const int *_noalias history_partner = history_partner_slot.data();
   const int *_noalias first_history = history_first.data();
   double *_noalias history = pair_history.data();
-  const int *_noalias partner_type = pair_bonds.partner_type.data();
   const double *_noalias length0 = pair_bonds.length0.data();
   const double *_noalias weight = pair_bonds.weight.data();
   // the member's own pointer, the partner's weight chosen per bond (a restrict pointer chosen by
@@ -443,7 +442,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       } else if (VISCO == 2 && with_history_b && slot[b] >= 0) {
         // the general series, [i's half, j's half]; the dissipation of j's half here too
         // when j is local
-        const int jtype = partner_type[b];
+        const int jtype = type[j];
         const double *cj = coef + PARTICLE_COEFFICIENTS * j;
         const double scale_i = 15.0 * ci[INV_M] * weight[b];
         const int n = first_history[i] + b - start[i];
@@ -488,7 +487,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
           // two particles do), along the bond like its own; its energy here, its virial with
           // the bond's
           double energy;
-          const double c = contact_coefficient(itype, partner_type[b], r, bond0, energy);
+          const double c = contact_coefficient(itype, type[j], r, bond0, energy);
           f_i += c * vfrac[j];
           f_j += c * vfrac[i];
           if (EVFLAG && eflag_either) {
@@ -545,7 +544,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
         }
       }
       if (slot[b] < 0) continue;
-      const int jtype = partner_type[b];
+      const int jtype = type[j];
       if (energy_per_bond) {
         // deviatoric strain energy density of each half (Silling et al. 2007, Eq. 95)
         const double *cj = coef + PARTICLE_COEFFICIENTS * j;
@@ -662,7 +661,6 @@ template <int VISCO, int EFLAG, int SURFACE> void PairPeriLPSVisco::compute_dire
   const int *start = directed_bonds.start.data();
   const int *partner_index = directed_bonds.partner.data();
   int *slot = directed_bonds.slot.data();
-  const int *partner_type = directed_bonds.partner_type.data();
   const double *length0 = directed_bonds.length0.data();
   double *weight = directed_bonds.weight.data();
   const double *length = directed_bonds.length.data();
@@ -700,7 +698,7 @@ template <int VISCO, int EFLAG, int SURFACE> void PairPeriLPSVisco::compute_dire
       const double *cj = coef[j], *bj = end_coef[j];
       if (cj[INV_M] == 0.0) continue;
       const int jj = slot[b] >= 0 ? slot[b] : -1 - slot[b];
-      const int jtype = partner_type[b];
+      const int jtype = type[j];
 
       const double delx = xi - x[j][0];
       const double dely = yi - x[j][1];

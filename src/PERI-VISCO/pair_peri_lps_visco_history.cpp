@@ -95,7 +95,7 @@ void PairPeriLPSVisco::load_bond_history()
     int count = 0;
     if (fix_family->has_bond_history(i))
       for (int b = l.start[i]; b < l.start[i + 1]; b++)
-        if (!deviatoric_half_empty(type[i], l.partner_type[b])) count++;
+        if (!deviatoric_half_empty(type[i], type[l.partner[b]])) count++;
     history_first[i + 1] = history_first[i] + count;
   }
   // the split history keeps eb here and e_old - fold eb as the bond's extension (see
@@ -150,7 +150,7 @@ template <typename F> void PairPeriLPSVisco::for_each_history_bond(F f) const
     int n = history_first[i];
     if (n == history_first[i + 1]) continue;
     for (int b = l.start[i]; b < l.start[i + 1]; b++)
-      if (!deviatoric_half_empty(type[i], l.partner_type[b])) f(i, b, n++);
+      if (!deviatoric_half_empty(type[i], type[l.partner[b]])) f(i, b, n++);
   }
 }
 
