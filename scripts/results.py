@@ -476,6 +476,12 @@ def sweeps_section():
     return "\n".join(out)
 
 
+def matching(rows, r, keys):
+    """the first of rows with r's values of keys (the run without the correction of one with
+    it), or None"""
+    return next((b for b in rows if all(b[k] == r[k] for k in keys)), None)
+
+
 def surface_section():
     """issue 23's checks with the surface correction beside those without"""
     case = "surface-correction"
@@ -508,8 +514,8 @@ def surface_section():
         out.append("|---|---|---|---|")
         def row(kind, r, keys, reference, label):
             """one row: the run without the correction (same keys) beside the one with it"""
-            match = [b for b in beams[kind] if all(b[k] == r[k] for k in keys)]
-            before = f"{match[0]['deflection'] / match[0][reference]:.3f}" if match else "-"
+            match = matching(beams[kind], r, keys)
+            before = f"{match['deflection'] / match[reference]:.3f}" if match else "-"
             out.append(f"| {r['dx'] * 1e3:g} mm | {label} | {before} | "
                        f"{r['deflection'] / r[reference]:.3f} |")
         for r in corrected["laminated"]:
@@ -526,8 +532,8 @@ def surface_section():
         out.append("| dx | none | pals-theta | run time, pals-theta |")
         out.append("|---|---|---|---|")
         for r in creep_corrected:
-            match = [c for c in creep if c["dx"] == r["dx"] and c["edges"] == r["edges"]]
-            before = f"{match[0]['rms_error']:.1%}" if match else "-"
+            match = matching(creep, r, ("dx", "edges"))
+            before = f"{match['rms_error']:.1%}" if match else "-"
             out.append(f"| {r['dx'] * 1e3:g} mm | {before} | {r['rms_error']:.1%} | "
                        f"{r['wall_s']} s |")
         out.append("")
@@ -579,9 +585,8 @@ def cases_with_surface():
         out.append("| sweep | thickness | none | pals-theta |")
         out.append("|---|---|---|---|")
         for r in sweeps_corrected:
-            match = [b for b in sweeps if b["sweep"] == r["sweep"] and
-                     b["thickness_mm"] == r["thickness_mm"]]
-            before = us(match[0]["bottom_start_us"]) if match else "-"
+            match = matching(sweeps, r, ("sweep", "thickness_mm"))
+            before = us(match["bottom_start_us"]) if match else "-"
             name = "PVB" if r["sweep"] == "pvb" else "top glass"
             out.append(f"| {name} | {r['thickness_mm']} mm | {before} | "
                        f"{us(r['bottom_start_us'])} |")

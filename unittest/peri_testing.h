@@ -231,6 +231,16 @@ struct KernelRun {
   std::vector<double> x, damage, energy;
   double dissipated, pe, press;
 };
+// the computes and thermo output kernel_run() reads, for a deck with pair style 'style'
+inline std::string kernel_run_outputs(const std::string &style)
+{
+  return "compute d all damage/atom\n"
+         "compute p all pair " + style + "\n"
+         "compute pea all pe/atom\n"
+         "compute pesum all reduce sum c_pea\n"
+         "thermo_style custom step c_p[4] pe press c_pesum\n"
+         "thermo 50\n";
+}
 inline KernelRun kernel_run(Instance &lmp)
 {
   return {lmp.gather_by_position("x", 3), lmp.gather_by_position("c_d", 1),

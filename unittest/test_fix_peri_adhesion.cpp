@@ -20,23 +20,31 @@ namespace {
 const double LC = 1.0e-3;
 const double K_PVB = 2.6333e8;    // bulk modulus of the paper's PVB: the default k is 3 K
 
-// glass below z = 2.5 lc, PVB above, no bonds across, the interface carried by springs
-std::string laminate(const std::string &fix_args = "", const std::string &pvb_region = "")
+// a block of nx x ny x nz spacings, glass below z = 'split' lc, PVB above (without the
+// particles of region 'pvb_region', where given), no bonds across: what springs must carry
+std::string glass_below_pvb(int nx, int ny, int nz, double split,
+                            const std::string &pvb_region = "")
 {
-  std::string d = block_deck(6, 4, 6, LC, 2) +
-      "region upper block INF INF INF INF 2.5 INF\n"
+  std::string d = block_deck(nx, ny, nz, LC, 2) +
+      fmt::format("region upper block INF INF INF INF {} INF\n", split) +
       "set region upper type 2\n";
   if (!pvb_region.empty())
     d += "region cut block " + pvb_region + "\ndelete_atoms region cut\n";
-  d += "set type 2 density 1000\n"
-       "group glass type 1\n"
-       "group pvb type 2\n"
-       "pair_style peri/lps-tc\n"
-       "pair_coeff 1 1 youngs 74e9 poisson 0.2 horizon 0.003015\n" +
+  return d + "set type 2 density 1000\n"
+             "group glass type 1\n"
+             "group pvb type 2\n"
+             "pair_style peri/lps-tc\n"
+             "pair_coeff 1 1 youngs 74e9 poisson 0.2 horizon 0.003015\n" +
       fmt::format("pair_coeff 2 2 bulk {} shear 5.3e6 horizon 0.003015\n", K_PVB) +
       "pair_coeff 1 2 none\n"
-      "timestep 1.0e-8\n"
-      "fix adh glass peri/adhesion pvb " + fix_args + "\n"
+      "timestep 1.0e-8\n";
+}
+
+// glass below z = 2.5 lc, PVB above, the interface carried by springs
+std::string laminate(const std::string &fix_args = "", const std::string &pvb_region = "")
+{
+  std::string d = glass_below_pvb(6, 4, 6, 2.5, pvb_region);
+  d += "fix adh glass peri/adhesion pvb " + fix_args + "\n"
       "thermo_style custom step pe f_adh f_adh[1] f_adh[2] f_adh[3]\n"
       "run 0\n";
   return d;
@@ -214,17 +222,7 @@ TEST(FixPeriAdhesion, EntersTheStableTimeStep)
 // (whose setup builds nothing again) moves the same as one run of both lengths
 TEST(FixPeriAdhesion, NeighborListsAreReleasedOnceUsed)
 {
-  const std::string deck = block_deck(14, 14, 8, LC, 2) +
-      "region upper block INF INF INF INF 3.5 INF\n"
-      "set region upper type 2\n"
-      "set type 2 density 1000\n"
-      "group glass type 1\n"
-      "group pvb type 2\n"
-      "pair_style peri/lps-tc\n"
-      "pair_coeff 1 1 youngs 74e9 poisson 0.2 horizon 0.003015\n" +
-      fmt::format("pair_coeff 2 2 bulk {} shear 5.3e6 horizon 0.003015\n", K_PVB) +
-      "pair_coeff 1 2 none\n"
-      "timestep 1.0e-8\n"
+  const std::string deck = glass_below_pvb(14, 14, 8, 3.5) +
       "fix adh glass peri/adhesion pvb\n"
       "fix 1 all nve\n"
       "velocity pvb set 0.5 0 0 units box\n";

@@ -626,14 +626,8 @@ TEST(Laminated, PairKernelEqualsGenericKernel)
                  "pair_coeff * * laminated-glass.materials glass pvb glass\n"
                  "pair_coeff 1 2 bonded\n"
                  "timestep 1.0e-8\n"
-                 "fix 1 all nve\n"
-                 "compute d all damage/atom\n"
-                 "compute p all pair " + style + "\n"
-                 "compute pea all pe/atom\n"
-                 "compute pesum all reduce sum c_pea\n"
-                 "thermo_style custom step c_p[4] pe press c_pesum\n"
-                 "thermo 50\n" +
-                 pulled_apart());
+                 "fix 1 all nve\n" +
+                 kernel_run_outputs(style) + pulled_apart());
     return kernel_run(lmp);
   };
   for (const std::string &volumes :

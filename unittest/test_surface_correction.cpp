@@ -271,8 +271,7 @@ std::string breaking_bar(const std::string &settings, const std::string &style =
       glass_and_pvb(style, "surface pals-theta " + settings, "lambda 0.5 tau 2.0e-6") +
       "pair_coeff 1 1 bulk 4.0e10 shear 3.0e10 horizon 0.003015 s0t 2.0e-3\n"
       "timestep 2.0e-8\n"
-      "fix 1 all nve\n"
-      "compute d all damage/atom\n";
+      "fix 1 all nve\n";
 }
 
 // write_restart / read_restart and continue while the glass breaks: the factors travel with
@@ -283,6 +282,7 @@ static void expect_restart_continues(const std::string &kernel, bool exact)
 {
   SCOPED_TRACE(kernel.empty() ? "pair kernel" : kernel);
   const std::string deck = breaking_bar(kernel) +
+      "compute d all damage/atom\n"
       "thermo 0\n"
       "run 2\n" +
       ends_pulled_apart(30.0) +
@@ -349,14 +349,8 @@ TEST(SurfaceCorrection, PairKernelEqualsGenericKernel)
   auto run = [](const std::string &kernel, const std::string &volumes,
                 const std::string &style = "peri/lps-visco", const std::string &package = "") {
     Instance lmp;
-    lmp.commands(package + breaking_bar(kernel, style) + volumes +
-        "compute p all pair " + style + "\n"
-        "compute pea all pe/atom\n"
-        "compute pesum all reduce sum c_pea\n"
-        "thermo_style custom step c_p[4] pe press c_pesum\n"
-        "thermo 50\n"
-        "run 2\n" +
-        ends_pulled_apart(30.0) + "run 200\n");
+    lmp.commands(package + breaking_bar(kernel, style) + volumes + kernel_run_outputs(style) +
+                 "run 2\n" + ends_pulled_apart(30.0) + "run 200\n");
     return kernel_run(lmp);
   };
   for (const std::string &volumes :
