@@ -305,8 +305,8 @@ def creep_section():
                    "particle with an incomplete family, and the plate is softer than the classical "
                    "one. That error does not shrink from dx 1.5 to 1 mm (2 to 3 layers, "
                    "horizon / thickness 1.5 to 1); converging it needs 6 or more layers (dx 0.5 mm "
-                   "or less, about ten hours here), or a surface correction, which this package does "
-                   "not have yet. Paper (Fig. 8): peak about 2.1 um, PD and FEM agree; its FEM "
+                   "or less, about ten hours here); the surface correction pals-theta makes it worse "
+                   "(section \"Surface correction\"). Paper (Fig. 8): peak about 2.1 um, PD and FEM agree; its FEM "
                    "curve is quasi-static in shape, which this load history cannot give for this "
                    "plate (its first period is 21 ms).\n")
     out.append(picture("creep-plate", "tip-deflection.png", "Tip deflection against time: ours, "
@@ -541,14 +541,28 @@ def surface_section():
     out.append(cases_with_surface())
     out.append("What it says: the correction mends what LPS's cut families do to narrow bars "
                "(free on four sides) and to stretching in plane, and makes thin plates (free on "
-               "two sides) softer in bending. The laminated beam comes within 5 % of the EET "
-               "from 0.01 to 30 MPa at dx 2 mm (-11 to -9 % without); at 100 MPa, where the "
-               "adhesion springs' compliance shows, it is 8 % too soft. The creep strip, a plate "
-               "of 7 particles across and 2-3 through its thickness bending about its width, "
-               "moves further from the analytic cantilever, as the plates' bending says. So the "
-               "correction is offered, not the default: the paper's plate cases (3.1, 3.2) "
-               "crack where their plies bend. Not run: the beam at dx 1.5 mm, the creep strip "
-               "at 1 mm, the paper's cases with the correction (issue 23's check 4).\n")
+               "two sides) softer in bending. The laminated beam in bending comes within 5 % of "
+               "the EET from 0.01 to 30 MPa at dx 2 mm (-11 to -9 % without), and from 0.01 to 3 "
+               "MPa at dx 1.5 mm (-7 % at the paper's PVB, -12 % at 30 MPa; -13 to -18 % "
+               "without); at 100 MPa, where the adhesion springs' compliance shows, it is 8 % too "
+               "soft at dx 2 mm. Issue 23's 5 % over the whole range is not met with or without "
+               "it. The creep strip, a plate of 7 particles across and 2-3 through its thickness "
+               "bending about its width, moves further from the analytic cantilever at both "
+               "resolutions, as the plates' bending says.\n")
+    out.append("In the paper's cases (check 4) the correction makes the glass crack earlier, "
+               "further from the paper's times in the beam: its bottom ply starts at 78 us "
+               "(the paper 175 us, 245 us without) and its top ply is through at 14 us (110 us, "
+               "33 us). In the sweeps the bottom ply's start now follows the paper's trend with "
+               "the PVB's thickness (later for a thicker PVB, from 144 to 203 us), but not with "
+               "the top glass's (nearly the same from 8 to 14 mm, and the 14 mm top glass no "
+               "longer arrests the bottom crack). The coarse plate's bottom ply starts at 8 us "
+               "(24 us without, the paper's radial cracks at 24 us) with the same cracks at 232 "
+               "us and a lower force peak; its time step is 1.06 times the stable step that the "
+               "correction reports (0.63 without: the correction's bound is lower), so that row "
+               "is of a run above its bound. So the correction is offered, not the default: "
+               "it helps the beam's static sections and stretching in plane, and moves the "
+               "plate cases, which crack where thin plies bend, away from the paper. Not run with "
+               "it: the full plate at dx 0.3 mm.\n")
     return "\n".join(out)
 
 
@@ -959,6 +973,13 @@ def changes_section():
                "run made before daa7aab.\n"
                "(c) Not bisected: the sweep stored at 5a9b896 was committed 4 minutes after "
                "daa7aab, too soon for its ten runs to have been made with it.\n")
+    out.append("2026-12-18 (16f569b): the surface correction's results were made again when "
+               "the pair kernel took the correction (before, it ran in kernel generic's loop): "
+               "where they were stored before they moved by round-off, the plates' energies by "
+               "1e-15 and the creep strip's rms error by 4e-10 relative (31.9 %), the beam's "
+               "deflections at dx 2 mm not at all in their 17 digits. New: the beam in bending "
+               "at dx 1.5 mm, the creep strip at dx 1 mm, and check 4 (the paper's beam, its "
+               "sweeps at dx 1.5 mm and the coarse plate with the correction).\n")
     out.append("The stored results now carry their provenance (commit, LAMMPS version, "
                "command, date), the drivers reuse a run only when today's commit, executable "
                "and input made it, and the test suite fails when the paper's beam or the "
