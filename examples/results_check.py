@@ -10,8 +10,8 @@ against what is stored.
                                              # (scripts/results.py --run alone does this)
     results_check.py list
 
-Cases: lg-beam, lg-plate, lg-beam-sweeps, creep-plate (coarse: seconds each; stored in
-doc/results/coarse/<case>.json) and lg-beam-paper (the paper's beam, dx 1.5 mm, 300 us: about
+Cases: lg-beam, lg-beam-pals-theta (the same with the surface correction), lg-plate,
+lg-beam-sweeps, creep-plate (coarse: seconds each; stored in doc/results/coarse/<case>.json) and lg-beam-paper (the paper's beam, dx 1.5 mm, 300 us: about
 40 s on one core; stored in doc/results/lg-beam/beam.json, the report's headline beam).
 
 `check` fails (exit 1) when a crack start or the contact-force peak differs from the stored value
@@ -41,6 +41,10 @@ STORED = os.path.join(pdcases.TOP, "doc", "results")
 # folder (under examples/), input, variables, (top ply, bottom ply, dx) for the crack measures
 CASES = {
     "lg-beam": ("lg-beam", "in.lg-beam", {"dx": 3.0e-3, "tend": 60.0e-6}, (10e-3, 10e-3, 3e-3)),
+    # the same beam with the surface correction (pair_style ... surface pals-theta)
+    "lg-beam-pals-theta": ("lg-beam", "in.lg-beam",
+                           {"dx": 3.0e-3, "tend": 60.0e-6, "surface": "pals-theta"},
+                           (10e-3, 10e-3, 3e-3)),
     "lg-plate": ("lg-plate", "in.lg-plate", {"dx": 2.0e-3, "dt": 1.6e-7, "tend": 30.0e-6},
                  (2e-3, 3e-3, 2e-3)),
     "lg-beam-sweeps": ("lg-beam-sweeps", "in.lg-beam-sweeps", {"dx": 3.0e-3, "tend": 12.0e-6},

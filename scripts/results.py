@@ -157,7 +157,7 @@ def study_spread(scene):
 
 
 def study_coarse(log, _):
-    for case in ("lg-beam", "lg-plate", "lg-beam-sweeps", "creep-plate"):
+    for case in ("lg-beam", "lg-beam-pals-theta", "lg-plate", "lg-beam-sweeps", "creep-plate"):
         folder = os.path.join(EX, "runs-results", "coarse", case)
         run([PY, "results_check.py", "run", case, folder], EX, log)
         run([PY, "results_check.py", "store", case, folder,

@@ -178,7 +178,8 @@ set(PERI_EXAMPLE_ENV "OMP_NUM_THREADS=1;LMP=$<TARGET_FILE:lmp>")
 add_test(NAME example_smoke_folders COMMAND ${CMAKE_COMMAND} -E
   rm -rf ${PERI_SMOKE})
 add_test(NAME example_smoke_folders_made COMMAND ${CMAKE_COMMAND} -E make_directory
-  ${PERI_SMOKE}/lg-beam ${PERI_SMOKE}/lg-plate ${PERI_SMOKE}/sweeps ${PERI_SMOKE}/creep-plate)
+  ${PERI_SMOKE}/lg-beam ${PERI_SMOKE}/lg-beam-pals-theta ${PERI_SMOKE}/lg-plate ${PERI_SMOKE}/sweeps
+  ${PERI_SMOKE}/creep-plate)
 set_tests_properties(example_smoke_folders PROPERTIES FIXTURES_SETUP smoke_folders_gone)
 set_tests_properties(example_smoke_folders_made PROPERTIES FIXTURES_SETUP smoke_folders
   FIXTURES_REQUIRED smoke_folders_gone)
@@ -188,11 +189,14 @@ set_tests_properties(example_smoke_folders_made PROPERTIES FIXTURES_SETUP smoke_
 set(PERI_RESULTS_CHECK ${PERI_EXAMPLES}/results_check.py)
 add_test(NAME example_lg_beam_smoke
   COMMAND ${PERI_PYTHON3} ${PERI_RESULTS_CHECK} run lg-beam ${PERI_SMOKE}/lg-beam)
+add_test(NAME example_lg_beam_pals_theta_smoke
+  COMMAND ${PERI_PYTHON3} ${PERI_RESULTS_CHECK} run lg-beam-pals-theta
+          ${PERI_SMOKE}/lg-beam-pals-theta)
 add_test(NAME example_lg_plate_smoke
   COMMAND ${PERI_PYTHON3} ${PERI_RESULTS_CHECK} run lg-plate ${PERI_SMOKE}/lg-plate)
 add_test(NAME example_lg_beam_sweeps_smoke
   COMMAND ${PERI_PYTHON3} ${PERI_RESULTS_CHECK} run lg-beam-sweeps ${PERI_SMOKE}/sweeps)
-foreach(case lg_beam lg_plate lg_beam_sweeps)
+foreach(case lg_beam lg_beam_pals_theta lg_plate lg_beam_sweeps)
   set_tests_properties(example_${case}_smoke PROPERTIES ENVIRONMENT "${PERI_EXAMPLE_ENV}"
     FIXTURES_SETUP ${case}_outputs FIXTURES_REQUIRED smoke_folders
     PASS_REGULAR_EXPRESSION "Total wall time"
@@ -240,7 +244,7 @@ set_tests_properties(example_lg_beam_bending_agrees PROPERTIES ENVIRONMENT "${PE
 
 # what the coarse runs give against what doc/results/coarse/ stores (3 %): a change that moves
 # the physics fails here until scripts/results.py --run has regenerated the stored results
-foreach(case lg-beam lg-plate lg-beam-sweeps creep-plate)
+foreach(case lg-beam lg-beam-pals-theta lg-plate lg-beam-sweeps creep-plate)
   string(REPLACE "-" "_" _fixture ${case})
   set(_folder ${case})
   if(case STREQUAL "lg-beam-sweeps")
