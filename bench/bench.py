@@ -381,7 +381,7 @@ def full_plate_section():
             f"s): {f['particles']:,} particles (the paper counts 1,195,259 with its impactor), "
             f"{f['bonds']:,} bonds; the paper's 0.5 ms (6250 steps) run through, or a few "
             "hundred steps of it measured and the rest extrapolated (the steps column says "
-            "which). Not rerun by this script (6.5 GB; the whole run 36 minutes).\n\n"
+            "which). Not rerun by this script (5.1 GB on 2 ranks; the whole run 30 minutes).\n\n"
             "| run | measured | LAMMPS | steps | s per step | ns per bond-step and core | set-up s | "
             "0.5 ms takes | largest resident set |\n|---|---|---|---|---|---|---|---|---|\n")
     for f in rows:
@@ -401,7 +401,12 @@ def full_plate_section():
                  "all |\n")
     family = f.get("family_bytes_per_bond", 0)
     text += (f"\nThe bond family's rectangular arrays take {family:.0f} bytes per bond of "
-             "these.\n")
+             "these, the pair list about 20 (r0, weight, e, 1 / r and the partner's index and "
+             "slot per pair bond). LAMMPS's occasional neighbor lists, the bond family's and "
+             "the adhesion fixes', each about 0.5 GB on one rank, are emptied once used "
+             "(PeriVisco::release_list_pages), and the bond lists no longer keep the partner's "
+             "type: until 9ac40e8 the plate took 3.34 GB per rank on 2 ranks and 6.19 GB on 1 "
+             "rank x 2 threads (measured 2026-12-17).\n")
     # where its time goes: examples/lg-plate/profile_full.py's breakdowns (stored with --out)
     folder = os.path.join(top, "doc", "results", "lg-plate")
     profiles = sorted(p for p in os.listdir(folder) if p.startswith("profile") and

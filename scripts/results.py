@@ -980,6 +980,11 @@ def changes_section():
                "deflections at dx 2 mm not at all in their 17 digits. New: the beam in bending "
                "at dx 1.5 mm, the creep strip at dx 1 mm, and check 4 (the paper's beam, its "
                "sweeps at dx 1.5 mm and the coarse plate with the correction).\n")
+    out.append("2026-12-18 (9d12366): the full plate made again after the neighbor lists' "
+               "memory was released (issue 22): its crack starts, crack counts at every time, "
+               "force peak and damage pictures are those stored before (the pictures byte for "
+               "byte); its largest rank 2.6 GB (3.3 before), its run 0.50 h (0.61 before; the "
+               "machine's speed drifts by up to 30 %).\n")
     out.append("The stored results now carry their provenance (commit, LAMMPS version, "
                "command, date), the drivers reuse a run only when today's commit, executable "
                "and input made it, and the test suite fails when the paper's beam or the "
