@@ -218,7 +218,8 @@ TEST(SurfaceCorrection, ForcesAreMinusTheEnergyGradient)
                                                "lambda 0.6 tau 1.0e-7"),
                                  true),
             1.0e-6);
-  EXPECT_LT(worst_gradient_error(glass_and_pvb("peri/lps-visco", "kernel generic surface pals-theta",
+  EXPECT_LT(worst_gradient_error(glass_and_pvb("peri/lps-visco",
+                                               "kernel generic surface pals-theta",
                                                "lambda 0.6 tau 1.0e-7"),
                                  true),
             1.0e-6);

@@ -393,8 +393,10 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
 #define PARTNER_TERMS(ENERGY, SURFACE)                                                           \
   partner_terms<ENERGY, SURFACE>(partners, count, tallied, ihi, nlocal, sum, dilatation,         \
                                  dilatation_other, dashpot, dashpot_other)
-      if (corrected) sum = energy_from_sums ? PARTNER_TERMS(true, true) : PARTNER_TERMS(false, true);
-      else sum = energy_from_sums ? PARTNER_TERMS(true, false) : PARTNER_TERMS(false, false);
+      if (corrected)
+        sum = energy_from_sums ? PARTNER_TERMS(true, true) : PARTNER_TERMS(false, true);
+      else
+        sum = energy_from_sums ? PARTNER_TERMS(true, false) : PARTNER_TERMS(false, false);
 #undef PARTNER_TERMS
     }
     if (energy_from_sums) deviatoric_energy_sum[i][ENERGY_R0_E] += sum;

@@ -104,9 +104,9 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
    back_extension[b - b0]; FOLDED (with ENERGY): eb folded into e, read for the energy alone
    (PeriVisco::folded_bond_energy_from_force, fold_product f (1 - f)). ENERGY: the form of
    the sum of w e t, BondEnergy. SURFACE: the surface correction's part of the force state,
-   r0 ((q_ij - 1) P_i + (q_ji - 1) P_j) (see compute_directed_bonds). A loop of its own, so that the registers go to what it reads (in
-   one loop with the failure, contact and history paths the compiler spilled and reloaded its
-   array pointers on every bond)
+   r0 ((q_ij - 1) P_i + (q_ji - 1) P_j) (see compute_directed_bonds). A loop of its own, so
+   that the registers go to what it reads (in one loop with the failure, contact and history
+   paths the compiler spilled and reloaded its array pointers on every bond)
 ------------------------------------------------------------------------- */
 
 struct QuietBonds {

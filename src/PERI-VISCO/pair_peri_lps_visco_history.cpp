@@ -138,20 +138,20 @@ void PairPeriLPSVisco::add_dashpot_weight_r0_sq(int i, int b, double sign)
 }
 
 /* ----------------------------------------------------------------------
-   f(i, b, n) for each bond b of the pair list with history, n its place in the history
+   f(i, b, n) for each bond b of the pair list with history, n its place in the history: i's
+   bonds with history are the first of its list (refresh_bond_cache), as many as
+   load_bond_history() counted. Nothing of the atoms is read: store_bond_history() runs this
+   when atoms are about to move, where a partner's index may already be another atom's (a ghost's
+   place taken by an atom arrived in the exchange)
 ------------------------------------------------------------------------- */
 
 template <typename F> void PairPeriLPSVisco::for_each_history_bond(F f) const
 {
   const BondList &l = pair_bonds;
-  const int *type = atom->type;
   const int nlocal = (int) history_first.size() - 1;
-  for (int i = 0; i < nlocal; i++) {
-    int n = history_first[i];
-    if (n == history_first[i + 1]) continue;
-    for (int b = l.start[i]; b < l.start[i + 1]; b++)
-      if (!deviatoric_half_empty(type[i], type[l.partner[b]])) f(i, b, n++);
-  }
+  for (int i = 0; i < nlocal; i++)
+    for (int n = history_first[i]; n < history_first[i + 1]; n++)
+      f(i, l.start[i] + n - history_first[i], n);
 }
 
 /* ----------------------------------------------------------------------
