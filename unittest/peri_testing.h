@@ -268,6 +268,22 @@ inline void expect_kernels_agree(const KernelRun &fast, const KernelRun &generic
   EXPECT_NEAR(threaded.dissipated, fast.dissipated, 1.0e-10 * fast.dissipated);
 }
 
+// expect_kernels_agree with particles of one volume (one weight per pair bond) and with
+// smaller type-2 particles (both ends' weights): run(kernel, volumes, style, package) makes the
+// breaking run of peri/lps-visco, of kernel generic, and of the /omp style on 3 threads
+template <class Run> inline void expect_kernels_agree_for_volumes(Run run, double spacing)
+{
+  char smaller[128];
+  snprintf(smaller, sizeof(smaller), "set type 2 volume %.17g\n",
+           0.8 * spacing * spacing * spacing);
+  for (const std::string volumes : {std::string(), std::string(smaller)}) {
+    SCOPED_TRACE(volumes.empty() ? "one volume" : "smaller type-2 particles");
+    expect_kernels_agree(run("", volumes, "peri/lps-visco", ""),
+                         run("kernel generic", volumes, "peri/lps-visco", ""),
+                         run("", volumes, "peri/lps-visco/omp", "package omp 3\n"), spacing);
+  }
+}
+
 // runs 'check' with a LAMMPS instance of its own on rank 0 alone (the serial reference of a
 // parallel run); the other ranks wait
 template <class Check> inline void on_serial_instance(Check check)

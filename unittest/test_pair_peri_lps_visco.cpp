@@ -619,7 +619,7 @@ TEST(Laminated, OneStyleHoldsGlassAndPVB)
 TEST(Laminated, PairKernelEqualsGenericKernel)
 {
   auto run = [](const std::string &kernel, const std::string &volumes,
-                const std::string &style = "peri/lps-visco", const std::string &package = "") {
+                const std::string &style, const std::string &package) {
     Instance lmp;
     lmp.commands(package + block_deck(16, 4, 8, LC, 3) + laminated_layers() + volumes +
                  "pair_style " + style + " horizon 0.003015 " + kernel + "\n"
@@ -630,16 +630,11 @@ TEST(Laminated, PairKernelEqualsGenericKernel)
                  kernel_run_outputs(style) + pulled_apart());
     return kernel_run(lmp);
   };
-  for (const std::string &volumes :
-       {std::string(), fmt::format("set type 2 volume {:.17g}\n", 0.8 * LC * LC * LC)}) {
-    SCOPED_TRACE(volumes.empty() ? "one volume" : "smaller PVB particles");
-    // the /omp style on 3 threads (shares of different sizes, bonds and contact across them,
-    // the partners' dashpot sums beyond a thread's share); the dashpots' work per particle
-    // from the dilatation pass's sums (fast) and per bond half (generic), the strain energy
-    // from the dilatation pass's sums of the split and elastic bonds (fast) and per bond half
-    expect_kernels_agree(run("", volumes), run("kernel generic", volumes),
-                         run("", volumes, "peri/lps-visco/omp", "package omp 3\n"), LC);
-  }
+  // the /omp style on 3 threads (shares of different sizes, bonds and contact across them,
+  // the partners' dashpot sums beyond a thread's share); the dashpots' work per particle
+  // from the dilatation pass's sums (fast) and per bond half (generic), the strain energy
+  // from the dilatation pass's sums of the split and elastic bonds (fast) and per bond half
+  expect_kernels_agree_for_volumes(run, LC);
 }
 
 // A step that tallies the global energy alone (thermo pe, no pe/atom, no tally compute): for

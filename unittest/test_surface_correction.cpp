@@ -348,18 +348,13 @@ TEST(SurfaceCorrection, RestartContinuesAndRankCountIndependent)
 TEST(SurfaceCorrection, PairKernelEqualsGenericKernel)
 {
   auto run = [](const std::string &kernel, const std::string &volumes,
-                const std::string &style = "peri/lps-visco", const std::string &package = "") {
+                const std::string &style, const std::string &package) {
     Instance lmp;
     lmp.commands(package + breaking_bar(kernel, style) + volumes + kernel_run_outputs(style) +
                  "run 2\n" + ends_pulled_apart(30.0) + "run 200\n");
     return kernel_run(lmp);
   };
-  for (const std::string &volumes :
-       {std::string(), fmt::format("set type 2 volume {:.17g}\n", 0.8 * LC * LC * LC)}) {
-    SCOPED_TRACE(volumes.empty() ? "one volume" : "smaller PVB particles");
-    expect_kernels_agree(run("", volumes), run("kernel generic", volumes),
-                         run("", volumes, "peri/lps-visco/omp", "package omp 3\n"), LC);
-  }
+  expect_kernels_agree_for_volumes(run, LC);
 }
 
 // the keyword's values, and the viscoelastic materials it takes, named in the errors

@@ -11,6 +11,7 @@
 #include "atom.h"
 #include "fix_peri_neigh_visco.h"
 #include "peri_simd.h"
+#include "peri_surface_correction.h"
 
 #include <algorithm>
 #include <cmath>
@@ -184,7 +185,7 @@ static PERI_VISCO_INLINE_BODY void quiet_pair_forces(const QuietBonds &l, int i,
     double t = BACK ? bond_force_state(bond0, e, back_extension[b - b0], bi, bj)
                     : bond_force_state(bond0, e, bi, bj);
     if (SURFACE)
-      t += bond0 * ((factor[b] - 1.0) * pressure_i + (factor_partner[b] - 1.0) * pressure[j]);
+      t += surface_force_term(bond0, factor[b], factor_partner[b], pressure_i, pressure[j]);
     const double s = -t * inverse_length[b];
     const double force_i = s * weight[b];
     const double force_j = s * weight_partner[b];
@@ -459,7 +460,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
         t = bond_force_state(bond0, e, bi, bj);
       }
       if (SURFACE)
-        t += bond0 * ((factor[b] - 1.0) * pressure_i + (factor_partner[b] - 1.0) * pressure[j]);
+        t += surface_force_term(bond0, factor[b], factor_partner[b], pressure_i, pressure[j]);
       const double s = -t * inverse_length[b];
       double f_i = s * weight[b];
       double f_j = s * weight_j;
@@ -736,8 +737,8 @@ template <int VISCO, int EFLAG, int SURFACE> void PairPeriLPSVisco::compute_dire
         t = bond_force_state(bond0, e, bi, bj);
       }
       if (SURFACE)
-        t += bond0 * ((factor[b] - 1.0) * pressure_i +
-                      (factor_partner[b] - 1.0) * surface_pressure[j]);
+        t += surface_force_term(bond0, factor[b], factor_partner[b], pressure_i,
+                                surface_pressure[j]);
 
       double fbond = -t * w * inverse_length[b];
       if (r < contact_max && r < 0.9 * bond0) {

@@ -135,6 +135,15 @@ namespace PeriVisco {
     return bulk_term - shear_term * cross * inv_m;
   }
 
+  // what the correction adds to a bond's force state t_ij + t_ji: the halves' r0 q P in
+  // place of LPS's r0 P, r0 ((q_ij - 1) P_i + (q_ji - 1) P_j) (P_i the particle's
+  // surface_pressure_term, whose r0 P the force state holds already)
+  inline double surface_force_term(double r0, double factor_i, double factor_j,
+                                   double pressure_i, double pressure_j)
+  {
+    return r0 * ((factor_i - 1.0) * pressure_i + (factor_j - 1.0) * pressure_j);
+  }
+
 }    // namespace PeriVisco
 }    // namespace LAMMPS_NS
 
