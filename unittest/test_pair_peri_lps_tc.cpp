@@ -493,6 +493,111 @@ TEST(PairPeriLPSTC, RankCountIndependent)
   }
 }
 
+// The family's reference lengths as codes into a table of distinct values
+// (peri_reference_lengths.h): each code gives back its value bit for bit, values one ulp apart
+// have codes of their own, and a full table takes no new value
+TEST(PairPeriLPSTC, ReferenceLengthTableKeepsBitPatterns)
+{
+  using LAMMPS_NS::PeriVisco::ReferenceLengthTable;
+  ReferenceLengthTable table;
+  ReferenceLengthTable::Code a, b, c;
+  const double r = 1.0e-3 * std::sqrt(2.0), next = std::nextafter(r, 1.0);
+  ASSERT_TRUE(table.find_or_add(r, a));
+  ASSERT_TRUE(table.find_or_add(next, b));
+  ASSERT_TRUE(table.find_or_add(r, c));
+  EXPECT_NE(a, b);
+  EXPECT_EQ(a, c);
+  EXPECT_EQ(table.value(a), r);
+  EXPECT_EQ(table.value(b), next);
+  EXPECT_EQ(table.size(), 2u);
+  double v = 2.0;
+  while (table.size() < ReferenceLengthTable::CAPACITY) {
+    ASSERT_TRUE(table.find_or_add(v, c));
+    v = std::nextafter(v, 3.0);
+  }
+  EXPECT_FALSE(table.find_or_add(v, c));
+  EXPECT_TRUE(table.find_or_add(next, c));
+  EXPECT_EQ(c, b);
+  EXPECT_EQ(table.value(ReferenceLengthTable::Code(ReferenceLengthTable::CAPACITY - 1)),
+            std::nextafter(v, 1.0));
+}
+
+// A lattice's reference lengths take codes; a block of randomly displaced particles (an
+// irregular mesh) has more distinct lengths than codes and keeps them as doubles. In both each
+// bond's r0 is the distance of its ends at the family's build, bit for bit, and so it stays
+// when the particles move between processes (exchange) and are sorted: the run on several
+// ranks is the serial run's (the lattice's with kernel generic bit for bit; the irregular
+// block's cracks close, and the contact between unbonded pairs sums in the local order, to
+// round-off, as the pair kernel's bonds do).
+TEST(PairPeriLPSTC, ReferenceLengthsOfLatticeAndIrregularBlock)
+{
+  for (const bool irregular : {false, true}) {
+    SCOPED_TRACE(irregular ? "irregular block" : "lattice");
+    std::string deck = block_deck(20, 10, 10, LC);
+    if (irregular) deck += "displace_atoms all random 2.0e-4 2.0e-4 2.0e-4 4711 units box\n";
+    deck += lps_tc_coeff(2.0e-3) +
+        "timestep 1.0e-8\n"
+        "fix 1 all nve\n"
+        "compute d all damage/atom\n"
+        "atom_modify sort 10 0.0\n"
+        "neighbor 1.0e-4 bin\n"
+        "neigh_modify every 1 delay 0 check yes\n"
+        "thermo 0\n"
+        "run 0\n";
+    const std::string motion = "region right block 10 INF INF INF INF INF\n"
+                               "group right region right\n"
+                               "velocity all set 100.0 0 0 sum yes units box\n"
+                               "velocity right set 120.0 0 0 sum yes units box\n"
+                               "run 200\n";
+    // the form is each process's own: on several ranks an irregular block's share may be small
+    // enough for codes
+    auto check_lengths = [&](Instance &lmp, bool serial) {
+      auto *modify = lmp.lmp->modify;
+      auto *family = dynamic_cast<LAMMPS_NS::FixPeriNeighVisco *>(
+          modify->fix[modify->find_fix("PERI_NEIGH_VISCO")]);
+      ASSERT_NE(family, nullptr);
+      if (serial) EXPECT_EQ(family->bond_lengths_coded(), !irregular);
+      auto *atom = lmp.lmp->atom;
+      double **x = atom->x;
+      long mismatched = 0, bonds = 0;
+      for (int i = 0; i < atom->nlocal; i++)
+        for (int jj = 0; jj < family->bond_count(i); jj++) {
+          const int j = family->local_partner(i, jj);
+          ASSERT_GE(j, 0);
+          const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+          mismatched += family->bond_length0(i, jj) != std::sqrt(dx * dx + dy * dy + dz * dz);
+          bonds++;
+        }
+      EXPECT_GT(bonds, 0);
+      EXPECT_EQ(mismatched, 0);
+    };
+    for (const bool generic : {true, false}) {
+      const std::string d = generic ? generic_kernel(deck) : deck;
+      Instance world(MPI_COMM_WORLD);
+      world.commands(d);
+      check_lengths(world, world_size() == 1);
+      world.commands(motion);
+      auto x_world = world.gather_by_position("x", 3);
+      auto d_world = world.gather_by_position("c_d", 1);
+      on_serial_instance([&](Instance &serial) {
+        serial.commands(d);
+        check_lengths(serial, true);
+        serial.commands(motion);
+        auto x_serial = serial.gather_by_position("x", 3);
+        double total = 0.0;
+        for (double v : serial.gather_by_position("c_d", 1)) total += v;
+        EXPECT_GT(total, 1.0) << "bonds should have broken";
+        if (generic && !irregular) {
+          EXPECT_EQ(max_abs_diff(x_world, x_serial), 0.0) << world_size() << " ranks";
+        } else {
+          EXPECT_LT(max_abs_diff(x_world, x_serial), 1.0e-12 * LC) << world_size() << " ranks";
+        }
+        EXPECT_EQ(max_abs_diff(d_world, serial.gather_by_position("c_d", 1)), 0.0);
+      });
+    }
+  }
+}
+
 // write_restart / read_restart and continue: the same as the uninterrupted run
 // (the LPS glass, and a PMB material, whose restart file says 'law pmb')
 static void restart_continues(const std::string &pair_lines)

@@ -4,9 +4,7 @@
 
 #include "fix_peri_neigh_visco.h"
 
-#include "atom.h"
 #include "comm.h"
-#include "domain.h"
 #include "error.h"
 #include "force.h"
 #include "memory.h"
@@ -36,9 +34,10 @@ FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
     FixPeriNeigh(lmp, narg, arg), history_per_bond(0), history_per_atom(0),
     history_split_offset(0), atom_history(nullptr), factors_per_bond(0),
     dilatation_factor(nullptr), breaks(nullptr), history_step(-1),
-    partner_local(nullptr), partner_local_valid(false), partner_local_generation(0),
+    partner_local_valid(false), partner_local_generation(0),
     neighbor_refreshes(0), atom_index_generation(0), local_count(-1), owner(nullptr),
-    unstable_step_distance(0.0), dilatation_shape(nullptr), restart_mismatch(MAXTAGINT)
+    length_code(nullptr), lengths_as_doubles(false), unstable_step_distance(0.0),
+    dilatation_shape(nullptr), restart_mismatch(MAXTAGINT)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix PERI_NEIGH/VISCO command: it takes no arguments");
   owner = dynamic_cast<BondFamilyOwner *>(force->pair);
@@ -52,7 +51,9 @@ FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
   // the dilatation shapes of the ghosts, when the factors are built
   comm_forward = 6;
 
-  // the base constructor allocated its own arrays; add ours at the same size
+  // the base constructor allocated its own arrays; add ours at the same size, the reference
+  // lengths as codes
+  memory->destroy(r0);
   grow_arrays(atom->nmax);
   maxexchange_dynamic = 1;
   update_maxexchange();
@@ -76,7 +77,7 @@ FixPeriNeighVisco::~FixPeriNeighVisco()
   memory->destroy(dilatation_factor);
   memory->destroy(dilatation_shape);
   memory->destroy(breaks);
-  memory->destroy(partner_local);
+  memory->destroy(length_code);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -277,9 +278,8 @@ void FixPeriNeighVisco::build_family()
 
   // the second dimension changes: reallocate every per-bond array
   memory->destroy(partner);
-  memory->destroy(r0);
+  clear_bond_lengths();
   memory->destroy(npartner);
-  memory->destroy(partner_local);
   memory->destroy(dilatation_factor);
   grow_arrays(atom->nmax);
 
@@ -296,7 +296,7 @@ void FixPeriNeighVisco::build_family()
       const double bond0 = sqrt(delx * delx + dely * dely + delz * delz);
       const int n = npartner[i]++;
       partner[i][n] = tag[j];
-      r0[i][n] = bond0;
+      set_bond_length0(i, n, bond0);
       vinter[i] += vfrac[j];
       // m_i = sum_j omega r0^2 V_j beta (Silling et al. 2007, Eq. 92)
       const double beta =
@@ -336,7 +336,6 @@ void FixPeriNeighVisco::build_family()
 void FixPeriNeighVisco::break_bond(int i, int jj, int kind, double partner_volume)
 {
   partner[i][jj] = 0;
-  partner_local[i][jj] = -1;
   double *rec = breaks[i];
   rec[BROKEN_COUNT] += 1.0;
   rec[kind == 2 ? BROKEN_VOLUME_COMPRESSION : BROKEN_VOLUME_TENSION] += partner_volume;
@@ -350,8 +349,50 @@ double FixPeriNeighVisco::lattice_spacing() const
 }
 
 /* ----------------------------------------------------------------------
-   partner tags -> local index of the closest image; bonds to partners that are no longer
-   known on this process (moved beyond the ghost cutoff) are broken
+   the reference lengths (peri_reference_lengths.h): a code per bond while the table has room,
+   else doubles from then on, until the arrays are made for another family (build, restart)
+------------------------------------------------------------------------- */
+
+void FixPeriNeighVisco::set_bond_length0(int i, int jj, double length)
+{
+  if (!lengths_as_doubles) {
+    ReferenceLengthTable::Code code;
+    if (reference_lengths.find_or_add(length, code)) {
+      length_code[i][jj] = code;
+      return;
+    }
+    store_lengths_as_doubles();
+  }
+  r0[i][jj] = length;
+}
+
+void FixPeriNeighVisco::store_lengths_as_doubles()
+{
+  memory->create(r0, atom->nmax, maxpartner, "peri_neigh:r0");
+  // the rows that may hold bonds: the local particles', and the one being unpacked after them
+  // (its entries not yet written read as 0, and are written next); counts not yet unpacked
+  // are bounded
+  const int rows = MIN(atom->nlocal + 1, atom->nmax);
+  for (int i = 0; i < rows; i++)
+    for (int jj = 0; jj < MIN(npartner[i], maxpartner); jj++)
+      r0[i][jj] = reference_lengths.value(length_code[i][jj]);
+  memory->destroy(length_code);
+  reference_lengths.clear();
+  lengths_as_doubles = true;
+}
+
+void FixPeriNeighVisco::clear_bond_lengths()
+{
+  memory->destroy(r0);
+  memory->destroy(length_code);
+  reference_lengths.clear();
+  lengths_as_doubles = false;
+}
+
+/* ----------------------------------------------------------------------
+   after a neighbor list build: bonds to partners that are no longer known on this process
+   (moved beyond the ghost cutoff) are broken, and the bond lists are told (the generation)
+   when a partner's local index may have changed
 ------------------------------------------------------------------------- */
 
 int FixPeriNeighVisco::refresh_partner_local()
@@ -359,46 +400,34 @@ int FixPeriNeighVisco::refresh_partner_local()
   if (partner_local_valid) return 0;
   partner_local_valid = true;
   neighbor_refreshes++;
-  int lost = 0;
   const int nlocal = atom->nlocal;
   const tagint *tag = atom->tag;
   const int *sametag = atom->sametag;
-  // the generation (which the pair style's bond lists follow) moves only when something they
-  // hold may have changed: a run's setup (types, volumes, the family itself), another atom at
-  // a local index (exchange, sorting), another local index of a partner (ghosts), a lost bond.
-  // A serial run, or particles that stay on their process, rebuild them on few reneighbourings
-  bool changed = update->setupflag || nlocal != local_count;
-  for (int i = 0; !changed && i < nlocal; i++) changed = index_tag[i] != tag[i];
   // the same atoms at the same local and ghost indices as at the last refresh, none with a
-  // second image here: every partner keeps its local index (a serial run without periodic
-  // images, between sortings), nothing to look up
+  // second image here: every partner keeps its local index and is still here (a serial run
+  // without periodic images between sortings, particles that stay on their process), and the
+  // bond lists stay as they are
   const int nall = nlocal + atom->nghost;
-  bool same_atoms = !changed && nall == (int) index_tag.size();
-  for (int k = nlocal; same_atoms && k < nall; k++) same_atoms = index_tag[k] == tag[k];
+  bool same_atoms = !update->setupflag && nlocal == local_count && nall == (int) index_tag.size();
+  for (int k = 0; same_atoms && k < nall; k++) same_atoms = index_tag[k] == tag[k];
   for (int k = 0; same_atoms && k < nall; k++) same_atoms = sametag[k] < 0;
   if (same_atoms) return 0;
+  // else the lists are built again (the generation they follow moves): at a run's setup
+  // (types, volumes, the family itself), after an exchange or a sort (other atoms at the local
+  // indices), with other ghosts or periodic images (a partner's closest image)
   atom_index_generation++;
+  partner_local_generation++;
   local_count = nlocal;
   index_tag.assign(tag, tag + nall);
-  for (int i = 0; i < nlocal; i++) {
-    for (int jj = 0; jj < npartner[i]; jj++) {
-      const int before = partner_local[i][jj];
-      partner_local[i][jj] = -1;
+  int lost = 0;
+  for (int i = 0; i < nlocal; i++)
+    for (int jj = 0; jj < npartner[i]; jj++)
       // a bond broken since (by the pair style, which marked it in its lists) changes nothing
-      if (partner[i][jj] == 0) continue;
-      const int j = atom->map(partner[i][jj]);
-      if (j < 0) {
+      if (partner[i][jj] != 0 && atom->map(partner[i][jj]) < 0) {
         // moved beyond the ghost cutoff: broken in tension (its volume is not known here)
         break_bond(i, jj, 1, 0.0);
         lost++;
-        continue;
       }
-      // the search through the images only where the partner has several (periodic)
-      partner_local[i][jj] = (sametag[j] >= 0) ? domain->closest_image(i, j) : j;
-      changed = changed || partner_local[i][jj] != before;
-    }
-  }
-  if (changed || lost) partner_local_generation++;
   return lost;
 }
 
@@ -445,7 +474,10 @@ double FixPeriNeighVisco::memory_usage()
 {
   const double nmax = atom->nmax;
   double bytes = nmax * sizeof(int);
-  bytes += nmax * maxpartner * (sizeof(tagint) + sizeof(double) + sizeof(int));
+  const double length_bytes = lengths_as_doubles ? sizeof(double)
+                                                 : sizeof(ReferenceLengthTable::Code);
+  bytes += nmax * maxpartner * (sizeof(tagint) + length_bytes);
+  bytes += reference_lengths.memory_usage();
   for (int i = 0; i < atom->nlocal; i++) bytes += bond_history[i].capacity() * sizeof(double);
   bytes += bond_history.capacity() * sizeof(std::vector<double>);
   bytes += nmax * (2 + history_per_atom + BREAK_RECORD_SIZE) * sizeof(double);
@@ -458,10 +490,10 @@ void FixPeriNeighVisco::grow_arrays(int nmax)
 {
   memory->grow(npartner, nmax, "peri_neigh:npartner");
   memory->grow(partner, nmax, maxpartner, "peri_neigh:partner");
-  memory->grow(r0, nmax, maxpartner, "peri_neigh:r0");
+  if (lengths_as_doubles) memory->grow(r0, nmax, maxpartner, "peri_neigh:r0");
+  else memory->grow(length_code, nmax, maxpartner, "peri_neigh:length_code");
   memory->grow(vinter, nmax, "peri_neigh:vinter");
   memory->grow(wvolume, nmax, "peri_neigh:wvolume");
-  memory->grow(partner_local, nmax, maxpartner, "peri_neigh:partner_local");
   bond_history.resize(nmax);
   memory->grow(breaks, nmax, BREAK_RECORD_SIZE, "peri_neigh:breaks");
   if (history_per_atom > 0)
@@ -481,7 +513,8 @@ void FixPeriNeighVisco::copy_arrays(int i, int j, int /*delflag*/)
   npartner[j] = npartner[i];
   for (int m = 0; m < npartner[i]; m++) {
     partner[j][m] = partner[i][m];
-    r0[j][m] = r0[i][m];
+    if (lengths_as_doubles) r0[j][m] = r0[i][m];
+    else length_code[j][m] = length_code[i][m];
     for (int k = factors_per_bond * m; k < factors_per_bond * (m + 1); k++)
       dilatation_factor[j][k] = dilatation_factor[i][k];
   }
@@ -505,7 +538,7 @@ int FixPeriNeighVisco::pack_exchange(int i, double *buf)
   for (int n = 0; n < npartner[i]; n++) {
     if (partner[i][n] == 0) continue;
     buf[m++] = ubuf(partner[i][n]).d;
-    buf[m++] = r0[i][n];
+    buf[m++] = bond_length0(i, n);
     if (hist)
       for (int k = 0; k < history_per_bond; k++) buf[m++] = bond_history[i][n * history_per_bond + k];
     for (int k = 0; k < factors_per_bond; k++)
@@ -531,7 +564,7 @@ int FixPeriNeighVisco::unpack_exchange(int nlocal, double *buf)
   bond_history[nlocal].assign(hist ? npartner[nlocal] * history_per_bond : 0, 0.0);
   for (int n = 0; n < npartner[nlocal]; n++) {
     partner[nlocal][n] = (tagint) ubuf(buf[m++]).i;
-    r0[nlocal][n] = buf[m++];
+    set_bond_length0(nlocal, n, buf[m++]);
     if (hist)
       for (int k = 0; k < history_per_bond; k++)
         bond_history[nlocal][n * history_per_bond + k] = buf[m++];
@@ -585,8 +618,7 @@ void FixPeriNeighVisco::restart(char *buf)
   // the totals summed over the processes that wrote them, kept by rank 0
   if (comm->me == 0) owner->set_restart_totals(list + 5);
   memory->destroy(partner);
-  memory->destroy(r0);
-  memory->destroy(partner_local);
+  clear_bond_lengths();
   grow_arrays(atom->nmax);
 }
 
@@ -602,7 +634,7 @@ int FixPeriNeighVisco::pack_restart(int i, double *buf)
   buf[m++] = hist ? 1.0 : 0.0;
   for (int n = 0; n < npartner[i]; n++) {
     buf[m++] = ubuf(partner[i][n]).d;
-    buf[m++] = r0[i][n];
+    buf[m++] = bond_length0(i, n);
     if (hist)
       for (int k = 0; k < history_per_bond; k++) buf[m++] = bond_history[i][n * history_per_bond + k];
     for (int k = 0; k < factors_per_bond; k++)
@@ -641,7 +673,7 @@ void FixPeriNeighVisco::unpack_restart(int nlocal, int nth)
   bond_history[nlocal].assign(hist ? npartner[nlocal] * history_per_bond : 0, 0.0);
   for (int n = 0; n < npartner[nlocal]; n++) {
     partner[nlocal][n] = (tagint) ubuf(extra[nlocal][m++]).i;
-    r0[nlocal][n] = extra[nlocal][m++];
+    set_bond_length0(nlocal, n, extra[nlocal][m++]);
     if (hist)
       for (int k = 0; k < history_per_bond; k++)
         bond_history[nlocal][n * history_per_bond + k] = extra[nlocal][m++];

@@ -11,8 +11,11 @@ FixStyle(PERI_NEIGH/VISCO,FixPeriNeighVisco);
 #ifndef LMP_FIX_PERI_NEIGH_VISCO_H
 #define LMP_FIX_PERI_NEIGH_VISCO_H
 
+#include "atom.h"
+#include "domain.h"
 #include "fix_peri_neigh.h"
 #include "peri_bond_family_owner.h"
+#include "peri_reference_lengths.h"
 
 #include <string>
 #include <vector>
@@ -62,13 +65,28 @@ class FixPeriNeighVisco : public FixPeriNeigh {
 
   // read access for other PERI-VISCO styles and tests
   int bond_count(int i) const { return npartner[i]; }
+  int max_bond_count() const { return maxpartner; }
   tagint bond_partner(int i, int jj) const { return partner[i][jj]; }
-  double bond_length0(int i, int jj) const { return r0[i][jj]; }
+  // the reference length r0 of bond jj of particle i (a code into reference_lengths, or the
+  // double itself for a family of more distinct lengths than codes)
+  double bond_length0(int i, int jj) const
+  {
+    return lengths_as_doubles ? r0[i][jj] : reference_lengths.value(length_code[i][jj]);
+  }
+  bool bond_lengths_coded() const { return !lengths_as_doubles; }
   double weighted_volume(int i) const { return wvolume[i]; }
   int history_values_per_bond() const { return history_per_bond; }
   bool family_built() const { return first == 0; }
   double initial_volume(int i) const { return vinter[i]; }
-  int local_partner(int i, int jj) const { return partner_local[i][jj]; }
+  // the local index of bond jj's partner (the closest image where there are several), -1
+  // for a broken bond: looked up when asked (atom->map), not stored, since the family's
+  // arrays have maxpartner entries per particle (4 bytes each, 0.43 GB of the paper's plate)
+  int local_partner(int i, int jj) const
+  {
+    if (partner[i][jj] == 0) return -1;
+    const int j = atom->map(partner[i][jj]);
+    return (j >= 0 && atom->sametag[j] >= 0) ? domain->closest_image(i, j) : j;
+  }
   double lattice_spacing() const;
 
   // Breaks bond jj of particle i for good (kind 1: tension, 2: compression) and records it for
@@ -82,11 +100,10 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   bool has_bond_history(int i) const { return !bond_history[i].empty(); }
 
   // ---- the family's state, read and written by the pair style that owns it ----
-  // LAMMPS's FixPeriNeigh arrays: partners' tags (0: broken), reference lengths r0, weighted
-  // volumes m, partner counts
+  // LAMMPS's FixPeriNeigh arrays: partners' tags (0: broken), weighted volumes m, partner
+  // counts (the reference lengths: bond_length0)
   using FixPeriNeigh::npartner;
   using FixPeriNeigh::partner;
-  using FixPeriNeigh::r0;
   using FixPeriNeigh::wvolume;
   // doubles of viscoelastic history per bond (PairPeriLPSVisco::history_layout: the split
   // history's [e_old, eb], or both halves' [ed_old, eb_1 .. eb_n]), 0: elastic
@@ -106,12 +123,12 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   double **breaks;          // [atom][BREAK_RECORD_SIZE]
   bigint history_step;      // timestep the stored history belongs to, -1 before the first force
 
-  // local index (closest image) of each partner, rebuilt after every neighbor list build
-  // (atoms are exchanged, sorted and ghosted only then)
-  int **partner_local;
+  // the partners' local indices are checked once after every neighbor list build (atoms are
+  // exchanged, sorted and ghosted only then): refresh_partner_local
   bool partner_local_valid;
-  // counts the refreshes that changed a local index (or lost a bond, or began a run), for the
-  // bond lists of the pair style; neighbor_refreshes counts all (one per neighbor list build),
+  // counts the refreshes that may have changed a local index of a partner (other atoms or
+  // images at the local or ghost indices), or lost a bond, or began a run, for the bond lists
+  // of the pair style; neighbor_refreshes counts all (one per neighbor list build),
   // atom_index_generation those that found other atoms (or images) at the local or ghost
   // indices, which the pair style's contact pairs follow
   bigint partner_local_generation, neighbor_refreshes, atom_index_generation;
@@ -125,6 +142,16 @@ class FixPeriNeighVisco : public FixPeriNeigh {
 
  protected:
   PeriVisco::BondFamilyOwner *owner;
+  // the reference lengths: [atom][bond] a code into the table of this process's distinct
+  // lengths (peri_reference_lengths.h), or, once a family has more than the codes tell,
+  // LAMMPS's r0 array of doubles (lengths_as_doubles)
+  PeriVisco::ReferenceLengthTable reference_lengths;
+  PeriVisco::ReferenceLengthTable::Code **length_code;
+  bool lengths_as_doubles;
+  void set_bond_length0(int i, int jj, double length);
+  void store_lengths_as_doubles();
+  // both forms freed and the table emptied, before the arrays are made for another family
+  void clear_bond_lengths();
   // the smallest horizon of the particle types present: a particle that moves that far in one
   // step has left its family behind (post_integrate), set at each run's setup
   double unstable_step_distance;

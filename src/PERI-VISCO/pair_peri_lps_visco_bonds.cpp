@@ -54,14 +54,16 @@ void PairPeriLPSVisco::refresh_bond_cache()
   const double *vfrac = atom->vfrac;
   const double half_lc = lattice_half_spacing();
   const int *npartner = fix_family->npartner;
-  tagint **partner = fix_family->partner;
-  int **local = fix_family->partner_local;
-  double **r0 = fix_family->r0;
 
+  // the partners' local indices of particle i (looked up by the family, not stored there)
+  std::vector<int> local(fix_family->max_bond_count());
+  auto look_up_partners = [&](int i) {
+    for (int jj = 0; jj < npartner[i]; jj++) local[jj] = fix_family->local_partner(i, jj);
+  };
   // 1: listed once per pair; 0: from both ends (kernel generic); -1: not listed here
   auto kind = [&](int i, int jj) {
-    const int j = local[i][jj];
-    if (partner[i][jj] == 0 || j < 0) return -1;
+    const int j = local[jj];
+    if (j < 0) return -1;
     if (generic_kernel) return 0;
     return (j >= nlocal || i < j) ? 1 : -1;
   };
@@ -71,12 +73,14 @@ void PairPeriLPSVisco::refresh_bond_cache()
   // each pass)
   size_t count[2] = {0, 0};
   bool same_volumes = true;
-  for (int i = 0; i < nlocal; i++)
+  for (int i = 0; i < nlocal; i++) {
+    look_up_partners(i);
     for (int jj = 0; jj < npartner[i]; jj++) {
       const int k = kind(i, jj);
       if (k >= 0) count[k]++;
-      if (k == 1 && vfrac[local[i][jj]] != vfrac[i]) same_volumes = false;
+      if (k == 1 && vfrac[local[jj]] != vfrac[i]) same_volumes = false;
     }
+  }
   directed_bonds.resize(nlocal, count[0], false, false);
   pair_bonds.resize(nlocal, count[1], true, !same_volumes);
   // the surface correction's factors of each bond, at its particle and at its partner
@@ -92,6 +96,7 @@ void PairPeriLPSVisco::refresh_bond_cache()
   BondList *lists[2] = {&directed_bonds, &pair_bonds};
   for (int i = 0; i < nlocal; i++) {
     for (int k = 0; k < 2; k++) lists[k]->start[i] = (int) next[k];
+    look_up_partners(i);
     // the pair list takes i's bonds with a viscoelastic half first, the elastic ones after
     // them, so that the force pass's SIMD loop finds the history bonds of a particle together
     // (and their history in the same order); the list from both ends keeps the family's order
@@ -101,12 +106,12 @@ void PairPeriLPSVisco::refresh_bond_cache()
         if (k < 0) continue;
         // pass 0: the list from both ends, the pair list's bonds with a viscoelastic half;
         // pass 1: the pair list's elastic bonds
-        const bool second = k == 1 && deviatoric_half_empty(type[i], type[local[i][jj]]);
+        const bool second = k == 1 && deviatoric_half_empty(type[i], type[local[jj]]);
         if (second != (pass == 1)) continue;
         BondList &l = *lists[k];
         const size_t b = next[k]++;
-        const int j = local[i][jj];
-        const double bond0 = r0[i][jj];
+        const int j = local[jj];
+        const double bond0 = fix_family->bond_length0(i, jj);
         const double omega_beta = influence(bond0) *
             partial_volume_factor(bond0, horizon_pair[type[i]][type[j]], half_lc);
         l.partner[b] = j;
@@ -187,11 +192,12 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
   fix_family->break_bond(i, l.slot[b], kind, vfrac[j]);
   double halves = 0.5;
   if (j < atom->nlocal) {
-    // the partner's slot of i: searched only when a bond breaks
-    const int *local_j = fix_family->partner_local[j];
+    // the partner's slot of i: searched only when a bond breaks (a family holds each partner
+    // once, FixPeriNeighVisco::build_family)
+    const tagint tag_i = atom->tag[i];
     const tagint *partner_j = fix_family->partner[j];
     for (int kk = 0; kk < fix_family->npartner[j]; kk++)
-      if (local_j[kk] == i && partner_j[kk] != 0) {
+      if (partner_j[kk] == tag_i) {
         fix_family->break_bond(j, kk, kind, vfrac[i]);
         halves += 0.5;
         break;

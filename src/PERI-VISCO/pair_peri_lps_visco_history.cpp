@@ -201,7 +201,6 @@ void PairPeriLPSVisco::find_partner_slots()
   const BondList &l = pair_bonds;
   const int nlocal = atom->nlocal;
   const int *npartner = fix_family->npartner;
-  int **local = fix_family->partner_local;
   history_partner_slot.assign(history_first[nlocal], -1);
 
   std::vector<int> first(nlocal + 1, 0);
@@ -220,7 +219,7 @@ void PairPeriLPSVisco::find_partner_slots()
   for (int j = 0; j < nlocal; j++) {
     if (fill[j] == first[j]) continue;
     for (int kk = 0; kk < npartner[j]; kk++) {
-      const int i = local[j][kk];
+      const int i = fix_family->local_partner(j, kk);
       if (i >= 0 && i < nlocal) {
         slot_of[i] = kk;
         marked_by[i] = j;

@@ -77,7 +77,6 @@ void PairPeriLPSVisco::report_stable_timestep()
   int *type = atom->type;
   double *rmass = atom->rmass;
   double *vfrac = atom->vfrac;
-  double **r0 = fix_family->r0;
 
   // with the surface correction the bond's dilatation terms are q_ij and q_ji times LPS's, and
   // a particle's dilatation couples all its bonds (a rank-one stiffness over the family, whose
@@ -90,7 +89,7 @@ void PairPeriLPSVisco::report_stable_timestep()
   for (int i = 0; i < (int) mean_q.size(); i++) {
     double sum_q = 0.0, sum_w = 0.0;
     for (int jj = 0; jj < fix_family->npartner[i]; jj++) {
-      const int j = fix_family->partner_local[i][jj];
+      const int j = fix_family->local_partner(i, jj);
       if (fix_family->partner[i][jj] == 0 || j < 0) continue;
       sum_q += std::fabs(factor[i][2 * jj]) * vfrac[j];
       sum_w += vfrac[j];
@@ -103,7 +102,7 @@ void PairPeriLPSVisco::report_stable_timestep()
     double sum = 0.0;
     for (int jj = 0; jj < fix_family->npartner[i]; jj++) {
       if (fix_family->partner[i][jj] == 0) continue;
-      const int j = fix_family->partner_local[i][jj];
+      const int j = fix_family->local_partner(i, jj);
       if (j < 0) continue;
       const Material &mj = materials[type_material[type[j]]];
       const double q = !corrected ? 1.0
@@ -112,7 +111,7 @@ void PairPeriLPSVisco::report_stable_timestep()
       const double k = MAX(MAX(9.0 * q * mi.bulk, 15.0 * mi.shear),
                            MAX(9.0 * q * mj.bulk, 15.0 * mj.shear));
       const double c = (particle_coef[i][INV_M] + particle_coef[j][INV_M]) * k;
-      sum += vfrac[j] * c / r0[i][jj];
+      sum += vfrac[j] * c / fix_family->bond_length0(i, jj);
     }
     if (sum > 0.0) silling[type[i]] = MIN(silling[type[i]], sqrt(2.0 * rmass[i] / sum));
   }
