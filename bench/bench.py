@@ -381,7 +381,8 @@ def full_plate_section():
             f"s): {f['particles']:,} particles (the paper counts 1,195,259 with its impactor), "
             f"{f['bonds']:,} bonds; the paper's 0.5 ms (6250 steps) run through, or a few "
             "hundred steps of it measured and the rest extrapolated (the steps column says "
-            "which). Not rerun by this script (5.1 GB on 2 ranks; the whole run 30 minutes).\n\n"
+            f"which). Not rerun by this script ({f['max_rss_gb_per_rank'] * f['np']:.1f} GB on "
+            f"{f['np']} ranks; the whole run {f['estimated_run_s'] / 60:.0f} minutes).\n\n"
             "| run | measured | LAMMPS | steps | s per step | ns per bond-step and core | set-up s | "
             "0.5 ms takes | largest resident set |\n|---|---|---|---|---|---|---|---|---|\n")
     for f in rows:
@@ -400,13 +401,18 @@ def full_plate_section():
                  f"{f['max_rss_gb_per_rank'] * 1e9 * f['np'] / f['bonds']:.0f} bytes per bond in "
                  "all |\n")
     family = f.get("family_bytes_per_bond", 0)
-    text += (f"\nThe bond family's rectangular arrays take {family:.0f} bytes per bond of "
-             "these, the pair list about 20 (r0, weight, e, 1 / r and the partner's index and "
-             "slot per pair bond). LAMMPS's occasional neighbor lists, the bond family's and "
-             "the adhesion fixes', each about 0.5 GB on one rank, are emptied once used "
-             "(PeriVisco::release_list_pages), and the bond lists no longer keep the partner's "
-             "type: until 9ac40e8 the plate took 3.34 GB per rank on 2 ranks and 6.19 GB on 1 "
-             "rank x 2 threads (measured 2026-12-17).\n")
+    text += (f"\nThe bond family's arrays take {family:.0f} bytes per bond of these: per "
+             "particle, maxpartner entries of the partner's tag and of a two-byte code of its "
+             "reference length into a table of the process's distinct lengths "
+             "(PeriVisco::ReferenceLengthTable, bit for bit); the partners' local indices are "
+             "looked up when the bond lists are built, not stored. The pair list takes about 20 "
+             "(r0, weight, e, 1 / r and the partner's index and slot per pair bond). LAMMPS's "
+             "occasional neighbor lists, the bond family's and the adhesion fixes', each about "
+             "0.5 GB on one rank, are emptied once used (PeriVisco::release_list_pages), and "
+             "the bond lists no longer keep the partner's type. Until 9ac40e8 the plate took "
+             "3.34 GB per rank on 2 ranks and 6.19 GB on 1 rank x 2 threads (measured "
+             "2026-12-17); until e211656, with r0 (8 bytes) and the local index (4) in each of "
+             "the family's entries, 2.56 and 4.65 GB (2026-12-18).\n")
     # where its time goes: examples/lg-plate/profile_full.py's breakdowns (stored with --out)
     folder = os.path.join(top, "doc", "results", "lg-plate")
     profiles = sorted(p for p in os.listdir(folder) if p.startswith("profile") and

@@ -985,6 +985,12 @@ def changes_section():
                "force peak and damage pictures are those stored before (the pictures byte for "
                "byte); its largest rank 2.6 GB (3.3 before), its run 0.50 h (0.61 before; the "
                "machine's speed drifts by up to 30 %).\n")
+    out.append("2026-12-18 (77dfc85): the full plate made again after the bond family's "
+               "reference lengths became two-byte codes and its partners' local indices were "
+               "no longer stored (issue 22): again every crack start, crack count, the force "
+               "peak and the damage pictures (byte for byte) are those stored before; its "
+               "largest rank 2.0 GB (2.6 before), 1 rank x 2 threads 3.6 GB (4.7), its run "
+               "0.48 h.\n")
     out.append("The stored results now carry their provenance (commit, LAMMPS version, "
                "command, date), the drivers reuse a run only when today's commit, executable "
                "and input made it, and the test suite fails when the paper's beam or the "
