@@ -10,26 +10,40 @@
 #include "atom.h"
 #include "fix_peri_neigh_visco.h"
 
+#include <algorithm>
+#include <vector>
+
 using namespace LAMMPS_NS;
 using namespace PeriVisco;
 
-/* ---------------------------------------------------------------------- */
+/* ----------------------------------------------------------------------
+   an array of a list being rebuilt, which writes all of it: one that grows is freed first and
+   made at its new size. std::vector::resize would copy the old contents into an array of up
+   to twice the size, both held at once: an array of the plate's pair list is 170-340 MB
+------------------------------------------------------------------------- */
+
+template <class T> static void size_for_rebuild(std::vector<T> &v, size_t count)
+{
+  if (count > v.capacity()) std::vector<T>().swap(v);
+  v.resize(count);
+}
 
 void PairPeriLPSVisco::BondList::resize(int nlocal, size_t count, bool pairs,
                                         bool partner_weights)
 {
-  start.resize(nlocal + 1);
-  ghost_partner.assign(nlocal, 0);
-  partner.resize(count);
-  slot.resize(count);
-  length0.resize(count);
-  weight.resize(count);
-  weight_partner.resize(partner_weights ? count : 0);
+  size_for_rebuild(start, nlocal + 1);
+  size_for_rebuild(ghost_partner, nlocal);
+  std::fill(ghost_partner.begin(), ghost_partner.end(), 0);
+  size_for_rebuild(partner, count);
+  size_for_rebuild(slot, count);
+  size_for_rebuild(length0, count);
+  size_for_rebuild(weight, count);
+  size_for_rebuild(weight_partner, partner_weights ? count : 0);
   // no capacity kept: the plate's lists are hundreds of MB
   if (!partner_weights) weight_partner.shrink_to_fit();
-  length.resize(pairs ? 0 : count);
-  extension.resize(pairs ? count : 0);
-  inverse_length.resize(count);
+  size_for_rebuild(length, pairs ? 0 : count);
+  size_for_rebuild(extension, pairs ? count : 0);
+  size_for_rebuild(inverse_length, count);
 }
 
 /* ----------------------------------------------------------------------
@@ -87,8 +101,8 @@ void PairPeriLPSVisco::refresh_bond_cache()
   const bool factors = surface != SURFACE_NONE;
   for (int k = 0; k < 2; k++) {
     BondList &l = k ? pair_bonds : directed_bonds;
-    l.factor.resize(factors ? count[k] : 0);
-    l.factor_partner.resize(factors ? count[k] : 0);
+    size_for_rebuild(l.factor, factors ? count[k] : 0);
+    size_for_rebuild(l.factor_partner, factors ? count[k] : 0);
   }
   double **dilatation_factor = fix_family->dilatation_factor;
 
