@@ -478,6 +478,8 @@ double FixPeriNeighVisco::memory_usage()
                                                  : sizeof(ReferenceLengthTable::Code);
   bytes += nmax * maxpartner * (sizeof(tagint) + length_bytes);
   bytes += reference_lengths.memory_usage();
+  // the surface correction's two factors per bond
+  bytes += nmax * maxpartner * factors_per_bond * sizeof(double);
   for (int i = 0; i < atom->nlocal; i++) bytes += bond_history[i].capacity() * sizeof(double);
   bytes += bond_history.capacity() * sizeof(std::vector<double>);
   bytes += nmax * (2 + history_per_atom + BREAK_RECORD_SIZE) * sizeof(double);
