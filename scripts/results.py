@@ -7,7 +7,7 @@ difference, the resolution and the run time, with the pictures.
     /usr/bin/python3 scripts/results.py --run    # run every study first, then the report
     /usr/bin/python3 scripts/results.py --run --jobs 2 [--only beam,plate] [--skip-full]
 
---run takes about 2 h of one core and the full plate's 36 min on both (--skip-full leaves it
+--run takes about 2 h of one core and the full plate's 33 min on both (--skip-full leaves it
 out); --jobs N runs N studies at once (each on one core; the full plate runs alone at the end).
 This script alone writes doc/results/: every study writes its stored result there only when
 told to (--out); by default each writes next to the runs it reads. A run folder is reused only

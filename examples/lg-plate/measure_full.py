@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """Measures the paper's full-resolution plate (dx = 0.3 mm): the first --steps steps of the
 paper's 0.5 ms at dt = 8e-8 s (6250 steps) on --np ranks, the run time of the whole
-extrapolated from their time per step (--steps 6250 runs it through, 36 minutes on
-this machine's two cores), and the memory, the largest resident set of the ranks. Writes
+extrapolated from their time per step (--steps 6250 runs it through, about 30 minutes
+on this machine's two cores), and the memory, the largest resident set of the ranks. Writes
 full-resolution.json (default: into the run folder; scripts/results.py --run gives
 doc/results/lg-plate/ for doc/results.md and doc/performance.md).
 
