@@ -34,7 +34,7 @@ FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
     FixPeriNeigh(lmp, narg, arg), history_per_bond(0), history_per_atom(0),
     history_split_offset(0), atom_history(nullptr), factors_per_bond(0),
     dilatation_factor(nullptr), breaks(nullptr), history_step(-1),
-    partner_local_valid(false), partner_local_generation(0),
+    partners_checked(false),
     neighbor_refreshes(0), atom_index_generation(0), local_count(-1), owner(nullptr),
     length_code(nullptr), lengths_as_doubles(false), unstable_step_distance(0.0),
     dilatation_shape(nullptr), restart_mismatch(MAXTAGINT)
@@ -314,7 +314,7 @@ void FixPeriNeighVisco::build_family()
     nbonds += npartner[i];
   }
   history_step = -1;
-  partner_local_valid = false;
+  partners_checked = false;
   if (factors_per_bond > 0) build_dilatation_factors(family_j);
 
   bigint nhist = 0;
@@ -395,28 +395,27 @@ void FixPeriNeighVisco::clear_bond_lengths()
    when a partner's local index may have changed
 ------------------------------------------------------------------------- */
 
-int FixPeriNeighVisco::refresh_partner_local()
+int FixPeriNeighVisco::check_partners()
 {
-  if (partner_local_valid) return 0;
-  partner_local_valid = true;
+  if (partners_checked) return 0;
+  partners_checked = true;
   neighbor_refreshes++;
   const int nlocal = atom->nlocal;
   const tagint *tag = atom->tag;
   const int *sametag = atom->sametag;
-  // the same atoms at the same local and ghost indices as at the last refresh, none with a
+  // the same atoms at the same local and ghost indices as at the last check, none with a
   // second image here: every partner keeps its local index and is still here (a serial run
   // without periodic images between sortings, particles that stay on their process), and the
   // bond lists stay as they are
   const int nall = nlocal + atom->nghost;
   bool same_atoms = !update->setupflag && nlocal == local_count && nall == (int) index_tag.size();
-  for (int k = 0; same_atoms && k < nall; k++) same_atoms = index_tag[k] == tag[k];
-  for (int k = 0; same_atoms && k < nall; k++) same_atoms = sametag[k] < 0;
+  for (int k = 0; same_atoms && k < nall; k++)
+    same_atoms = index_tag[k] == tag[k] && sametag[k] < 0;
   if (same_atoms) return 0;
   // else the lists are built again (the generation they follow moves): at a run's setup
   // (types, volumes, the family itself), after an exchange or a sort (other atoms at the local
   // indices), with other ghosts or periodic images (a partner's closest image)
   atom_index_generation++;
-  partner_local_generation++;
   local_count = nlocal;
   index_tag.assign(tag, tag + nall);
   int lost = 0;
@@ -504,7 +503,7 @@ void FixPeriNeighVisco::grow_arrays(int nmax)
     memory->grow(dilatation_factor, nmax, factors_per_bond * maxpartner,
                  "peri_neigh:dilatation_factor");
   // local indices are stale once arrays move
-  partner_local_valid = false;
+  partners_checked = false;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -525,7 +524,7 @@ void FixPeriNeighVisco::copy_arrays(int i, int j, int /*delflag*/)
   for (int k = 0; k < history_per_atom; k++) atom_history[j][k] = atom_history[i][k];
   vinter[j] = vinter[i];
   wvolume[j] = wvolume[i];
-  partner_local_valid = false;
+  partners_checked = false;
 }
 
 /* ----------------------------------------------------------------------
@@ -577,7 +576,7 @@ int FixPeriNeighVisco::unpack_exchange(int nlocal, double *buf)
   wvolume[nlocal] = buf[m++];
   for (int k = 0; k < history_per_atom; k++) atom_history[nlocal][k] = buf[m++];
   for (int k = 0; k < BREAK_RECORD_SIZE; k++) breaks[nlocal][k] = buf[m++];
-  partner_local_valid = false;
+  partners_checked = false;
   return m;
 }
 
@@ -669,7 +668,7 @@ void FixPeriNeighVisco::unpack_restart(int nlocal, int nth)
     restart_mismatch = MIN(restart_mismatch, atom->tag[nlocal]);
     npartner[nlocal] = 0;
     bond_history[nlocal].clear();
-    partner_local_valid = false;
+    partners_checked = false;
     return;
   }
   bond_history[nlocal].assign(hist ? npartner[nlocal] * history_per_bond : 0, 0.0);
@@ -686,7 +685,7 @@ void FixPeriNeighVisco::unpack_restart(int nlocal, int nth)
   wvolume[nlocal] = extra[nlocal][m++];
   for (int k = 0; k < history_per_atom; k++) atom_history[nlocal][k] = extra[nlocal][m++];
   for (int k = 0; k < BREAK_RECORD_SIZE; k++) breaks[nlocal][k] = extra[nlocal][m++];
-  partner_local_valid = false;
+  partners_checked = false;
 }
 
 /* ---------------------------------------------------------------------- */

@@ -42,9 +42,9 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   void init() override;
   int setmask() override;
   void setup_pre_force(int) override;
-  void setup_post_neighbor() override { partner_local_valid = false; }
-  void post_neighbor() override { partner_local_valid = false; }
-  void min_post_neighbor() override { partner_local_valid = false; }
+  void setup_post_neighbor() override { partners_checked = false; }
+  void post_neighbor() override { partners_checked = false; }
+  void min_post_neighbor() override { partners_checked = false; }
   void setup(int) override;
   void min_setup(int) override;
   void post_integrate() override;
@@ -123,20 +123,19 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   double **breaks;          // [atom][BREAK_RECORD_SIZE]
   bigint history_step;      // timestep the stored history belongs to, -1 before the first force
 
-  // the partners' local indices are checked once after every neighbor list build (atoms are
-  // exchanged, sorted and ghosted only then): refresh_partner_local
-  bool partner_local_valid;
-  // counts the refreshes that may have changed a local index of a partner (other atoms or
-  // images at the local or ghost indices), or lost a bond, or began a run, for the bond lists
-  // of the pair style; neighbor_refreshes counts all (one per neighbor list build),
-  // atom_index_generation those that found other atoms (or images) at the local or ghost
-  // indices, which the pair style's contact pairs follow
-  bigint partner_local_generation, neighbor_refreshes, atom_index_generation;
-  // the atom at each local and ghost index when last refreshed, the number of local ones
+  // the partners are checked once after every neighbor list build (atoms are exchanged,
+  // sorted and ghosted only then): check_partners
+  bool partners_checked;
+  // neighbor_refreshes counts the checks (one per neighbor list build); atom_index_generation
+  // those that found other atoms or periodic images at the local or ghost indices (a partner's
+  // local index may have changed, a bond may be lost) or began a run: the pair style's bond
+  // lists and contact pairs follow it
+  bigint neighbor_refreshes, atom_index_generation;
+  // the atom at each local and ghost index when last checked, the number of local ones
   std::vector<tagint> index_tag;
   int local_count;
 
-  int refresh_partner_local();    // returns the number of partners lost (bonds broken)
+  int check_partners();    // returns the number of partners lost (bonds broken)
   // the owner must need the history layout that the family was built (or restarted) with
   void check_history_layout();
 

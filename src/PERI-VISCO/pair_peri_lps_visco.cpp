@@ -488,15 +488,16 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
 
   // the relaxation steps and folds before the bond lists (their history) are built
   update_relaxation_steps();
-  bonds_lost += 0.5 * fix_family->refresh_partner_local();
-  // the bond lists follow a change of local indices, or (on a reneighbouring) 1/32 of their
-  // bonds broken since they were built: a broken bond costs a loop iteration until it leaves
-  // them; the contact pairs follow the bond lists and the particles' motion
+  bonds_lost += 0.5 * fix_family->check_partners();
+  // the bond lists follow other atoms at the local or ghost indices (or periodic images), or
+  // (on a reneighbouring) 1/32 of their bonds broken since they were built: a broken bond costs
+  // a loop iteration until it leaves them; the contact pairs follow the bond lists and the
+  // particles' motion
   const bool reneighboured = fix_family->neighbor_refreshes != lists_reneighbouring;
   lists_reneighbouring = fix_family->neighbor_refreshes;
   const size_t listed = pair_bonds.partner.size() + directed_bonds.partner.size();
   bool lists_rebuilt = false;
-  if (fix_family->partner_local_generation != bond_cache_generation ||
+  if (fix_family->atom_index_generation != bond_cache_generation ||
       (reneighboured && 32 * bonds_broken_in_lists > listed)) {
     refresh_bond_cache();
     lists_rebuilt = true;

@@ -10,7 +10,6 @@
 #include "atom.h"
 #include "fix_peri_neigh_visco.h"
 
-#include <algorithm>
 #include <vector>
 
 using namespace LAMMPS_NS;
@@ -32,8 +31,7 @@ void PairPeriLPSVisco::BondList::resize(int nlocal, size_t count, bool pairs,
                                         bool partner_weights)
 {
   size_for_rebuild(start, nlocal + 1);
-  size_for_rebuild(ghost_partner, nlocal);
-  std::fill(ghost_partner.begin(), ghost_partner.end(), 0);
+  ghost_partner.assign(nlocal, 0);    // assign copies nothing when it grows
   size_for_rebuild(partner, count);
   size_for_rebuild(slot, count);
   size_for_rebuild(length0, count);
@@ -60,7 +58,7 @@ void PairPeriLPSVisco::refresh_bond_cache()
 {
   store_bond_history();
   weight_r0_sq_current = false;
-  bond_cache_generation = fix_family->partner_local_generation;
+  bond_cache_generation = fix_family->atom_index_generation;
   bonds_broken_in_lists = 0;
   broken_bonds_unhanded = false;
   const int nlocal = atom->nlocal;
