@@ -7,8 +7,9 @@ difference, the resolution and the run time, with the pictures.
     /usr/bin/python3 scripts/results.py --run    # run every study first, then the report
     /usr/bin/python3 scripts/results.py --run --jobs 2 [--only beam,plate] [--skip-full]
 
---run takes about 2 h of one core and the full plate's 33 min on both (--skip-full leaves it
-out); --jobs N runs N studies at once (each on one core; the full plate runs alone at the end).
+--run takes about 2 h of one core, then the full plate's 33 min on both and the full plate with
+surface pals-theta (full-plate-pals-theta) about as long (--skip-full leaves both out); --jobs N
+runs N studies at once (each on one core; the full plates run alone at the end).
 This script alone writes doc/results/: every study writes its stored result there only when
 told to (--out); by default each writes next to the runs it reads. A run folder is reused only
 when it was made by today's commit, executable and input (examples/pdcases.py, reusable()).
@@ -176,6 +177,20 @@ def study_full_plate(log, _):
          os.path.join(RESULTS, "lg-plate", "full-resolution-threads.json")], plate, log)
 
 
+def study_full_plate_surface(log, _):
+    """issue 23's check 4 at the paper's resolution (both cores): the whole 0.5 ms of the full
+    plate on 2 ranks with surface pals-theta"""
+    plate = os.path.join(EX, "lg-plate")
+    folder = os.path.join(SURFACE_RESULTS, "lg-plate-dx0.3mm")
+    run([PY, "measure_full.py", "--np", "2", "--steps", "6250", "--surface", "pals-theta",
+         "--out", os.path.join(folder, "full-resolution.json")], plate, log)
+    run([PY, "plot.py", "--run", os.path.join(plate, "runs", "full-dx0.3mm-pals-theta"), "--dx",
+         "0.3e-3", "--out", folder], plate, log)
+
+
+# the studies that take both cores, run alone after the others (not in the thread pool)
+ALONE = {"full-plate": study_full_plate, "full-plate-pals-theta": study_full_plate_surface}
+
 # name: (study, estimated minutes on one core today, for the order of the queue)
 STUDIES = {
     "sweeps-dx1mm": (study_sweeps(1.0e-3, "dx1mm", "lg-beam-sweeps"), 40),
@@ -196,10 +211,10 @@ STUDIES = {
 
 def run_studies(args):
     """Every study (or those named by --only), --jobs at a time, the longest first; the full
-    plate alone at the end. Each study's output goes to examples/runs-results/<name>.log."""
+    plates (ALONE) one after the other at the end. Each study's output goes to examples/runs-results/<name>.log."""
     os.makedirs(LOGS, exist_ok=True)
     names = [n for n in STUDIES if not args.only or n in args.only]
-    full = not args.skip_full and (not args.only or "full-plate" in args.only)
+    alone = [n for n in ALONE if not args.skip_full and (not args.only or n in args.only)]
 
     def one(name, study):
         start = time.time()
@@ -217,8 +232,10 @@ def run_studies(args):
             except (Exception, SystemExit) as e:  # noqa: B902 (a driver's sys.exit included)
                 failed.append(name)
                 print(f"{name}: FAILED ({e}), see {os.path.join(LOGS, name + '.log')}", flush=True)
-    if full and not failed:
-        print(f"full-plate: done in {one('full-plate', study_full_plate) / 60:.1f} min", flush=True)
+    for name in alone:
+        if failed:
+            break
+        print(f"{name}: done in {one(name, ALONE[name]) / 60:.1f} min", flush=True)
     if failed:
         sys.exit(f"studies failed: {', '.join(failed)}")
 
@@ -1005,12 +1022,13 @@ def main():
     parser.add_argument("--run", action="store_true", help="run every study first")
     parser.add_argument("--jobs", type=int, default=1, help="studies at once (one core each)")
     parser.add_argument("--only", type=lambda s: s.split(","), default=None,
-                        help="comma-separated studies: " + ", ".join(STUDIES) + ", full-plate")
-    parser.add_argument("--skip-full", action="store_true", help="leave out the full plate")
+                        help="comma-separated studies: " + ", ".join(list(STUDIES) + list(ALONE)))
+    parser.add_argument("--skip-full", action="store_true",
+                        help="leave out the full plate (" + ", ".join(ALONE) + ")")
     parser.add_argument("--glass-sweeps", default="glass-1e-3")
     args = parser.parse_args()
     if args.only:
-        unknown = [n for n in args.only if n not in STUDIES and n != "full-plate"]
+        unknown = [n for n in args.only if n not in STUDIES and n not in ALONE]
         if unknown:
             parser.error(f"unknown studies: {', '.join(unknown)}")
     if args.run:

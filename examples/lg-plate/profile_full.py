@@ -83,7 +83,8 @@ def main():
     args = parser.parse_args()
     if not shutil.which("perf"):
         sys.exit("profile_full.py: perf is not installed (Debian: apt-get install linux-perf)")
-    out = os.path.join(args.runs, f"profile-dx{args.dx * 1e3:g}mm-np{args.np}-t{args.threads}")
+    out = os.path.join(args.runs, f"profile-dx{args.dx * 1e3:g}mm-np{args.np}-t{args.threads}" +
+                       ("" if args.surface == "none" else f"-{args.surface}"))
     os.makedirs(out, exist_ok=True)
     if args.out is None:
         args.out = os.path.join(out, "profile.md")
