@@ -2,8 +2,9 @@
    PERI-VISCO tests: the surface correction pals-theta (peri_surface_correction.h; pair_style
    ... surface pals-theta). Its dilatation is exact for linear fields on cut families, its
    force state is the derivative of its energy (the cross sum included), momentum and the
-   viscoelastic energy balance hold, restart files carry its factors, and a bad keyword is
-   named. Its energies against an independent numpy model of the same plates are checked by
+   viscoelastic energy balance hold (one Prony term and the general series, whose cross sum
+   gives what one term gives where two terms share a time), restart files carry its factors,
+   and a bad keyword is named. Its energies against an independent numpy model of the same plates are checked by
    the ctest example_plate_energy_model_agrees.
 ------------------------------------------------------------------------- */
 
@@ -116,6 +117,11 @@ std::string ends_pulled_apart(double speed)
       fmt::format("velocity right set {} 0 0 units box\n", speed);
 }
 
+// the PVB's deviatoric Prony series with one term, in the split history, and with two terms of
+// different times, in the general one (pair_coeff ... prony lambda tau ...)
+const std::string ONE_TERM = "lambda 0.5 tau 2.0e-6";
+const std::string GENERAL_SERIES = "prony 0.3 1.0e-6 prony 0.2 5.0e-6";
+
 std::string glass_and_pvb(const std::string &style, const std::string &settings,
                           const std::string &prony = "")
 {
@@ -223,6 +229,14 @@ TEST(SurfaceCorrection, ForcesAreMinusTheEnergyGradient)
                                                "lambda 0.6 tau 1.0e-7"),
                                  true),
             1.0e-6);
+  // the general series (two terms of their own times), whose cross sum takes
+  // sum_k (G_k / G) sum w r0 eb_k from both kernels' histories
+  for (const std::string kernel : {"", "kernel generic "})
+    EXPECT_LT(worst_gradient_error(glass_and_pvb("peri/lps-visco", kernel + "surface pals-theta",
+                                                 GENERAL_SERIES),
+                                   true),
+              1.0e-6)
+        << kernel;
   // the same measure of LPS itself, whose forces are its energy's gradient too
   EXPECT_LT(worst_gradient_error(glass_and_pvb("peri/lps-tc", "")), 1.0e-6);
 }
@@ -242,34 +256,68 @@ TEST(SurfaceCorrection, ConservesLinearMomentumAcrossMaterials)
   EXPECT_LT(relative_net_force(lmp), 1.0e-12);
 }
 
-// a bar of glass and viscoelastic PVB (one Prony term), its ends pulled: kinetic + strain +
-// dissipated energy is conserved to velocity Verlet's accuracy, the dissipation substantial
-TEST(SurfaceCorrection, ViscoelasticEnergyBalances)
-{
-  Instance lmp;
-  lmp.commands(block_deck(16, 4, 4, LC, 2) +
-               "region upper block INF INF INF INF 2 INF\n"
-               "set region upper type 2\n" +
-               glass_and_pvb("peri/lps-visco", "surface pals-theta", "lambda 0.5 tau 2.0e-6") +
-               "timestep 1.0e-8\n"
-               "fix 1 all nve\n"
-               "compute p all pair peri/lps-visco\n"
-               "thermo_style custom step ke pe c_p[4]\n"
-               "run 2\n" +
-               ends_pulled_apart(5.0) +
-               "run 0\n");
-  const EnergyBalance balance = expect_energy_balance(lmp, 10, 50, 2.0e-3);
-  EXPECT_GT(balance.dissipated, 0.02 * balance.initial);
-}
-
-// a bar of glass and viscoelastic PVB (one Prony term), its ends pulled until the glass breaks,
-// with the surface correction and the pair_style's further settings
-std::string breaking_bar(const std::string &settings, const std::string &style = "peri/lps-visco")
+// a bar of glass and viscoelastic PVB, its ends pulled, with the pair style's settings
+static std::string pulled_bar(const std::string &settings, const std::string &prony)
 {
   return block_deck(16, 4, 4, LC, 2) +
       "region upper block INF INF INF INF 2 INF\n"
       "set region upper type 2\n" +
-      glass_and_pvb(style, "surface pals-theta " + settings, "lambda 0.5 tau 2.0e-6") +
+      glass_and_pvb("peri/lps-visco", settings, prony) +
+      "timestep 1.0e-8\n"
+      "fix 1 all nve\n"
+      "compute p all pair peri/lps-visco\n"
+      "thermo_style custom step ke pe c_p[4]\n"
+      "run 2\n" +
+      ends_pulled_apart(5.0) + "run 0\n";
+}
+
+// the pulled bar with one Prony term and with the general series, with either kernel: kinetic
+// + strain + dissipated energy is conserved to velocity Verlet's accuracy, the dissipation
+// substantial (a cross sum that left out the back extensions' advance by this step's ed would
+// not conserve it)
+TEST(SurfaceCorrection, ViscoelasticEnergyBalances)
+{
+  for (const std::string &prony : {ONE_TERM, GENERAL_SERIES})
+    for (const std::string kernel : {"", "kernel generic "}) {
+      SCOPED_TRACE(prony + " " + kernel);
+      Instance lmp;
+      lmp.commands(pulled_bar(kernel + "surface pals-theta", prony));
+      const EnergyBalance balance = expect_energy_balance(lmp, 10, 50, 2.0e-3);
+      EXPECT_GT(balance.dissipated, 0.02 * balance.initial);
+    }
+}
+
+// Two Prony terms of one time and the fractions' sum are one term: the general series' cross
+// sum (its history in both halves, advanced in the force pass) and the split history's (eb
+// per bond advanced in the dilatation pass) give the same motion to round-off, with either
+// kernel, where the correction's part of the force is substantial
+TEST(SurfaceCorrection, GeneralSeriesEqualsOneTerm)
+{
+  for (const std::string kernel : {"", "kernel generic "}) {
+    SCOPED_TRACE(kernel);
+    auto positions = [&](const std::string &surface, const std::string &prony) {
+      Instance lmp;
+      lmp.commands(pulled_bar(kernel + surface, prony) + "run 300\n");
+      return lmp.gather_by_position("x", 3);
+    };
+    const auto split = positions("surface pals-theta", "lambda 0.6 tau 2.0e-6");
+    const auto general = positions("surface pals-theta", "prony 0.4 2.0e-6 prony 0.2 2.0e-6");
+    EXPECT_LE(max_abs_diff(general, split), 1.0e-13 * LC);
+    // the measure: how far the correction moves the particles over the same run
+    const auto uncorrected = positions("", "lambda 0.6 tau 2.0e-6");
+    EXPECT_GT(max_abs_diff(uncorrected, split), 1.0e-4 * LC);
+  }
+}
+
+// a bar of glass and viscoelastic PVB (one Prony term or 'prony'), its ends pulled until the
+// glass breaks, with the surface correction and the pair_style's further settings
+std::string breaking_bar(const std::string &settings, const std::string &style = "peri/lps-visco",
+                         const std::string &prony = ONE_TERM)
+{
+  return block_deck(16, 4, 4, LC, 2) +
+      "region upper block INF INF INF INF 2 INF\n"
+      "set region upper type 2\n" +
+      glass_and_pvb(style, "surface pals-theta " + settings, prony) +
       "pair_coeff 1 1 bulk 4.0e10 shear 3.0e10 horizon 0.003015 s0t 2.0e-3\n"
       "timestep 2.0e-8\n"
       "fix 1 all nve\n";
@@ -279,10 +327,11 @@ std::string breaking_bar(const std::string &settings, const std::string &style =
 // the atoms and the file; the same as the uninterrupted run, and as the run on one rank. Bit
 // for bit ('exact') on one rank, and with every bond from both ends in the family's order
 // (kernel generic) on any number; the pair kernel's sums to a partner follow the decomposition
-static void expect_restart_continues(const std::string &kernel, bool exact)
+static void expect_restart_continues(const std::string &kernel, bool exact,
+                                     const std::string &prony = ONE_TERM)
 {
-  SCOPED_TRACE(kernel.empty() ? "pair kernel" : kernel);
-  const std::string deck = breaking_bar(kernel) +
+  SCOPED_TRACE((kernel.empty() ? "pair kernel " : kernel + " ") + prony);
+  const std::string deck = breaking_bar(kernel, "peri/lps-visco", prony) +
       "compute d all damage/atom\n"
       "thermo 0\n"
       "run 2\n" +
@@ -316,8 +365,7 @@ static void expect_restart_continues(const std::string &kernel, bool exact)
   {
     Instance wrong;
     const std::string message = wrong.error_of(std::string("read_restart ") + file + "\n" +
-                                               glass_and_pvb("peri/lps-visco", "",
-                                                             "lambda 0.5 tau 2.0e-6") +
+                                               glass_and_pvb("peri/lps-visco", "", prony) +
                                                "fix 1 all nve\n"
                                                "run 1\n");
     EXPECT_NE(message.find("surface"), std::string::npos) << message;
@@ -336,6 +384,9 @@ TEST(SurfaceCorrection, RestartContinuesAndRankCountIndependent)
 {
   expect_restart_continues("kernel generic", true);
   expect_restart_continues("", world_size() == 1);
+  // the general series' history in both halves of each bond, the correction's sums from it
+  expect_restart_continues("kernel generic", true, GENERAL_SERIES);
+  expect_restart_continues("", world_size() == 1, GENERAL_SERIES);
 }
 
 // The pair kernel (each bond once: the corrected theta's terms and the cross sum's sums to both
@@ -347,17 +398,21 @@ TEST(SurfaceCorrection, RestartContinuesAndRankCountIndependent)
 // of the /omp style (the sums beyond a thread's share)
 TEST(SurfaceCorrection, PairKernelEqualsGenericKernel)
 {
-  auto run = [](const std::string &kernel, const std::string &volumes,
-                const std::string &style, const std::string &package) {
-    Instance lmp;
-    lmp.commands(package + breaking_bar(kernel, style) + volumes + kernel_run_outputs(style) +
-                 "run 2\n" + ends_pulled_apart(30.0) + "run 200\n");
-    return kernel_run(lmp);
-  };
-  expect_kernels_agree_for_volumes(run, LC);
+  for (const std::string &prony : {ONE_TERM, GENERAL_SERIES}) {
+    SCOPED_TRACE(prony);
+    auto run = [&](const std::string &kernel, const std::string &volumes,
+                   const std::string &style, const std::string &package) {
+      Instance lmp;
+      lmp.commands(package + breaking_bar(kernel, style, prony) + volumes +
+                   kernel_run_outputs(style) + "run 2\n" + ends_pulled_apart(30.0) +
+                   "run 200\n");
+      return kernel_run(lmp);
+    };
+    expect_kernels_agree_for_volumes(run, LC);
+  }
 }
 
-// the keyword's values, and the viscoelastic materials it takes, named in the errors
+// the keyword's values named in the errors, and the correction fixed with the bond family
 TEST(SurfaceCorrection, BadInputIsNamed)
 {
   {
@@ -366,15 +421,6 @@ TEST(SurfaceCorrection, BadInputIsNamed)
         lmp.error_of(block_deck(4, 4, 4, LC) + "pair_style peri/lps-tc surface volume\n");
     EXPECT_NE(message.find("surface must be none or pals-theta, got 'volume'"), std::string::npos)
         << message;
-  }
-  {
-    Instance lmp;
-    const std::string message = lmp.error_of(
-        block_deck(4, 4, 4, LC) + "pair_style peri/lps-visco surface pals-theta\n" +
-        fmt::format("pair_coeff * * bulk {} shear {} horizon {} prony 0.3 1e-6 prony 0.3 1e-5\n",
-                    K_PVB, G_PVB, HORIZON) +
-        "run 0\n");
-    EXPECT_NE(message.find("one deviatoric Prony term"), std::string::npos) << message;
   }
   {
     // pair_style naming the same style keeps the pair style and its family: not switchable

@@ -419,14 +419,6 @@ void PairPeriLPSVisco::init_style()
   fix_family = static_cast<FixPeriNeighVisco *>(existing);
   fix_family->check_history_layout();
   split_history = history_splits();
-  // the correction's cross sum needs each bond's back extension before the force pass, which
-  // the split history advances there (one shared Prony term); the general series advances its
-  // halves in the force pass itself
-  if (surface != SURFACE_NONE && deviatoric_terms_max() > 0 && !split_history)
-    error->all(FLERR, "Pair style {} surface pals-theta takes viscoelastic materials with one "
-               "deviatoric Prony term each, all with the same relaxation time; these have up to "
-               "{} terms or different times (use surface none)", force->pair_style,
-               deviatoric_terms_max());
   // the dashpots' work is a sum over every step: it costs a fifth of the time of an
   // all-viscoelastic body, so that (dissipation auto) it is tallied in the runs that can report
   // it, those with a compute pair (any: the 2021 compute pair does not say which pair style it

@@ -230,6 +230,11 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   double *surface_pressure;
   std::vector<double> surface_sums, surface_weight_r0_sq;
   std::vector<std::vector<double>> thread_surface_sums;
+  // with the general Prony series, per type: sum_k (G_k / G) beta_k of this step's relaxation
+  // steps (0 when the history holds), the part of the advanced back extensions' sum that
+  // this step's ed gives (add_general_back_sums)
+  std::vector<double> surface_back_beta;
+  void add_general_back_sums();
   // per particle, local and ghost (forward communicated): PeriVisco::ParticleCoefficient,
   // theta / 3, 1 / m (0: no bonds), 3 p / m (the bulk term) and thb (the split history's, 0
   // without it); PeriVisco::BondEndCoefficient, A = 3 p / m - b theta / 3 + g thb,

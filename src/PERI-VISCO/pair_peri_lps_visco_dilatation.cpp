@@ -407,6 +407,88 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
   }
 }
 
+/* ----------------------------------------------------------------------
+   the surface correction's cross sum with the general Prony series (peri_surface_correction.h):
+     C_i = sum_j w r0 (ed - sum_k (G_k / G) eb_k),  ed = e - theta_i r0 / 3,
+   eb_k i's half's back extensions as the force pass advances them this step
+   (RelaxationStep::advance, DeviatoricHalf):
+     eb_k' = eb_k + relaxed_k (ed_old - eb_k) + beta_k (ed - ed_old),
+   linear in this step's ed, which needs the corrected theta that this pass is forming. So
+     sum_j w r0 sum_k (G_k / G) eb_k' = B_i + beta_i (sum w r0 e - theta_i / 3 sum w r0^2),
+     B_i = sum_j w r0 sum_k (G_k / G) [(1 - relaxed_k) eb_k + (relaxed_k - beta_k) ed_old],
+     beta_i = sum_k (G_k / G) beta_k
+   (i's material's terms; relaxed = beta = 0 where the history holds, a second force call of a
+   step). B_i from the history before the force pass moves it, added here to SURFACE_R0_EB of
+   the bonds' ends on this process (the pair list's to both local ends, the list from both
+   ends to its own); beta per type into surface_back_beta. Broken bonds have no weight.
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::add_general_back_sums()
+{
+  const int ntypes = atom->ntypes;
+  const int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const bool advance = history_advances;
+  // per type: the factors of eb_k and of ed_old in B, and beta
+  std::vector<std::vector<double>> back_factor(ntypes + 1);
+  std::vector<double> old_factor(ntypes + 1, 0.0);
+  surface_back_beta.assign(ntypes + 1, 0.0);
+  for (int t = 1; t <= ntypes; t++) {
+    const DeviatoricHalf &half = deviatoric_half[t];
+    const double shear = materials[type_material[t]].shear;
+    for (int k = 0; k < half.n && shear > 0.0; k++) {
+      const double fraction = half.modulus[k] / shear;
+      const RelaxationStep step = advance ? half.step[k] : RelaxationStep();
+      back_factor[t].push_back(fraction * (1.0 - step.relaxed));
+      old_factor[t] += fraction * (step.relaxed - step.beta);
+      surface_back_beta[t] += fraction * step.beta;
+    }
+  }
+  // sum_k (G_k / G) [...] of one half [ed_old, eb_1 .. eb_n] of a particle of type t
+  auto half_back = [&](int t, const double *h) {
+    const std::vector<double> &factor = back_factor[t];
+    double sum = old_factor[t] * h[0];
+    for (size_t k = 0; k < factor.size(); k++) sum += factor[k] * h[1 + k];
+    return sum;
+  };
+  const int per_bond = fix_family->history_per_bond;
+  const int stride_half = per_bond / 2;
+  double *sums = surface_sums.data();
+  // the pair list: its copy [i's half, j's half] per bond with history, first in i's list
+  if (!pair_history.empty() && !pair_history_split) {
+    const BondList &l = pair_bonds;
+    const double *weight_partner = l.partner_weight();
+    for (int i = 0; i < nlocal; i++) {
+      const int with_history = history_first[i + 1] - history_first[i];
+      for (int k = 0; k < with_history; k++) {
+        const int b = l.start[i] + k;
+        const double *h = pair_history.data() + (size_t) (history_first[i] + k) * per_bond;
+        const double r0 = l.length0[b];
+        sums[SURFACE_SUMS * i + SURFACE_R0_EB] += l.weight[b] * (r0 * half_back(type[i], h));
+        const int j = l.partner[b];
+        if (j < nlocal)
+          sums[SURFACE_SUMS * j + SURFACE_R0_EB] +=
+              weight_partner[b] * (r0 * half_back(type[j], h + stride_half));
+      }
+    }
+  }
+  // the list from both ends: i's copy in the family, i's half first
+  if (per_bond > 0) {
+    const BondList &l = directed_bonds;
+    for (int i = 0; i < nlocal; i++) {
+      if (l.start[i] == l.start[i + 1] || !fix_family->has_bond_history(i)) continue;
+      const double *history_i = fix_family->bond_history[i].data();
+      double sum = 0.0;
+      for (int b = l.start[i]; b < l.start[i + 1]; b++) {
+        if (l.slot[b] < 0) continue;
+        const double *h = history_i + (size_t) l.slot[b] * per_bond;
+        sum += l.weight[b] * (l.length0[b] * half_back(type[i], h));
+      }
+      sums[SURFACE_SUMS * i + SURFACE_R0_EB] += sum;
+    }
+  }
+}
+
 void PairPeriLPSVisco::compute_dilatation(int threads)
 {
   double **x = atom->x;
@@ -549,6 +631,10 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
     }
   }
 
+  // the general series' part of the cross sum (the split history's is summed above)
+  const bool general_back = corrected && !split_history && fix_family->history_per_bond > 0;
+  if (general_back) add_general_back_sums();
+
   // each particle's coefficients of its bonds' force states (the constitutive law's part per
   // particle, PeriVisco::BondEndCoefficient): the LPS material's, or the bond-based PMB
   // material's (peri_pmb_law.h: no dilatation term, no pressure, b = c / 2 through its 1 / m)
@@ -629,9 +715,18 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
     double pressure_term = c[BULK_TERM];
     if (corrected && !pmb) {
       const double *sums = surface_sums.data() + SURFACE_SUMS * i;
-      pressure_term = surface_pressure_term(c[BULK_TERM], ce[SHEAR_TERM], back_fraction[itype],
-                                            inv_m, theta3, back, sums[SURFACE_R0_E],
-                                            surface_weight_r0_sq[i], sums[SURFACE_R0_EB]);
+      // the split history: f (sum w r0 eb - thb sum w r0^2); the general series (above):
+      // B + beta (sum w r0 e - theta / 3 sum w r0^2), in the same form with f = 1
+      double fraction = back_fraction[itype], back3 = back, back_sum = sums[SURFACE_R0_EB];
+      if (general_back) {
+        const double beta = surface_back_beta[itype];
+        fraction = 1.0;
+        back3 = beta * theta3;
+        back_sum += beta * sums[SURFACE_R0_E];
+      }
+      pressure_term = surface_pressure_term(c[BULK_TERM], ce[SHEAR_TERM], fraction, inv_m,
+                                            theta3, back3, sums[SURFACE_R0_E],
+                                            surface_weight_r0_sq[i], back_sum);
     }
     surface_pressure[i] = pressure_term;
     ce[SUM_TERM] = pressure_term - ce[SHEAR_TERM] * theta3 + ce[BACK_TERM] * back;

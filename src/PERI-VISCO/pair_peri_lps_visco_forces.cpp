@@ -448,8 +448,11 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
         const double scale_i = 15.0 * ci[INV_M] * weight[b];
         const int n = first_history[i] + b - start[i];
         const double scale_j = history_partner[n] >= 0 ? 15.0 * cj[INV_M] * weight_j : 0.0;
-        double t_i = ci[BULK_TERM] * bond0 + bi[SHEAR_TERM] * (e - ci[THETA3] * bond0);
-        double t_j = cj[BULK_TERM] * bond0 + bj[SHEAR_TERM] * (e - cj[THETA3] * bond0);
+        // with the surface correction P in place of 3 p / m (its r0 (q - 1) P below)
+        const double a_i = SURFACE ? pressure_i : ci[BULK_TERM];
+        const double a_j = SURFACE ? pressure[j] : cj[BULK_TERM];
+        double t_i = a_i * bond0 + bi[SHEAR_TERM] * (e - ci[THETA3] * bond0);
+        double t_j = a_j * bond0 + bj[SHEAR_TERM] * (e - cj[THETA3] * bond0);
         t_i -= 15.0 * ci[INV_M] *
             half[itype].advance(h, e - ci[THETA3] * bond0, advance, scale_i, dissipated_i);
         t_j -= 15.0 * cj[INV_M] *
@@ -614,10 +617,11 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
 PERI_VISCO_SIMD_CLONES double PairPeriLPSVisco::pair_bond_steps(int visco, int ilo, int ihi,
                                                                 double *f_beyond)
 {
-  // the surface correction with the split history alone (init_style refuses the general one)
+  // the surface correction: its part of the force state in each of the forms below
   if (surface != SURFACE_NONE)
-    return visco ? compute_pair_bonds<1, 0, true>(ilo, ihi, f_beyond)
-                 : compute_pair_bonds<0, 0, true>(ilo, ihi, f_beyond);
+    return visco == 2 ? compute_pair_bonds<2, 0, true>(ilo, ihi, f_beyond)
+        : visco       ? compute_pair_bonds<1, 0, true>(ilo, ihi, f_beyond)
+                      : compute_pair_bonds<0, 0, true>(ilo, ihi, f_beyond);
   if (visco == 1) return compute_pair_bonds<1, 0, false>(ilo, ihi, f_beyond);
   if (visco == 2) return compute_pair_bonds<2, 0, false>(ilo, ihi, f_beyond);
   return compute_pair_bonds<0, 0, false>(ilo, ihi, f_beyond);
@@ -629,8 +633,9 @@ PERI_VISCO_SIMD_CLONES double PairPeriLPSVisco::pair_bond_steps_tallied(int visc
 {
   const int nlocal = atom->nlocal;
   if (surface != SURFACE_NONE)
-    return visco ? compute_pair_bonds<1, 1, true>(0, nlocal, nullptr)
-                 : compute_pair_bonds<0, 1, true>(0, nlocal, nullptr);
+    return visco == 2 ? compute_pair_bonds<2, 1, true>(0, nlocal, nullptr)
+        : visco       ? compute_pair_bonds<1, 1, true>(0, nlocal, nullptr)
+                      : compute_pair_bonds<0, 1, true>(0, nlocal, nullptr);
   if (visco == 1) return compute_pair_bonds<1, 1, false>(0, nlocal, nullptr);
   if (visco == 2) return compute_pair_bonds<2, 1, false>(0, nlocal, nullptr);
   return compute_pair_bonds<0, 1, false>(0, nlocal, nullptr);
@@ -726,9 +731,12 @@ template <int VISCO, int EFLAG, int SURFACE> void PairPeriLPSVisco::compute_dire
         t = bond_force_state(bond0, e, eb, bi, bj);
       } else if (h) {
         // h[0..stride_half): i's half [ed_old, eb_1..], then j's half; the dissipation of
-        // i's own half only
-        double t_i = ci[BULK_TERM] * bond0 + bi[SHEAR_TERM] * ed_i;
-        double t_j = cj[BULK_TERM] * bond0 + bj[SHEAR_TERM] * ed_j;
+        // i's own half only. With the surface correction P in place of 3 p / m (its
+        // r0 (q - 1) P below)
+        const double a_i = SURFACE ? pressure_i : ci[BULK_TERM];
+        const double a_j = SURFACE ? surface_pressure[j] : cj[BULK_TERM];
+        double t_i = a_i * bond0 + bi[SHEAR_TERM] * ed_i;
+        double t_j = a_j * bond0 + bj[SHEAR_TERM] * ed_j;
         t_i -= 15.0 * ci[INV_M] *
             half[itype].advance(h, ed_i, advance, 15.0 * ci[INV_M] * w, dissipated);
         t_j -= 15.0 * cj[INV_M] * half[jtype].advance(h + stride_half, ed_j, advance, 0.0, dissipated);

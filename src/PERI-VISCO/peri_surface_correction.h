@@ -23,9 +23,10 @@
    The force state is the derivative of the particle's energy (see PairPeriLPSVisco's
    dilatation pass and doc/pair_peri_lps_visco.md); with the cross sum
      C_i = sum_j w r0 (ed - f eb_i),  ed = e - theta_i r0 / 3
-   (f = G_1 / G, eb_i the back extension of i's half: 0 for an elastic material), which LPS's
-   symmetric weights make vanish for a whole family and which here does not vanish, i's half
-   of a bond's force state is
+   (f = G_1 / G, eb_i the back extension of i's half: 0 for an elastic material; with the
+   general Prony series f eb_i is sum_k (G_k / G) eb_k, PairPeriLPSVisco::
+   add_general_back_sums), which LPS's symmetric weights make vanish for a whole family and
+   which here does not vanish, i's half of a bond's force state is
      t_ij = r0 q_ij P_i - b_i theta_i r0 / 3 + b_i e - g_i eb_i,
      P_i = 3 p_i / m_i - b_i C_i / m_i,  b = 15 G / m,  g = 15 G_1 / m.
 ------------------------------------------------------------------------- */
