@@ -7,8 +7,8 @@ difference, the resolution and the run time, with the pictures.
     /usr/bin/python3 scripts/results.py --run    # run every study first, then the report
     /usr/bin/python3 scripts/results.py --run --jobs 2 [--only beam,plate] [--skip-full]
 
---run takes about 2 h of one core, then the full plate's 33 min on both and the full plate with
-surface pals-theta (full-plate-pals-theta) about as long (--skip-full leaves both out); --jobs N
+--run takes about 2 h of one core, then the full plate's 29 min on both and the full plate with
+surface pals-theta (full-plate-pals-theta) about 40 min (--skip-full leaves both out); --jobs N
 runs N studies at once (each on one core; the full plates run alone at the end).
 This script alone writes doc/results/: every study writes its stored result there only when
 told to (--out); by default each writes next to the runs it reads. A run folder is reused only
@@ -578,8 +578,30 @@ def surface_section():
                "correction reports (0.63 without: the correction's bound is lower), so that row "
                "is of a run above its bound. So the correction is offered, not the default: "
                "it helps the beam's static sections and stretching in plane, and moves the "
-               "plate cases, which crack where thin plies bend, away from the paper. Not run with "
-               "it: the full plate at dx 0.3 mm.\n")
+               "plate cases, which crack where thin plies bend, away from the paper.\n")
+    fine = load("lg-plate-dx0.3mm", "plate.json")
+    fine_corrected = load(case, os.path.join("lg-plate-dx0.3mm", "plate.json"))
+    if fine and fine_corrected:
+        def last(r, ply):
+            c = r["cracks"][-1][ply]
+            return f"{c['radial']} + {c['circular']}"
+        out.append(f"At the paper's resolution (plies of 7, 3 and 10 layers, where fewer of the "
+                   f"particles have cut families) the correction moves the plate less: its "
+                   f"bottom ply starts at {fine_corrected['bottom_start_us']:.0f} us "
+                   f"({fine['bottom_start_us']:.0f} us without; the paper's radial cracks at 24 "
+                   f"us), the force peaks at {fine_corrected['force_peak_N']:.0f} N "
+                   f"({fine['force_peak_N']:.0f} N), and at 232 us the bottom ply holds "
+                   f"{last(fine_corrected, 'bottom')} radial + circular cracks "
+                   f"({last(fine, 'bottom')} without), the top ply {last(fine_corrected, 'top')} "
+                   f"({last(fine, 'top')}); the paper's 22 radial cracks stay out of reach. Its "
+                   f"time step is {fine_corrected['dt_fraction']:.2f} times the bound the "
+                   f"correction reports ({fine['dt_fraction']:.2f} without), and it ran stable "
+                   "through the 0.5 ms. Its cost: 1.6 times the memory (the two factors per "
+                   "family entry and per pair bond, 16 bytes each) and about 1.3 times the time "
+                   "(0.36 s per step over its last 3,900 steps, read from the times of its "
+                   "output with the machine otherwise idle, against 0.276 s averaged over the "
+                   "run without it; the table's 0.82 h includes 25 minutes that shared the "
+                   "machine with builds and tests).\n")
     return "\n".join(out)
 
 
@@ -653,6 +675,53 @@ def cases_with_surface():
         out.append(made(case, os.path.join("lg-plate", "plate.json")))
         out.append(picture(case, os.path.join("lg-plate", "damage.png"),
                            "The plate's damage with surface pals-theta"))
+    fine = load("lg-plate-dx0.3mm", "plate.json")
+    fine_corrected = load(case, os.path.join("lg-plate-dx0.3mm", "plate.json"))
+    full = load("lg-plate", "full-resolution.json")
+    full_corrected = load(case, os.path.join("lg-plate-dx0.3mm", "full-resolution.json"))
+    if fine and fine_corrected:
+        paper = fine["paper"]
+        out.append("The plate of case 3.2 at the paper's resolution (dx 0.3 mm, 876,603 "
+                   "particles: plies of 7, 3 and 10 particle layers), its whole 0.5 ms on 2 "
+                   "ranks:\n")
+        out.append("| | paper | none | pals-theta |")
+        out.append("|---|---|---|---|")
+
+        def cracks_of(r, ply):
+            last = r["cracks"][-1] if r["cracks"] else None
+            if not last:
+                return "-"
+            return (f"{last[ply]['radial']} radial, {last[ply]['circular']} circular at "
+                    f"{last['time_us']:.0f} us")
+
+        def run_cost(f):
+            if not f:
+                return "-"
+            return (f"{f['wall_s'] / 3600:.2f} h, largest rank {f['max_rss_gb_per_rank']:.1f} GB")
+        peak = paper["force_peak_N"]
+        rows = (("contact force peak", f"{peak[0]:.0f}-{peak[1]:.0f} N",
+                 lambda r: f"{r['force_peak_N']:.0f} N at {r['force_peak_us']:.0f} us"),
+                ("bottom ply crack starts", f"radial cracks at {paper['radial_start_us']:.0f} us",
+                 lambda r: us(r["bottom_start_us"])),
+                ("bottom ply cracked through", "-", lambda r: us(r.get("bottom_through_us"))),
+                ("top ply crack starts", "-", lambda r: f"{r['top_start_us']:.1f} us"),
+                ("bottom ply's cracks", f"{paper['radial_at_232us']} radial at 232 us, "
+                 "circular by 112 us", lambda r: cracks_of(r, "bottom")),
+                ("top ply's cracks", "-", lambda r: cracks_of(r, "top")),
+                ("time step over the reported stable bound", "-",
+                 lambda r: f"{r.get('dt_fraction', 0):.2f}"))
+        for label, paper_value, cell in rows:
+            out.append(f"| {label} | {paper_value} | {cell(fine)} | {cell(fine_corrected)} |")
+        out.append(f"| run time and memory (2 ranks) | - | {run_cost(full)} | "
+                   f"{run_cost(full_corrected)} |")
+        out.append("")
+        out.append(made(case, os.path.join("lg-plate-dx0.3mm", "plate.json")))
+        if full_corrected:
+            out.append(made(case, os.path.join("lg-plate-dx0.3mm", "full-resolution.json")))
+        out.append(picture(case, os.path.join("lg-plate-dx0.3mm", "damage.png"),
+                           "The plate's damage at dx 0.3 mm with surface pals-theta"))
+        out.append(picture(case, os.path.join("lg-plate-dx0.3mm", "force.png"),
+                           "Contact force against time at dx 0.3 mm with surface pals-theta"))
     if not (beam_corrected or plate_corrected):
         out.append("(check 4 not stored yet: `scripts/results.py --run --only surface-cases`)\n")
     return "\n".join(out)
@@ -1008,6 +1077,11 @@ def changes_section():
                "peak and the damage pictures (byte for byte) are those stored before; its "
                "largest rank 2.0 GB (2.6 before), 1 rank x 2 threads 3.6 GB (4.7), its run "
                "0.48 h.\n")
+    out.append("2026-12-18 (4f4cafa): new, no stored number moved: the full plate with surface "
+               "pals-theta (check 4 at the paper's resolution, `--only full-plate-pals-theta`). "
+               "Its numbers are those of an earlier run of the same case stopped at 234 us "
+               "(aebee00's build): the force peak, the crack starts and the crack counts at "
+               "232 us.\n")
     out.append("The stored results now carry their provenance (commit, LAMMPS version, "
                "command, date), the drivers reuse a run only when today's commit, executable "
                "and input made it, and the test suite fails when the paper's beam or the "
