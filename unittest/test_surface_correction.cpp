@@ -4,8 +4,8 @@
    force state is the derivative of its energy (the cross sum included), momentum and the
    viscoelastic energy balance hold (one Prony term and the general series, whose cross sum
    gives what one term gives where two terms share a time), restart files carry its factors,
-   and a bad keyword is named. Its energies against an independent numpy model of the same plates are checked by
-   the ctest example_plate_energy_model_agrees.
+   and a bad keyword is named. Its energies against an independent numpy model of the same
+   plates are checked by the ctest example_plate_energy_model_agrees.
 ------------------------------------------------------------------------- */
 
 #include "peri_surface_correction.h"
@@ -273,8 +273,7 @@ static std::string pulled_bar(const std::string &settings, const std::string &pr
 
 // the pulled bar with one Prony term and with the general series, with either kernel: kinetic
 // + strain + dissipated energy is conserved to velocity Verlet's accuracy, the dissipation
-// substantial (a cross sum that left out the back extensions' advance by this step's ed would
-// not conserve it)
+// substantial (the cross sum's back extensions to round-off: GeneralSeriesEqualsOneTerm)
 TEST(SurfaceCorrection, ViscoelasticEnergyBalances)
 {
   for (const std::string &prony : {ONE_TERM, GENERAL_SERIES})
