@@ -353,6 +353,66 @@ def inlayer_fit(layers, fitted):
           f"g = {p[2]:.3f}; " + ", ".join(f"{f} {result[f]:.3f}" for f in result))
 
 
+def inlayer_split_search(layers):
+    """a third treatment of the thickness tried: inlayer_fit's theta from the bonds within a
+    particle's layer (factor a on the bulk term, K (a theta)^2 / 2), the deviatoric extension
+    ed = e - sigma theta r0 (LPS: sigma = a / 3) and the factors b within the layer and g across
+    on its sum. The mean energy is linear in b and g for given (a, sigma): for each (a, sigma) of
+    a grid, b and g by least squares over the four fields (uniaxial, equibiaxial, shear,
+    bending; ratio 1 each), kept where both are >= 0; the best then on two 3-D fields it was not
+    fitted to, uniaxial strain through the thickness and hydrostatic strain, against the
+    continuum and LPS"""
+    x, bi, bj, xi, r0, v, inner = plate(layers)
+    across = xi[:, 2] != 0
+    count = len(x)
+    omega0 = 1.0 / r0
+    m = per_particle(omega0 * r0 * r0 * v, bi, count)
+    h = layers * DX
+    X, Y, Z = x[:, 0] - 0.5 * L, x[:, 1] - 0.5 * L, x[:, 2] - 0.5 * h
+    fields = {mode: field(mode, x, layers)[:2] for mode in ("stretch", "biaxial", "shear", "bend")}
+    checks = {"thickness strain": (STRAIN * np.stack([0 * X, 0 * Y, Z], -1),
+                                   0.5 * (K + 4 * G / 3) * STRAIN ** 2),
+              "hydrostatic": (STRAIN * np.stack([X, Y, Z], -1), 4.5 * K * STRAIN ** 2)}
+
+    def parts(u, reference):
+        """the inner particles' mean of K T^2 / 2 and of (15 G / 2 m) times the sums of w e^2,
+        T w r0 e and T^2 w r0^2 within and across, T the in-layer theta with a = 1, over the
+        reference energy"""
+        e = np.einsum("ba,ba->b", xi, u[bj] - u[bi]) / r0
+        t = 3 / m * per_particle(np.where(across, 0.0, omega0 * r0 * e * v), bi, count)
+        k = 7.5 * G / m
+        rows = [0.5 * K * t * t]
+        for mask in (~across, across):
+            w = np.where(mask, omega0 * v, 0.0)
+            rows += [k * per_particle(w * e * e, bi, count),
+                     k * t * per_particle(w * r0 * e, bi, count),
+                     k * t * t * per_particle(w * r0 * r0, bi, count)]
+        return np.array([r[inner].mean() for r in rows]) / reference
+
+    def ratio(c, a, sigma, b, g):
+        return (a * a * c[0] + b * (c[1] - 2 * sigma * c[2] + sigma * sigma * c[3]) +
+                g * (c[4] - 2 * sigma * c[5] + sigma * sigma * c[6]))
+    fitted = {mode: parts(u, reference) for mode, (u, reference) in fields.items()}
+    best = None
+    for a in np.linspace(0.0, 2.5, 251):
+        for sigma in np.linspace(-1.0, 1.5, 251):
+            matrix = np.array([[c[1] - 2 * sigma * c[2] + sigma * sigma * c[3],
+                                c[4] - 2 * sigma * c[5] + sigma * sigma * c[6]]
+                               for c in fitted.values()])
+            rhs = np.array([1.0 - a * a * c[0] for c in fitted.values()])
+            bg = np.linalg.lstsq(matrix, rhs, rcond=None)[0]
+            residual = np.linalg.norm(matrix @ bg - rhs)
+            if bg.min() >= 0.0 and (best is None or residual < best[0]):
+                best = (residual, a, sigma, bg[0], bg[1])
+    _, a, sigma, b, g = best
+    text = ", ".join(f"{mode} {ratio(c, a, sigma, b, g):.3f}" for mode, c in fitted.items())
+    print(f"{layers} layers: a = {a:.2f}, sigma = {sigma:.2f}, b = {b:.3f}, g = {g:.3f}: {text}")
+    for name, (u, reference) in checks.items():
+        lps = lps_energy(x, bi, bj, xi, r0, v, u)[inner].mean() / reference
+        print(f"  {name}: {ratio(parts(u, reference), a, sigma, b, g):.3f} of the continuum "
+              f"(LPS {lps:.3f})")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -364,6 +424,9 @@ def main():
                         help="only the within / across layer factors' grid (thickness_grid)")
     parser.add_argument("--inlayer", type=int, default=None, metavar="LAYERS",
                         help="only the fits of theta from the bonds within a layer (inlayer_fit)")
+    parser.add_argument("--split", type=int, nargs="+", default=None, metavar="LAYERS",
+                        help="only the search of the in-layer theta with its own split "
+                        "(inlayer_split_search)")
     parser.add_argument("--bars", action="store_true",
                         help="only the laminated beam's sections (bar_moduli)")
     args = parser.parse_args()
@@ -372,6 +435,10 @@ def main():
         return
     if args.grid:
         thickness_grid(args.grid)
+        return
+    if args.split:
+        for layers in args.split:
+            inlayer_split_search(layers)
         return
     if args.inlayer:
         inlayer_fit(args.inlayer, ("stretch", "shear", "bend"))
