@@ -361,7 +361,7 @@ def inlayer_split_search(layers):
     a grid, b and g by least squares over the four fields (uniaxial, equibiaxial, shear,
     bending; ratio 1 each), kept where both are >= 0; the best then on two 3-D fields it was not
     fitted to, uniaxial strain through the thickness and hydrostatic strain, against the
-    continuum and LPS"""
+    continuum, LPS and pals-theta"""
     x, bi, bj, xi, r0, v, inner = plate(layers)
     across = xi[:, 2] != 0
     count = len(x)
@@ -407,10 +407,13 @@ def inlayer_split_search(layers):
     _, a, sigma, b, g = best
     text = ", ".join(f"{mode} {ratio(c, a, sigma, b, g):.3f}" for mode, c in fitted.items())
     print(f"{layers} layers: a = {a:.2f}, sigma = {sigma:.2f}, b = {b:.3f}, g = {g:.3f}: {text}")
+    theta_weights = pals_weights(x, bi, xi, r0, v)[0]
     for name, (u, reference) in checks.items():
         lps = lps_energy(x, bi, bj, xi, r0, v, u)[inner].mean() / reference
+        corrected = lps_energy(x, bi, bj, xi, r0, v, u,
+                               theta_weights=theta_weights)[inner].mean() / reference
         print(f"  {name}: {ratio(parts(u, reference), a, sigma, b, g):.3f} of the continuum "
-              f"(LPS {lps:.3f})")
+              f"(LPS {lps:.3f}, pals-theta {corrected:.3f})")
 
 
 def main():
