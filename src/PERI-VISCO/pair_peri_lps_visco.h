@@ -199,7 +199,18 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   void update_relaxation_steps();
   void load_bond_history();
   void find_partner_slots();
-  template <typename F> void for_each_history_bond(F f) const;
+  // f(i, b, n) for each bond b of the pair list with history, n its place in the history: i's
+  // bonds with history are the first of its list (refresh_bond_cache), as many as
+  // load_bond_history() counted. Nothing of the atoms is read: store_bond_history() runs this
+  // when atoms are about to move, where a partner's index may already be another atom's (a
+  // ghost's place taken by an atom arrived in the exchange)
+  template <typename F> void for_each_history_bond(F f) const
+  {
+    const int nlocal = (int) history_first.size() - 1;
+    for (int i = 0; i < nlocal; i++)
+      for (int n = history_first[i]; n < history_first[i + 1]; n++)
+        f(i, pair_bonds.start[i] + n - history_first[i], n);
+  }
   bool deviatoric_half_empty(int itype, int jtype) const
   {
     return materials[type_material[itype]].deviatoric_prony.empty() &&
@@ -230,10 +241,7 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   double *surface_pressure;
   std::vector<double> surface_sums, surface_weight_r0_sq;
   std::vector<std::vector<double>> thread_surface_sums;
-  // with the general Prony series, per type: sum_k (G_k / G) beta_k of this step's relaxation
-  // steps (0 when the history holds), the part of the advanced back extensions' sum that
-  // this step's ed gives (add_general_back_sums)
-  std::vector<double> surface_back_beta;
+  // with the general Prony series: the pair list's part of the cross sum's back extensions
   void add_general_back_sums();
   // per particle, local and ghost (forward communicated): PeriVisco::ParticleCoefficient,
   // theta / 3, 1 / m (0: no bonds), 3 p / m (the bulk term) and thb (the split history's, 0

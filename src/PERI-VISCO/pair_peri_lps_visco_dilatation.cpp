@@ -409,84 +409,37 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
 
 /* ----------------------------------------------------------------------
    the surface correction's cross sum with the general Prony series (peri_surface_correction.h):
-     C_i = sum_j w r0 (ed - sum_k (G_k / G) eb_k),  ed = e - theta_i r0 / 3,
-   eb_k i's half's back extensions as the force pass advances them this step
-   (RelaxationStep::advance, DeviatoricHalf):
-     eb_k' = eb_k + relaxed_k (ed_old - eb_k) + beta_k (ed - ed_old),
-   linear in this step's ed, which needs the corrected theta that this pass is forming. So
-     sum_j w r0 sum_k (G_k / G) eb_k' = B_i + beta_i (sum w r0 e - theta_i / 3 sum w r0^2),
-     B_i = sum_j w r0 sum_k (G_k / G) [(1 - relaxed_k) eb_k + (relaxed_k - beta_k) ed_old],
-     beta_i = sum_k (G_k / G) beta_k
-   (i's material's terms; relaxed = beta = 0 where the history holds, a second force call of a
-   step). B_i from the history before the force pass moves it, added here to SURFACE_R0_EB of
-   the bonds' ends on this process (the pair list's to both local ends, the list from both
-   ends to its own); beta per type into surface_back_beta. Broken bonds have no weight.
+     C_i = sum_j w r0 (ed - sum_k (G_k / G) eb_k'),  ed = e - theta_i r0 / 3,
+   eb_k' i's half's back extensions as the force pass advances them this step. The advance is
+   linear in this step's ed, which needs the corrected theta this pass is forming, so
+   (DeviatoricHalf::back_sum_before, back_rate)
+     sum_j w r0 sum_k G_k eb_k' = B_i + R_i (sum w r0 e - theta_i / 3 sum w r0^2),
+   B_i = sum_j w r0 back_sum_before (the history before the force pass moves it), R_i =
+   back_rate. The list from both ends sums B_i with theta's terms; this adds the pair list's to
+   both local ends of each of its bonds with history (a broken bond has no weights)
 ------------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::add_general_back_sums()
 {
-  const int ntypes = atom->ntypes;
+  if (pair_history.empty() || pair_history_split) return;
+  const BondList &l = pair_bonds;
+  const double *weight_partner = l.partner_weight();
   const int *type = atom->type;
   const int nlocal = atom->nlocal;
-  const bool advance = history_advances;
-  // per type: the factors of eb_k and of ed_old in B, and beta
-  std::vector<std::vector<double>> back_factor(ntypes + 1);
-  std::vector<double> old_factor(ntypes + 1, 0.0);
-  surface_back_beta.assign(ntypes + 1, 0.0);
-  for (int t = 1; t <= ntypes; t++) {
-    const DeviatoricHalf &half = deviatoric_half[t];
-    const double shear = materials[type_material[t]].shear;
-    for (int k = 0; k < half.n && shear > 0.0; k++) {
-      const double fraction = half.modulus[k] / shear;
-      const RelaxationStep step = advance ? half.step[k] : RelaxationStep();
-      back_factor[t].push_back(fraction * (1.0 - step.relaxed));
-      old_factor[t] += fraction * (step.relaxed - step.beta);
-      surface_back_beta[t] += fraction * step.beta;
-    }
-  }
-  // sum_k (G_k / G) [...] of one half [ed_old, eb_1 .. eb_n] of a particle of type t
-  auto half_back = [&](int t, const double *h) {
-    const std::vector<double> &factor = back_factor[t];
-    double sum = old_factor[t] * h[0];
-    for (size_t k = 0; k < factor.size(); k++) sum += factor[k] * h[1 + k];
-    return sum;
-  };
   const int per_bond = fix_family->history_per_bond;
-  const int stride_half = per_bond / 2;
+  const bool advance = history_advances;
   double *sums = surface_sums.data();
-  // the pair list: its copy [i's half, j's half] per bond with history, first in i's list
-  if (!pair_history.empty() && !pair_history_split) {
-    const BondList &l = pair_bonds;
-    const double *weight_partner = l.partner_weight();
-    for (int i = 0; i < nlocal; i++) {
-      const int with_history = history_first[i + 1] - history_first[i];
-      for (int k = 0; k < with_history; k++) {
-        const int b = l.start[i] + k;
-        const double *h = pair_history.data() + (size_t) (history_first[i] + k) * per_bond;
-        const double r0 = l.length0[b];
-        sums[SURFACE_SUMS * i + SURFACE_R0_EB] += l.weight[b] * (r0 * half_back(type[i], h));
-        const int j = l.partner[b];
-        if (j < nlocal)
-          sums[SURFACE_SUMS * j + SURFACE_R0_EB] +=
-              weight_partner[b] * (r0 * half_back(type[j], h + stride_half));
-      }
-    }
-  }
-  // the list from both ends: i's copy in the family, i's half first
-  if (per_bond > 0) {
-    const BondList &l = directed_bonds;
-    for (int i = 0; i < nlocal; i++) {
-      if (l.start[i] == l.start[i + 1] || !fix_family->has_bond_history(i)) continue;
-      const double *history_i = fix_family->bond_history[i].data();
-      double sum = 0.0;
-      for (int b = l.start[i]; b < l.start[i + 1]; b++) {
-        if (l.slot[b] < 0) continue;
-        const double *h = history_i + (size_t) l.slot[b] * per_bond;
-        sum += l.weight[b] * (l.length0[b] * half_back(type[i], h));
-      }
-      sums[SURFACE_SUMS * i + SURFACE_R0_EB] += sum;
-    }
-  }
+  for_each_history_bond([&](int i, int b, int n) {
+    // [i's half, j's half]
+    const double *h = pair_history.data() + (size_t) n * per_bond;
+    const double r0 = l.length0[b];
+    sums[SURFACE_SUMS * i + SURFACE_R0_EB] +=
+        l.weight[b] * (r0 * deviatoric_half[type[i]].back_sum_before(h, advance));
+    const int j = l.partner[b];
+    if (j < nlocal)
+      sums[SURFACE_SUMS * j + SURFACE_R0_EB] += weight_partner[b] *
+          (r0 * deviatoric_half[type[j]].back_sum_before(h + per_bond / 2, advance));
+  });
 }
 
 void PairPeriLPSVisco::compute_dilatation(int threads)
@@ -582,9 +535,10 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
 
   // bonds listed from both ends; with the surface correction (peri_surface_correction.h)
   // theta's terms take their bond's factor q_ij, and each particle sums what its cross sum
-  // needs: sum w r0 e and, where its bonds have the split history, sum w r0 eb with eb advanced
-  // as the force pass will advance it (the same operation on the same values); its sum w r0^2
-  // is kept with the list (surface_weight_r0_sq)
+  // needs: sum w r0 e and, where its bonds have history, the split one's sum w r0 eb with eb
+  // advanced as the force pass will advance it (the same operation on the same values), the
+  // general series' sum w r0 B (add_general_back_sums); its sum w r0^2 is kept with the list
+  // (surface_weight_r0_sq)
   {
     const int *start = directed_bonds.start.data();
     const int *partner_index = directed_bonds.partner.data();
@@ -599,8 +553,9 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       if (start[i] == start[i + 1]) continue;
       const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
       double sum = 0.0;
-      const double *history_i = (corrected && split_history && fix_family->has_bond_history(i))
+      const double *history_i = (corrected && per_bond > 0 && fix_family->has_bond_history(i))
           ? fix_family->bond_history[i].data() : nullptr;
+      const DeviatoricHalf &half_i = deviatoric_half[type[i]];
       double r0_e = 0.0, r0_eb = 0.0;
       for (int b = start[i]; b < start[i + 1]; b++) {
         const int j = partner_index[b];
@@ -620,7 +575,8 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
         r0_e += w_r0 * e;
         if (history_i && slot[b] >= 0) {
           const double *h = history_i + slot[b] * per_bond;
-          r0_eb += w_r0 * (advance ? split_step.advance(h[0], e, h[1]) : h[1]);
+          if (split_history) r0_eb += w_r0 * (advance ? split_step.advance(h[0], e, h[1]) : h[1]);
+          else r0_eb += w_r0 * half_i.back_sum_before(h, advance);
         }
       }
       theta[i] += sum;
@@ -631,7 +587,8 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
     }
   }
 
-  // the general series' part of the cross sum (the split history's is summed above)
+  // the general series' part of the cross sum from the pair list (the split history's and the
+  // list from both ends' are summed above)
   const bool general_back = corrected && !split_history && fix_family->history_per_bond > 0;
   if (general_back) add_general_back_sums();
 
@@ -716,13 +673,13 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
     if (corrected && !pmb) {
       const double *sums = surface_sums.data() + SURFACE_SUMS * i;
       // the split history: f (sum w r0 eb - thb sum w r0^2); the general series (above):
-      // B + beta (sum w r0 e - theta / 3 sum w r0^2), in the same form with f = 1
+      // (1 / G) (B + R (sum w r0 e - theta / 3 sum w r0^2)), in the same form
       double fraction = back_fraction[itype], back3 = back, back_sum = sums[SURFACE_R0_EB];
-      if (general_back) {
-        const double beta = surface_back_beta[itype];
-        fraction = 1.0;
-        back3 = beta * theta3;
-        back_sum += beta * sums[SURFACE_R0_E];
+      if (general_back && m.shear > 0.0) {
+        const double rate = deviatoric_half[itype].back_rate(advance);
+        fraction = 1.0 / m.shear;
+        back3 = rate * theta3;
+        back_sum += rate * sums[SURFACE_R0_E];
       }
       pressure_term = surface_pressure_term(c[BULK_TERM], ce[SHEAR_TERM], fraction, inv_m,
                                             theta3, back3, sums[SURFACE_R0_E],

@@ -138,23 +138,6 @@ void PairPeriLPSVisco::add_dashpot_weight_r0_sq(int i, int b, double sign)
 }
 
 /* ----------------------------------------------------------------------
-   f(i, b, n) for each bond b of the pair list with history, n its place in the history: i's
-   bonds with history are the first of its list (refresh_bond_cache), as many as
-   load_bond_history() counted. Nothing of the atoms is read: store_bond_history() runs this
-   when atoms are about to move, where a partner's index may already be another atom's (a ghost's
-   place taken by an atom arrived in the exchange)
-------------------------------------------------------------------------- */
-
-template <typename F> void PairPeriLPSVisco::for_each_history_bond(F f) const
-{
-  const BondList &l = pair_bonds;
-  const int nlocal = (int) history_first.size() - 1;
-  for (int i = 0; i < nlocal; i++)
-    for (int n = history_first[i]; n < history_first[i + 1]; n++)
-      f(i, l.start[i] + n - history_first[i], n);
-}
-
-/* ----------------------------------------------------------------------
    the pair list's history back into the family: i's copy as it is, j's (when local) with the
    halves swapped (the split history, [e_old, eb], has no halves: the same values)
 ------------------------------------------------------------------------- */

@@ -161,6 +161,27 @@ namespace PeriVisco {
       dissipated += modulus * scale * 0.5 * ((ed_old - eb) + (ed - eb_new)) * (eb_new - eb);
       return eb_new;
     }
+    // The surface correction's sum of this half's back extensions after the step,
+    // sum_k G_k eb_k' (peri_surface_correction.h), before the step's ed is known: advance() is
+    // linear in ed, eb_k' = eb_k + relaxed_k (ed_old - eb_k) + beta_k (ed - ed_old), so
+    //   sum_k G_k eb_k' = back_sum_before(hs) + back_rate() ed,
+    // from hs = [ed_old, eb_1 .. eb_n] before the step; the history held (not 'advance'):
+    // sum_k G_k eb_k and 0
+    double back_sum_before(const double *hs, bool advance) const
+    {
+      double sum = 0.0;
+      for (int k = 0; k < n; k++) {
+        const RelaxationStep s = advance ? step[k] : RelaxationStep();
+        sum += modulus[k] * ((1.0 - s.relaxed) * hs[1 + k] + (s.relaxed - s.beta) * hs[0]);
+      }
+      return sum;
+    }
+    double back_rate(bool advance) const
+    {
+      double rate = 0.0;
+      for (int k = 0; advance && k < n; k++) rate += modulus[k] * step[k].beta;
+      return rate;
+    }
     // the modulus G_1 of a series of one term (the standard linear solid of the paper), 0 for
     // an elastic half or a longer series
     double single_modulus = 0.0;
