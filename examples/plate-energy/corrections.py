@@ -5,6 +5,8 @@
     /usr/bin/python3 corrections.py [--layers 2 3 4 6] [--check runs]
     /usr/bin/python3 corrections.py --grid 2     # the within / across layer factors tried
     /usr/bin/python3 corrections.py --inlayer 2  # theta from the bonds within a layer, fitted
+    /usr/bin/python3 corrections.py --split 2 3  # theta within a layer with its own split
+    /usr/bin/python3 corrections.py --gradient 2 3 4 6  # a strain-gradient term added
     /usr/bin/python3 corrections.py --bars       # the laminated beam's sections (bar_moduli)
 
 An independent numpy model of in.plate-energy's plates: the same lattice (simple cubic, cell
@@ -177,6 +179,11 @@ def field(mode, x, layers):
     if mode == "shear":
         # in-plane shear, eps_xy = strain / 2
         u = 0.5 * STRAIN * np.stack([Y, X, 0 * Z], -1)
+        w = 0.5 * G * STRAIN ** 2
+        return u, w, w
+    if mode == "tshear":
+        # transverse shear, eps_xz = strain / 2 (through the thickness)
+        u = 0.5 * STRAIN * np.stack([Z, 0 * Y, X], -1)
         w = 0.5 * G * STRAIN ** 2
         return u, w, w
     kappa = STRAIN / (0.5 * h)
@@ -416,6 +423,53 @@ def inlayer_split_search(layers):
               f"(LPS {lps:.3f}, pals-theta {corrected:.3f})")
 
 
+def strain_estimates(bi, bj, xi, r0, v, u, count):
+    """each particle's strain from its family: the symmetric part of the least-squares
+    displacement gradient (the shape tensor of the correspondence model), exact for linear
+    fields wherever the family spans three directions"""
+    w = v / r0
+    shape = np.zeros((count, 3, 3))
+    np.add.at(shape, bi, w[:, None, None] * xi[:, :, None] * xi[:, None, :])
+    moment = np.zeros((count, 3, 3))
+    np.add.at(moment, bi, w[:, None, None] * (u[bj] - u[bi])[:, :, None] * xi[:, None, :])
+    gradient = np.einsum("iab,ibc->iac", moment, np.linalg.inv(shape))
+    return 0.5 * (gradient + gradient.transpose(0, 2, 1))
+
+
+def strain_energy_form(eps, bulk=K, shear=G):
+    """eps : C : eps of an isotropic solid"""
+    trace = np.trace(eps, axis1=-2, axis2=-1)
+    return (bulk - 2 * shear / 3) * trace * trace + 2 * shear * np.einsum("...ab,...ab->...",
+                                                                         eps, eps)
+
+
+def gradient_term(layers):
+    """a fourth treatment of the thickness tried: a strain-gradient energy added to each
+    particle, the term by which a cell's mean energy under a linearly varying strain exceeds
+    its centre's (dx^2 / 24 sum_d d_d eps : C : d_d eps, the 1 / n^2 of Kirchhoff that a
+    model exact at the particles misses), formed from the particles' strains as
+      W_g,i = 1/2 sum_j gamma_ij (eps_j - eps_i) : C : (eps_j - eps_i),
+      gamma_ij = (dx^2 / 12) (3 / m_i) omega V_j,
+    zero for every linear field (the plates in plane, through the thickness, hydrostatic) and
+    for a whole family exactly that term; eps from strain_estimates. Bending against Kirchhoff
+    with and without it, over none, pals-theta and pals"""
+    x, bi, bj, xi, r0, v, inner = plate(layers)
+    count = len(x)
+    pals = pals_weights(x, bi, xi, r0, v)
+    omega0 = 1.0 / r0
+    m = per_particle(omega0 * r0 * r0 * v, bi, count)
+    gamma = DX ** 2 / 12 * 3 / m[bi] * omega0 * v
+    u, kirchhoff, sampled = field("bend", x, layers)
+    eps = strain_estimates(bi, bj, xi, r0, v, u, count)
+    added = 0.5 * per_particle(gamma * strain_energy_form(eps[bj] - eps[bi]), bi, count)
+    cells = []
+    for options in ({}, {"theta_weights": pals[0]}, {"weights": pals}):
+        w = lps_energy(x, bi, bj, xi, r0, v, u, **options)
+        cells.append(f"{w[inner].mean() / kirchhoff:.3f} / {(w + added)[inner].mean() / kirchhoff:.3f}")
+    print(f"| {layers} | " + " | ".join(cells) +
+          f" | {added[inner].mean() / kirchhoff:.3f} | {(kirchhoff - sampled) / kirchhoff:.3f} |")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -430,6 +484,8 @@ def main():
     parser.add_argument("--split", type=int, nargs="+", default=None, metavar="LAYERS",
                         help="only the search of the in-layer theta with its own split "
                         "(inlayer_split_search)")
+    parser.add_argument("--gradient", type=int, nargs="+", default=None, metavar="LAYERS",
+                        help="only the strain-gradient term's bending (gradient_term)")
     parser.add_argument("--bars", action="store_true",
                         help="only the laminated beam's sections (bar_moduli)")
     args = parser.parse_args()
@@ -438,6 +494,13 @@ def main():
         return
     if args.grid:
         thickness_grid(args.grid)
+        return
+    if args.gradient:
+        print("bending / Kirchhoff without / with the strain-gradient term\n")
+        print("| layers | none | pals-theta | pals | the term | what the particles' layers "
+              "miss (1 / n^2) |\n|---|---|---|---|---|---|")
+        for layers in args.gradient:
+            gradient_term(layers)
         return
     if args.split:
         for layers in args.split:
@@ -448,7 +511,7 @@ def main():
         inlayer_fit(args.inlayer, ("stretch", "biaxial", "bend"))
         return
     names = ("none", "pals", "energy", "pals-theta")
-    modes = ("stretch", "bend", "biaxial", "shear")
+    modes = ("stretch", "bend", "biaxial", "shear", "tshear")
     results = []
     # the runs of plate_energy.py that each of the model's corrections is compared with: the
     # pair style's own (none, and pals-theta: pair_style ... surface pals-theta)
@@ -490,9 +553,15 @@ def main():
             if pair[1] == "bend":
                 cells.append(f"{(n * n - 1) / (n * n):.3f}")
             print(f"| {n} | " + " | ".join(cells) + " |")
+    # transverse shear, through the thickness: a linear field too (pals exact), not fitted
+    print("\ntransverse shear (eps_xz) / continuum (not fitted)\n")
+    print("| layers | " + " | ".join(names) + " |\n" + "|---" * (len(names) + 1) + "|")
+    for row in results:
+        print(f"| {row['layers']} | " + " | ".join(f"{row[f'tshear_{c}']:.3f}" for c in names) +
+              " |")
     # pals makes every particle's energy exact for linear fields: in plane, the continuum's
-    off = max(abs(row[f"{m}_pals"] - 1.0) for row in results for m in ("stretch", "biaxial",
-                                                                        "shear"))
+    off = max(abs(row[f"{m}_pals"] - 1.0) for row in results
+              for m in ("stretch", "biaxial", "shear", "tshear"))
     if off > 1e-9:
         sys.exit(f"corrections.py: pals is {off:.2e} off the continuum in plane (its influence "
                  "functions do not meet their constraints)")
