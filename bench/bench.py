@@ -140,7 +140,21 @@ cyl_cases = [
      "peri/lps"),
     ("peri/lps-visco surface pals-theta",
      f"bulk {K} shear {G} horizon {DELTA} s0t {S0} lambda 0.5 tau 0.001", "peri/ves"),
+    # the general Prony series (two terms of other times: each half of a bond keeps its own
+    # back extensions), without and with the correction; peri/ves has one term only. A label's
+    # part after the comma names the case, the part before it is the pair_style line
+    ("peri/lps-visco, two Prony terms",
+     f"bulk {K} shear {G} horizon {DELTA} s0t {S0} prony 0.3 0.001 prony 0.2 0.005",
+     "peri/ves"),
+    ("peri/lps-visco surface pals-theta, two Prony terms",
+     f"bulk {K} shear {G} horizon {DELTA} s0t {S0} prony 0.3 0.001 prony 0.2 0.005",
+     "peri/ves"),
 ]
+
+
+def pair_line(label):
+    """the pair_style line of a case's label (the label's part before a comma)"""
+    return label.split(",")[0]
 
 
 def omp_style(style):
@@ -176,7 +190,7 @@ cyl, nbonds, cyl_rounds = {}, None, []
 for rep in range(repeats):
     times = {}
     for style, coeff, ref in cyl_cases:
-        r = run("in.cylinder", dict(pairstyle=style, paircoeff=coeff, steps=steps),
+        r = run("in.cylinder", dict(pairstyle=pair_line(style), paircoeff=coeff, steps=steps),
                 suffix_omp=style.endswith("/omp"))
         keep_fastest(cyl, style, r)
         times[style] = r["loop"]
@@ -185,13 +199,13 @@ for rep in range(repeats):
         if ref:
             for label, kw in ((" 2 ranks", dict(ranks=2)),
                               (" 2 threads", dict(threads=2, suffix_omp=True))):
-                name = style if label == " 2 ranks" else omp_style(style)
+                name = pair_line(style) if label == " 2 ranks" else omp_style(pair_line(style))
                 r2 = run("in.cylinder", dict(pairstyle=name, paircoeff=coeff, steps=steps), **kw)
                 keep_fastest(cyl, style + label, r2)
                 times[style + label] = r2["loop"]
     if other_lmp:
         for style, coeff, ref in cyl_cases:
-            r = run("in.cylinder", dict(pairstyle=style, paircoeff=coeff, steps=steps),
+            r = run("in.cylinder", dict(pairstyle=pair_line(style), paircoeff=coeff, steps=steps),
                     suffix_omp=style.endswith("/omp"), exe=other_lmp)
             keep_fastest(cyl, "other " + style, r)
             times["other " + style] = r["loop"]
@@ -473,7 +487,10 @@ with open(doc, "w") as fp:
         "peri/lps-visco tallies the work of its dashpots (compute pair, fourth value) in the "
         "runs that have a compute pair (its default, `dissipation auto`; these inputs have "
         "none, and peri/ves makes no such tally); `dissipation yes` tallies it anyway and moves "
-        "the particles bit for bit the same: the row of a scene that reports it.\n\n"
+        "the particles bit for bit the same: the row of a scene that reports it. The two-term "
+        "rows take the general Prony series (prony 0.3 1 ms, prony 0.2 5 ms: each half of a "
+        "bond keeps its own back extensions, where one term is split into per-particle sums), "
+        "against peri/ves's one term: their cost, not the same physics.\n\n"
         "## A laminated block\n\nbench/in.block: glass / PVB / glass (the middle fifth PVB), "
         "dx 1 mm, horizon 3 dx, a rigid sphere pressed into the top face at 20 m/s, dt 5e-8 s, "
         "one core. The paper's glass (E 74 GPa, nu 0.2, s0t 1e-4) and PVB (E 15.8 MPa, nu 0.49, "
