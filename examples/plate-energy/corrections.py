@@ -465,7 +465,8 @@ def gradient_term(layers):
     cells = []
     for options in ({}, {"theta_weights": pals[0]}, {"weights": pals}):
         w = lps_energy(x, bi, bj, xi, r0, v, u, **options)
-        cells.append(f"{w[inner].mean() / kirchhoff:.3f} / {(w + added)[inner].mean() / kirchhoff:.3f}")
+        without, with_term = w[inner].mean(), (w + added)[inner].mean()
+        cells.append(f"{without / kirchhoff:.3f} / {with_term / kirchhoff:.3f}")
     print(f"| {layers} | " + " | ".join(cells) +
           f" | {added[inner].mean() / kirchhoff:.3f} | {(kirchhoff - sampled) / kirchhoff:.3f} |")
 
@@ -559,12 +560,13 @@ def main():
     for row in results:
         print(f"| {row['layers']} | " + " | ".join(f"{row[f'tshear_{c}']:.3f}" for c in names) +
               " |")
-    # pals makes every particle's energy exact for linear fields: in plane, the continuum's
+    # pals makes every particle's energy exact for linear fields: in plane and in transverse
+    # shear, the continuum's
     off = max(abs(row[f"{m}_pals"] - 1.0) for row in results
               for m in ("stretch", "biaxial", "shear", "tshear"))
     if off > 1e-9:
-        sys.exit(f"corrections.py: pals is {off:.2e} off the continuum in plane (its influence "
-                 "functions do not meet their constraints)")
+        sys.exit(f"corrections.py: pals is {off:.2e} off the continuum under a linear field (its "
+                 "influence functions do not meet their constraints)")
     if args.check:
         # the same sums but for the linearized extensions: O(strain) = 1e-6 apart
         for name, off in worst.items():
