@@ -6,8 +6,10 @@
 #   diff -r <output folder of build A> <output folder of build B>
 #
 # Scenes: LAMMPS's examples/peri cylinder (1000 steps, fragmenting) with peri/lps-tc and
-# peri/lps-visco, on 1 and 2 ranks, and the small laminated block of bench/in.block (100 steps)
-# with both styles. The dumps hold no times or versions: equal files are equal states.
+# peri/lps-visco, on 1 and 2 ranks, the same with the general Prony series (two terms; on 1 rank
+# also kernel generic and surface pals-theta), and the small laminated block of bench/in.block
+# (100 steps) with both styles. The dumps hold no times or versions: equal files are equal
+# states.
 set -euo pipefail
 lmp=$(realpath "${1:?usage: bitwise.sh <lmp> <output folder>}")
 out=${2:?usage: bitwise.sh <lmp> <output folder>}
@@ -39,6 +41,12 @@ for np in 1 2; do
     -var paircoeff "bulk $K shear $G horizon $D s0t $S0"
   run cylinder-visco-np$np $np cylinder -var pairstyle peri/lps-visco \
     -var paircoeff "bulk $K shear $G horizon $D s0t $S0 lambda 0.5 tau 0.001"
+  run cylinder-prony2-np$np $np cylinder -var pairstyle peri/lps-visco \
+    -var paircoeff "bulk $K shear $G horizon $D s0t $S0 prony 0.3 0.001 prony 0.2 0.005"
+done
+for keywords in "kernel generic" "surface pals-theta"; do
+  run "cylinder-prony2-${keywords// /-}" 1 cylinder -var pairstyle "peri/lps-visco $keywords" \
+    -var paircoeff "bulk $K shear $G horizon $D s0t $S0 prony 0.3 0.001 prony 0.2 0.005"
 done
 run block-tc 1 block -var pairstyle peri/lps-tc -var steps 100 \
   -var glass "bulk $KG shear $GG horizon $DB s0t 1e-4 density 2500" \

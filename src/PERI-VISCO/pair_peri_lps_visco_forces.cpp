@@ -322,6 +322,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   const int stride_half = per_bond / 2;
   // set by compute_dilatation() for this force call
   const bool advance = VISCO && history_advances;
+  // the general series' dashpots' work, formed only where it is tallied
+  const bool tally = VISCO == 2 && tally_dissipation;
   double dissipated = 0.0;
   // the global energy and virial summed in copies of their own (the members would be loaded
   // and stored at each bond), in the order the members would get them; where computes take the
@@ -445,9 +447,10 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
         // when j is local
         const int jtype = type[j];
         const double *cj = coef + PARTICLE_COEFFICIENTS * j;
-        const double scale_i = 15.0 * ci[INV_M] * weight[b];
+        const double scale_i = tally ? 15.0 * ci[INV_M] * weight[b] : 0.0;
         const int n = first_history[i] + b - start[i];
-        const double scale_j = history_partner[n] >= 0 ? 15.0 * cj[INV_M] * weight_j : 0.0;
+        const double scale_j =
+            (tally && history_partner[n] >= 0) ? 15.0 * cj[INV_M] * weight_j : 0.0;
         // with the surface correction P in place of 3 p / m (its r0 (q - 1) P below)
         const double a_i = SURFACE ? pressure_i : ci[BULK_TERM];
         const double a_j = SURFACE ? pressure[j] : cj[BULK_TERM];
@@ -478,10 +481,12 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
                  : bond_energy<ENERGY_PER_HALF, true>(bond0, e, eb, t, bi, bj, fold_product_i,
                                                       weight[b], weight_j, local_j));
       }
+      // the bond's extension from r where i's tests need it; else the list's, which the
+      // dilatation pass formed from the same r (the same bits), but for a bond whose split
+      // history is folded into it (e - fold eb): nothing reads its e_bond then (the energy per
+      // bond below is the general series')
       double e_bond = e;
-      // the others' extension is the list's (the same bits as from r, but for a viscoelastic
-      // bond's, which may hold e - fold eb)
-      if (tests_i || (energy_per_bond && with_history_b)) {
+      if (tests_i) {
         // the deformed length and extension as the dilatation pass computed them (the same
         // bits)
         const double r = sqrt(delx * delx + dely * dely + delz * delz);
@@ -737,8 +742,8 @@ template <int VISCO, int EFLAG, int SURFACE> void PairPeriLPSVisco::compute_dire
         const double a_j = SURFACE ? surface_pressure[j] : cj[BULK_TERM];
         double t_i = a_i * bond0 + bi[SHEAR_TERM] * ed_i;
         double t_j = a_j * bond0 + bj[SHEAR_TERM] * ed_j;
-        t_i -= 15.0 * ci[INV_M] *
-            half[itype].advance(h, ed_i, advance, 15.0 * ci[INV_M] * w, dissipated);
+        const double scale_i = tally_dissipation ? 15.0 * ci[INV_M] * w : 0.0;
+        t_i -= 15.0 * ci[INV_M] * half[itype].advance(h, ed_i, advance, scale_i, dissipated);
         t_j -= 15.0 * cj[INV_M] * half[jtype].advance(h + stride_half, ed_j, advance, 0.0, dissipated);
         t = t_i + t_j;
       } else {

@@ -138,8 +138,9 @@ namespace PeriVisco {
     // One half of a bond's history hs = [ed_old, eb_1 .. eb_n]: advanced to the deviatoric
     // extension ed when 'advance' (Mitchell 2011, Eq. 21), ed kept as the next ed_old; returns
     // sum_k G_k eb_k. The dashpots' work, trapezoidal in time and times 'scale' (15 w / m of
-    // the half; 0 where another process or end counts it), is added to 'dissipated', which the
-    // caller keeps in a local variable (a register, not a store and reload per bond)
+    // the half; 0 where another process or end counts it, or where the work is not tallied:
+    // then not formed), is added to 'dissipated', which the caller keeps in a local variable
+    // (a register, not a store and reload per bond)
     double advance(double *hs, double ed, bool advance, double scale, double &dissipated) const
     {
       double relaxed = 0.0;
@@ -158,7 +159,8 @@ namespace PeriVisco {
                                 double ed, double eb, double scale, double &dissipated)
     {
       const double eb_new = step.advance(ed_old, ed, eb);
-      dissipated += modulus * scale * 0.5 * ((ed_old - eb) + (ed - eb_new)) * (eb_new - eb);
+      if (scale != 0.0)
+        dissipated += modulus * scale * 0.5 * ((ed_old - eb) + (ed - eb_new)) * (eb_new - eb);
       return eb_new;
     }
     // The surface correction's sum of this half's back extensions after the step,
