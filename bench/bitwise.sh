@@ -8,7 +8,7 @@
 # Scenes: LAMMPS's examples/peri cylinder (1000 steps, fragmenting) with peri/lps-tc and
 # peri/lps-visco, on 1 and 2 ranks, the same with the general Prony series (two terms; on 1 rank
 # also kernel generic and surface pals-theta), and the small laminated block of bench/in.block
-# (100 steps) with both styles. The dumps hold no times or versions: equal files are equal
+# (100 steps) with both styles, the PVB also with the general series. The dumps hold no times or versions: equal files are equal
 # states.
 set -euo pipefail
 lmp=$(realpath "${1:?usage: bitwise.sh <lmp> <output folder>}")
@@ -54,4 +54,8 @@ run block-tc 1 block -var pairstyle peri/lps-tc -var steps 100 \
 run block-visco 1 block -var pairstyle peri/lps-visco -var steps 100 \
   -var glass "bulk $KG shear $GG horizon $DB s0t 1e-4 density 2500" \
   -var pvb "bulk $KP shear $GP horizon $DB lambda 0.5 tau 2e-4 density 1000" \
+  -var interface bonded
+run block-prony2 1 block -var pairstyle peri/lps-visco -var steps 100 \
+  -var glass "bulk $KG shear $GG horizon $DB s0t 1e-4 density 2500" \
+  -var pvb "bulk $KP shear $GP horizon $DB prony 0.3 2e-4 prony 0.2 1e-3 density 1000" \
   -var interface bonded

@@ -637,6 +637,31 @@ TEST(Laminated, PairKernelEqualsGenericKernel)
   expect_kernels_agree_for_volumes(run, LC);
 }
 
+// The same with the general Prony series in the PVB (two terms of other times: both halves of
+// each PVB bond and of each glass / PVB bond keep their back extensions), where the glass
+// particles without such a bond take the quiet loop of the elastic force states on the steps
+// that tally no energy, the others the general loop
+TEST(Laminated, GeneralSeriesPairKernelEqualsGenericKernel)
+{
+  auto run = [](const std::string &kernel, const std::string &volumes,
+                const std::string &style, const std::string &package) {
+    Instance lmp;
+    lmp.commands(package + block_deck(16, 4, 8, LC, 3) + laminated_layers() + volumes +
+                 "pair_style " + style + " horizon 0.003015 " + kernel + "\n"
+                 "pair_coeff * * laminated-glass.materials glass pvb glass\n" +
+                 fmt::format("pair_coeff 2 2 bulk {} shear {} prony 0.3 2.0e-7 prony 0.2 "
+                             "1.0e-6 density 1000\n", K_PVB, G_PVB) +
+                 "pair_coeff 1 2 bonded\n"
+                 "timestep 1.0e-8\n"
+                 "fix 1 all nve\n" +
+                 kernel_run_outputs(style) + pulled_apart());
+    // [ed_old, eb_1, eb_2] of each half
+    EXPECT_EQ(family(lmp)->history_values_per_bond(), 2 * (1 + 2));
+    return kernel_run(lmp);
+  };
+  expect_kernels_agree_for_volumes(run, LC);
+}
+
 // A step that tallies the global energy alone (thermo pe, no pe/atom, no tally compute): for
 // elastic glass (peri/lps-tc) and a viscoelastic material whose history folds into the
 // extensions from the bond loop's force states and the family terms

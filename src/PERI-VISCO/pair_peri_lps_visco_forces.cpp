@@ -390,7 +390,9 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
     const int stride = VISCO == 1 ? 1 : per_bond;
     double *_noalias history_i = VISCO ? history + (size_t) first_history[i] * stride : nullptr;
 
-    if (VISCO < 2 && !near_limit_i) {
+    // (the general series' particles without a bond with history, the glass beside its PVB,
+    // take it too: their bonds' force states are the elastic ones there as below)
+    if ((VISCO < 2 || with_history == 0) && !near_limit_i) {
       // the bonds with the split history's eb (first in i's list), then the others: one sum
       // of i's force in bond order, as in the loop below; the virial where it is tallied, in
       // the loop's order
