@@ -8,8 +8,8 @@
 # Scenes: LAMMPS's examples/peri cylinder (1000 steps, fragmenting) with peri/lps-tc and
 # peri/lps-visco, on 1 and 2 ranks, the same with the general Prony series (two terms; on 1 rank
 # also kernel generic and surface pals-theta), and the small laminated block of bench/in.block
-# (100 steps) with both styles, the PVB also with the general series. The dumps hold no times or versions: equal files are equal
-# states.
+# (100 steps) with both styles, its PVB also with the general series. The dumps hold no times or
+# versions: equal files are equal states.
 set -euo pipefail
 lmp=$(realpath "${1:?usage: bitwise.sh <lmp> <output folder>}")
 out=${2:?usage: bitwise.sh <lmp> <output folder>}

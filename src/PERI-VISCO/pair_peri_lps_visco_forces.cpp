@@ -483,10 +483,10 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
                  : bond_energy<ENERGY_PER_HALF, true>(bond0, e, eb, t, bi, bj, fold_product_i,
                                                       weight[b], weight_j, local_j));
       }
-      // the bond's extension from r where i's tests need it; else the list's, which the
-      // dilatation pass formed from the same r (the same bits), but for a bond whose split
-      // history is folded into it (e - fold eb): nothing reads its e_bond then (the energy per
-      // bond below is the general series')
+      // the bond's extension: from r where i's tests need it, else the list's, which the
+      // dilatation pass formed from the same r (the same bits; the energy per bond below, the
+      // general series', reads it). A bond whose split history is folded into the list's e
+      // (e - fold eb) needs it from r only for the tests
       double e_bond = e;
       if (tests_i) {
         // the deformed length and extension as the dilatation pass computed them (the same
