@@ -611,6 +611,24 @@ TEST(Laminated, OneStyleHoldsGlassAndPVB)
   EXPECT_EQ(gfix->history_values_per_bond(), 0);
 }
 
+// the glass / PVB / glass bar of laminated_layers() with bonds across the interfaces, pulled
+// apart until the glass breaks: a run of expect_kernels_agree_for_volumes, its PVB's material
+// from the file or from the pair_coeff line 'pvb'
+static KernelRun laminated_pulled_apart(const std::string &kernel, const std::string &volumes,
+                                        const std::string &style, const std::string &package,
+                                        const std::string &pvb = std::string())
+{
+  Instance lmp;
+  lmp.commands(package + block_deck(16, 4, 8, LC, 3) + laminated_layers() + volumes +
+               "pair_style " + style + " horizon 0.003015 " + kernel + "\n"
+               "pair_coeff * * laminated-glass.materials glass pvb glass\n" + pvb +
+               "pair_coeff 1 2 bonded\n"
+               "timestep 1.0e-8\n"
+               "fix 1 all nve\n" +
+               kernel_run_outputs(style) + pulled_apart());
+  return kernel_run(lmp);
+}
+
 // The pair kernel (each bond once, both ends' forces and history) computes what the general
 // loop computes (every bond from both ends), to round-off: a glass / PVB / glass bar pulled apart
 // until the glass breaks, with bonds across the glass / PVB interface, breaks the same bonds;
@@ -618,48 +636,41 @@ TEST(Laminated, OneStyleHoldsGlassAndPVB)
 // particles (both ends' weights)
 TEST(Laminated, PairKernelEqualsGenericKernel)
 {
-  auto run = [](const std::string &kernel, const std::string &volumes,
-                const std::string &style, const std::string &package) {
-    Instance lmp;
-    lmp.commands(package + block_deck(16, 4, 8, LC, 3) + laminated_layers() + volumes +
-                 "pair_style " + style + " horizon 0.003015 " + kernel + "\n"
-                 "pair_coeff * * laminated-glass.materials glass pvb glass\n"
-                 "pair_coeff 1 2 bonded\n"
-                 "timestep 1.0e-8\n"
-                 "fix 1 all nve\n" +
-                 kernel_run_outputs(style) + pulled_apart());
-    return kernel_run(lmp);
-  };
   // the /omp style on 3 threads (shares of different sizes, bonds and contact across them,
   // the partners' dashpot sums beyond a thread's share); the dashpots' work per particle
   // from the dilatation pass's sums (fast) and per bond half (generic), the strain energy
   // from the dilatation pass's sums of the split and elastic bonds (fast) and per bond half
-  expect_kernels_agree_for_volumes(run, LC);
+  expect_kernels_agree_for_volumes(
+      [](const std::string &kernel, const std::string &volumes, const std::string &style,
+         const std::string &package) {
+        return laminated_pulled_apart(kernel, volumes, style, package);
+      },
+      LC);
 }
 
 // The same with the general Prony series in the PVB (two terms of other times: both halves of
-// each PVB bond and of each glass / PVB bond keep their back extensions), where the glass
-// particles without such a bond take the quiet loop of the elastic force states on the steps
-// that tally no energy, the others the general loop
+// each PVB bond and of each glass / PVB bond keep their back extensions, [ed_old, eb_1, eb_2]),
+// where the glass particles without such a bond take the quiet loop of the elastic force states
+// on the steps that tally no energy, the others the general loop
 TEST(Laminated, GeneralSeriesPairKernelEqualsGenericKernel)
 {
-  auto run = [](const std::string &kernel, const std::string &volumes,
-                const std::string &style, const std::string &package) {
+  const std::string pvb = fmt::format(
+      "pair_coeff 2 2 bulk {} shear {} prony 0.3 2.0e-7 prony 0.2 1.0e-6 density 1000\n", K_PVB,
+      G_PVB);
+  {
     Instance lmp;
-    lmp.commands(package + block_deck(16, 4, 8, LC, 3) + laminated_layers() + volumes +
-                 "pair_style " + style + " horizon 0.003015 " + kernel + "\n"
-                 "pair_coeff * * laminated-glass.materials glass pvb glass\n" +
-                 fmt::format("pair_coeff 2 2 bulk {} shear {} prony 0.3 2.0e-7 prony 0.2 "
-                             "1.0e-6 density 1000\n", K_PVB, G_PVB) +
-                 "pair_coeff 1 2 bonded\n"
-                 "timestep 1.0e-8\n"
-                 "fix 1 all nve\n" +
-                 kernel_run_outputs(style) + pulled_apart());
-    // [ed_old, eb_1, eb_2] of each half
+    lmp.commands(block_deck(4, 4, 8, LC, 3) + laminated_layers() +
+                 "pair_style peri/lps-visco horizon 0.003015\n"
+                 "pair_coeff * * laminated-glass.materials glass pvb glass\n" + pvb +
+                 "run 0\n");
     EXPECT_EQ(family(lmp)->history_values_per_bond(), 2 * (1 + 2));
-    return kernel_run(lmp);
-  };
-  expect_kernels_agree_for_volumes(run, LC);
+  }
+  expect_kernels_agree_for_volumes(
+      [&pvb](const std::string &kernel, const std::string &volumes, const std::string &style,
+             const std::string &package) {
+        return laminated_pulled_apart(kernel, volumes, style, package, pvb);
+      },
+      LC);
 }
 
 // A step that tallies the global energy alone (thermo pe, no pe/atom, no tally compute): for
