@@ -198,6 +198,11 @@ def per_particle(values, bi, count):
     return np.bincount(bi, weights=values, minlength=count)
 
 
+def weighted_volume(bi, r0, v, count):
+    """each particle's m = sum omega r0^2 beta V over its family (omega = 1 / r0)"""
+    return per_particle(r0 * v, bi, count)
+
+
 def quartic_monomials(n):
     """the 15 monomials of degree 4 in the bond direction's components"""
     return np.stack([n[:, 0] ** a * n[:, 1] ** b * n[:, 2] ** (4 - a - b)
@@ -254,7 +259,7 @@ def lps_parts(e, bi, r0, v, count, d=1.0, s=1.0, shear=G, theta_weights=None):
     peri/lps-tc computes it); theta_weights: the dilatation from that influence function per
     bond instead (pals-theta), the deviatoric sum around it"""
     omega0 = 1.0 / r0
-    m = per_particle(omega0 * r0 * r0 * v, bi, count)
+    m = weighted_volume(bi, r0, v, count)
     if theta_weights is None:
         theta = 3 / m * per_particle(d * omega0 * r0 * e * v, bi, count)
     else:
@@ -373,7 +378,7 @@ def inlayer_split_search(layers):
     across = xi[:, 2] != 0
     count = len(x)
     omega0 = 1.0 / r0
-    m = per_particle(omega0 * r0 * r0 * v, bi, count)
+    m = weighted_volume(bi, r0, v, count)
     h = layers * DX
     X, Y, Z = x[:, 0] - 0.5 * L, x[:, 1] - 0.5 * L, x[:, 2] - 0.5 * h
     fields = {mode: field(mode, x, layers)[:2] for mode in ("stretch", "biaxial", "shear", "bend")}
@@ -457,7 +462,7 @@ def gradient_term(layers):
     count = len(x)
     pals = pals_weights(x, bi, xi, r0, v)
     omega0 = 1.0 / r0
-    m = per_particle(omega0 * r0 * r0 * v, bi, count)
+    m = weighted_volume(bi, r0, v, count)
     gamma = DX ** 2 / 12 * 3 / m[bi] * omega0 * v
     u, kirchhoff, sampled = field("bend", x, layers)
     eps = strain_estimates(bi, bj, xi, r0, v, u, count)

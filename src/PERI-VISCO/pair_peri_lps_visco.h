@@ -172,6 +172,7 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   std::vector<std::vector<PeriVisco::RelaxationStep>> deviatoric_step, volumetric_step;
   std::vector<std::vector<double>> deviatoric_modulus;    // G_k of each material's terms
   std::vector<PeriVisco::DeviatoricHalf> deviatoric_half;  // per atom type, into the above
+  std::vector<std::vector<double>> deviatoric_back_weight;  // per atom type, its back_weight
   double relaxation_dt;
   // every viscoelastic material has one deviatoric Prony term, all with the same relaxation
   // time: the history splits into [e_old, eb] per bond and [theta_old / 3, thb] per particle

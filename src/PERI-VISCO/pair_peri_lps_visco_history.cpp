@@ -44,6 +44,7 @@ void PairPeriLPSVisco::update_relaxation_steps()
     for (const auto &t : materials[k].deviatoric_prony)
       deviatoric_modulus[k].push_back(t.fraction * materials[k].shear);
   deviatoric_half.assign(atom->ntypes + 1, DeviatoricHalf());
+  deviatoric_back_weight.assign(atom->ntypes + 1, {});
   for (int t = 1; t <= atom->ntypes; t++) {
     const int k = type_material[t];
     DeviatoricHalf &half = deviatoric_half[t];
@@ -52,6 +53,7 @@ void PairPeriLPSVisco::update_relaxation_steps()
     half.modulus = deviatoric_modulus[k].data();
     half.long_term_shear = materials[k].long_term_shear();
     if (half.n == 1) half.single_modulus = half.modulus[0];
+    half.set_back_weights(deviatoric_back_weight[t]);
   }
   // the term all viscoelastic materials share when the history splits
   split_step = RelaxationStep();

@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace LAMMPS_NS {
 namespace PeriVisco {
@@ -167,23 +168,38 @@ namespace PeriVisco {
     // sum_k G_k eb_k' (peri_surface_correction.h), before the step's ed is known: advance() is
     // linear in ed, eb_k' = eb_k + relaxed_k (ed_old - eb_k) + beta_k (ed - ed_old), so
     //   sum_k G_k eb_k' = back_sum_before(hs) + back_rate() ed,
+    //   back_sum_before = sum_k G_k (1 - relaxed_k) eb_k + [sum_k G_k (relaxed_k - beta_k)] ed_old,
+    //   back_rate = sum_k G_k beta_k,
     // from hs = [ed_old, eb_1 .. eb_n] before the step; the history held (not 'advance'):
-    // sum_k G_k eb_k and 0
+    // sum_k G_k eb_k and 0. The factors are the step's, per type (set_back_weights), not
+    // formed per bond
+    const double *back_weight = nullptr;    // G_k (1 - relaxed_k)
+    double old_weight = 0.0;                // sum_k G_k (relaxed_k - beta_k)
+    double rate = 0.0;                      // sum_k G_k beta_k
+    // the factors above from the steps and moduli, into 'weights' (kept by the caller)
+    void set_back_weights(std::vector<double> &weights)
+    {
+      weights.assign(n, 0.0);
+      old_weight = rate = 0.0;
+      for (int k = 0; k < n; k++) {
+        weights[k] = modulus[k] * (1.0 - step[k].relaxed);
+        old_weight += modulus[k] * (step[k].relaxed - step[k].beta);
+        rate += modulus[k] * step[k].beta;
+      }
+      back_weight = weights.data();
+    }
     double back_sum_before(const double *hs, bool advance) const
     {
       double sum = 0.0;
-      for (int k = 0; k < n; k++) {
-        const RelaxationStep s = advance ? step[k] : RelaxationStep();
-        sum += modulus[k] * ((1.0 - s.relaxed) * hs[1 + k] + (s.relaxed - s.beta) * hs[0]);
+      if (!advance) {
+        for (int k = 0; k < n; k++) sum += modulus[k] * hs[1 + k];
+        return sum;
       }
+      sum = old_weight * hs[0];
+      for (int k = 0; k < n; k++) sum += back_weight[k] * hs[1 + k];
       return sum;
     }
-    double back_rate(bool advance) const
-    {
-      double rate = 0.0;
-      for (int k = 0; advance && k < n; k++) rate += modulus[k] * step[k].beta;
-      return rate;
-    }
+    double back_rate(bool advance) const { return advance ? rate : 0.0; }
     // the modulus G_1 of a series of one term (the standard linear solid of the paper), 0 for
     // an elastic half or a longer series
     double single_modulus = 0.0;
