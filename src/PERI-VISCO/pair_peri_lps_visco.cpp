@@ -477,6 +477,13 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
     bond_cache_generation = contact_generation = -1;
     return;
   }
+  // the bond lists' two-byte slots (BondList::Slot); the family's size is the same on every
+  // process (the largest over them), known from its setup on
+  if (update->setupflag && fix_family->max_bond_count() > BondList::SLOT_MAX)
+    error->all(FLERR,
+               "Pair style {}: a family of {} partners is more than the bond lists hold ({}): "
+               "a smaller horizon in lattice spacings",
+               force->pair_style, fix_family->max_bond_count(), BondList::SLOT_MAX);
 
   // the relaxation steps and folds before the bond lists (their history) are built
   update_relaxation_steps();

@@ -18,6 +18,7 @@ PairStyle(peri/lps-visco,PairPeriLPSVisco);
 #include "peri_pair_search.h"
 #include "peri_surface_correction.h"
 
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <utility>
@@ -131,7 +132,12 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   // pass, reused by the force pass, with its inverse). The partner's type is atom->type's (the
   // paths that need it are rare: 4 bytes per bond less)
   struct BondList {
-    std::vector<int> start, partner, slot;
+    // the slot in two bytes (2 of the plate's 48 bytes per bond): families of at most
+    // SLOT_MAX partners (a horizon of 3 lattice spacings has 122 on a cubic lattice)
+    using Slot = std::int16_t;
+    static constexpr int SLOT_MAX = 32767;
+    std::vector<int> start, partner;
+    std::vector<Slot> slot;
     // per step: the deformed length r (the list from both ends) or the extension e = r - r0
     // (the pair list, whose force pass needs r only where a bond may break or touch), and 1 / r
     std::vector<double> length0, weight, weight_partner, length, extension, inverse_length;

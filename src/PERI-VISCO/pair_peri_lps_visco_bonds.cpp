@@ -128,7 +128,7 @@ void PairPeriLPSVisco::refresh_bond_cache()
             partial_volume_factor(bond0, horizon_pair[type[i]][type[j]], half_lc);
         l.partner[b] = j;
         if (j >= nlocal) l.ghost_partner[i] = 1;
-        l.slot[b] = jj;
+        l.slot[b] = (BondList::Slot) jj;
         l.length0[b] = bond0;
         l.weight[b] = omega_beta * vfrac[j];
         if (k == 1 && !same_volumes) l.weight_partner[b] = omega_beta * vfrac[i];
@@ -188,7 +188,7 @@ void PairPeriLPSVisco::break_bond(int i, int b, int kind, double partner_volume)
   if (!surface_weight_r0_sq.empty())
     surface_weight_r0_sq[i] -=
         directed_bonds.weight[b] * directed_bonds.length0[b] * directed_bonds.length0[b];
-  directed_bonds.slot[b] = -1 - directed_bonds.slot[b];
+  directed_bonds.slot[b] = (BondList::Slot) (-1 - directed_bonds.slot[b]);
   directed_bonds.weight[b] = 0.0;
   bonds_broken_in_lists++;
   broken_bonds_unhanded = true;
@@ -227,7 +227,7 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
   };
   if (weight_r0_sq_current) lower(weight_r0_sq);
   if (!surface_weight_r0_sq.empty()) lower(surface_weight_r0_sq);
-  l.slot[b] = -1 - l.slot[b];
+  l.slot[b] = (BondList::Slot) (-1 - l.slot[b]);
   l.weight[b] = 0.0;
   if (!l.weight_partner.empty()) l.weight_partner[b] = 0.0;
   bonds_broken_in_lists++;

@@ -101,7 +101,8 @@ PERI_VISCO_SIMD_CLONES void PairPeriLPSVisco::refresh_contact_pairs(bool exclude
     if (first == last) continue;
     for (const BondList *l : {&pair_bonds, &directed_bonds}) {
       if (!exclude_bonded || l->start.empty()) continue;
-      const int *partner = l->partner.data(), *slot = l->slot.data();
+      const int *partner = l->partner.data();
+      const BondList::Slot *slot = l->slot.data();
       for (int b = l->start[i]; b < l->start[i + 1]; b++)
         if (slot[b] >= 0) mark[partner[b]] = i;
     }

@@ -542,7 +542,7 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
   {
     const int *start = directed_bonds.start.data();
     const int *partner_index = directed_bonds.partner.data();
-    const int *slot = directed_bonds.slot.data();
+    const BondList::Slot *slot = directed_bonds.slot.data();
     const double *length0 = directed_bonds.length0.data();
     const double *weight = directed_bonds.weight.data();
     const double *factor = directed_bonds.factor.data();

@@ -292,7 +292,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   const double *_noalias end_coef = bond_end_coef[0];
   const int *_noalias start = pair_bonds.start.data();
   const int *_noalias partner_index = pair_bonds.partner.data();
-  const int *_noalias slot = pair_bonds.slot.data();
+  const BondList::Slot *_noalias slot = pair_bonds.slot.data();
   const char *ghost_partner = pair_bonds.ghost_partner.data();
   const int *_noalias history_partner = history_partner_slot.data();
   const int *_noalias first_history = history_first.data();
@@ -673,7 +673,7 @@ template <int VISCO, int EFLAG, int SURFACE> void PairPeriLPSVisco::compute_dire
   double **end_coef = bond_end_coef;
   const int *start = directed_bonds.start.data();
   const int *partner_index = directed_bonds.partner.data();
-  int *slot = directed_bonds.slot.data();
+  const BondList::Slot *slot = directed_bonds.slot.data();
   const double *length0 = directed_bonds.length0.data();
   double *weight = directed_bonds.weight.data();
   const double *length = directed_bonds.length.data();
