@@ -316,6 +316,53 @@ TEST(PairPeriLPSTC, BondedContactAgreesWithLammpsPeriLPS)
   EXPECT_LT(closest, 0.9 * LC);
 }
 
+// A bar broken in two by pulling its halves apart, then thrown back together: the pairs whose
+// bonds broke are unbonded pairs now, and the short-range contact between them (the contact
+// search's, which leaves out intact bonds as it finds them) keeps the crack's faces apart. The
+// same motion as LAMMPS's peri/lps (contact over its whole neighbor list, bonded or not)
+TEST(PairPeriLPSTC, BrokenBondsTakeContactAsLammpsPeriLPS)
+{
+  auto deck = [](const std::string &pair_lines) {
+    return block_deck(16, 4, 4, LC) + pair_lines +
+        "timestep 1.0e-8\n"
+        "fix 1 all nve\n"
+        "compute d all damage/atom\n"
+        "compute dsum all reduce sum c_d\n"
+        "thermo 0\n"
+        "region left block INF 8 INF INF INF INF\n"
+        "group left region left\n"
+        "group right subtract all left\n"
+        "velocity left set -40 0 0 units box\n"
+        "velocity right set 40 0 0 units box\n"
+        "compute distance all pair/local dist\n"
+        "compute closest all reduce min c_distance" COMPUTE_REDUCE_LOCAL "\n"
+        "variable closest equal c_closest\n"
+        "variable damage equal c_dsum\n"
+        "thermo_style custom step c_closest c_dsum\n"
+        "run 150\n"
+        "velocity left set 1000 0 0 units box\n"
+        "velocity right set -1000 0 0 units box\n";
+  };
+  const double s0 = 2.0e-3;
+  Instance ours, lammps;
+  ours.commands(deck(lps_tc_coeff(s0)));
+  lammps.commands_lammps_peri(deck(fmt::format(
+      "pair_style peri/lps\npair_coeff * * {} {} {} {} 0.0\n", K_GLASS, G_GLASS, HORIZON, s0)));
+  // the bar broke in two before the halves were turned
+  const double damage_turned = ours.equal("v_damage");
+  EXPECT_GT(damage_turned, 10.0);
+  double closest = LC;
+  for (int stage = 0; stage < 6; stage++) {
+    ours.command("run 25");
+    lammps.command("run 25");
+    auto x_ours = ours.gather("x", 3), x_lammps = lammps.gather("x", 3);
+    EXPECT_LT(max_abs_diff(x_ours, x_lammps), 1.0e-12 * LC) << "after " << (stage + 1) * 25;
+    closest = std::min(closest, ours.equal("v_closest"));
+  }
+  // the faces met: particles nearer than the contact distance of their lattice neighbours
+  EXPECT_LT(closest, 0.9 * LC);
+}
+
 // The contact loop takes the pairs within the contact distance + a contact skin of
 // min(skin, lc) and searches them again when two particles together have moved that skin since,
 // whatever LAMMPS's reneighbouring does. Two blocks 5 lc apart close at 400 m/s: with a neighbor

@@ -68,9 +68,33 @@ PERI_VISCO_SIMD_CLONES void PairPeriLPSVisco::refresh_contact_pairs(bool exclude
     return false;
   };
   const bool excluding = neighbor->exclude;
+  // the search's pairs that are intact bonds, left out as they are found rather than kept for
+  // the filter below (the plate's search finds 4 million pairs per process, nearly all of them
+  // intact bonds): a local particle's pairs are visited together, itself first, and those
+  // with a partner of a higher index (or a ghost) are its own, whose intact bonds its lists
+  // hold, marked with its index as the filter marks them. The others (in LAMMPS's sorted order,
+  // which bins as the search does, few) and a ghost's go to the filter
+  contact_mark.assign(nall, -1);
+  int *bonded_to = contact_mark.data();
+  int marked = -1;
+  auto intact_bond = [&](int s, int other) {
+    if (!exclude_bonded || s >= nlocal || other < s) return false;
+    if (s != marked) {
+      marked = s;
+      for (const BondList *l : {&pair_bonds, &directed_bonds}) {
+        if (l->start.empty()) continue;
+        const int *partner = l->partner.data();
+        const BondList::Slot *slot = l->slot.data();
+        for (int b = l->start[s]; b < l->start[s + 1]; b++)
+          if (slot[b] >= 0) bonded_to[partner[b]] = s;
+      }
+    }
+    return bonded_to[other] == s;
+  };
   // the pairs near enough, by the particle that takes them: local ones by the lower index
   contact_found.clear();
   contact_search.for_each_pair([&](int a, int b) {
+    if (intact_bond(a, b)) return;
     if (a > b) std::swap(a, b);
     if (a >= nlocal) return;
     if (b >= nlocal && ghost_pairs_once && !PeriVisco::ghost_above(xp + 3 * b, xp + 3 * a))
