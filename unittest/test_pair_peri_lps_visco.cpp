@@ -725,6 +725,71 @@ TEST(Laminated, GlobalEnergyEqualsGenericKernel)
     }
 }
 
+// The /omp style on 3 threads on steps that tally the global energy and virial (thermo pe and
+// press, no per-atom tally: LAMMPS 4 Jul 2026 asks for them on every step of a run with a fix
+// that follows a variable): each thread sums its share (its contact pairs' ev_tally sums, its
+// bonds' energy from the force states or per bond, the virial from the forces it leaves, on its
+// own particles and on those beyond its share), against one thread, averaged over every step of
+// a run that breaks bonds. The tallies move nothing: the threads' run with them moves as the
+// threads' run without them, bit for bit. For the glass and one viscoelastic material (the
+// history folded into the extensions: the energy from the force states), the general series
+// (energy per bond), and the laminated block with the split history unfolded (its energy from
+// the dilatation pass's sums, a thread's beyond its share in rows of its own)
+TEST(Laminated, GlobalTalliesOnThreadsEqualOneThread)
+{
+  struct Scene {
+    const char *name, *style, *coeff;
+    bool layers;
+  };
+  const Scene scenes[] = {
+      {"glass", "peri/lps-tc", "pair_coeff * * laminated-glass.materials glass glass glass\n", false},
+      {"one viscoelastic material with a volumetric term", "peri/lps-visco",
+       "pair_coeff * * bulk 14.9e9 shear 14.9e9 lambda 0.5 tau 1.0e-7 prony_bulk 0.3 2.0e-7 "
+       "s0t 1.0e-3 density 2200\nset group all density 2200\n",
+       false},
+      {"the general series", "peri/lps-visco",
+       "pair_coeff * * laminated-glass.materials glass pvb glass\npair_coeff 1 2 bonded\n"
+       "pair_coeff 2 2 bulk 263.33e6 shear 5.302e6 prony 0.3 2.0e-7 prony 0.2 1.0e-6 "
+       "density 1000\n", true},
+      {"laminated", "peri/lps-visco",
+       "pair_coeff * * laminated-glass.materials glass pvb glass\npair_coeff 1 2 bonded\n", true}};
+  // tallied: pe and press on every step, and the virial's pressure alone
+  auto run = [](const Scene &scene, int threads, bool tallied) {
+    const std::string style = std::string(scene.style) + (threads > 1 ? "/omp" : "");
+    Instance lmp;
+    lmp.commands((threads > 1 ? fmt::format("package omp {}\n", threads) : std::string()) +
+                 block_deck(16, 4, 8, LC, 3) + (scene.layers ? laminated_layers() : "") + "pair_style " + style +
+                 " horizon 0.003015\n" + scene.coeff +
+                 "timestep 1.0e-8\n"
+                 "fix 1 all nve\n"
+                 "compute d all damage/atom\n" +
+                 (tallied ? "compute virial all pressure NULL virial\n"
+                            "variable pe equal pe\nvariable virial equal c_virial\n"
+                            "fix ave all ave/time 1 300 300 v_pe v_virial\n"
+                            "thermo_style custom step pe press\nthermo 50\n"
+                          : "thermo 0\n") +
+                 pulled_apart());
+    return std::make_tuple(lmp.gather_by_position("x", 3), lmp.gather_by_position("c_d", 1),
+                           tallied ? lmp.equal("f_ave[1]") : 0.0,
+                           tallied ? lmp.equal("f_ave[2]") : 0.0);
+  };
+  for (const Scene &scene : scenes) {
+    SCOPED_TRACE(scene.name);
+    const auto one = run(scene, 1, true);
+    const auto threads = run(scene, 3, true);
+    const auto quiet = run(scene, 3, false);
+    double damage = 0.0;
+    for (double d : std::get<1>(one)) damage += d;
+    EXPECT_GT(damage, 1.0) << "the glass should have broken";
+    EXPECT_GT(std::fabs(std::get<2>(one)), 0.0);
+    EXPECT_NEAR(std::get<2>(threads), std::get<2>(one), 1.0e-10 * std::fabs(std::get<2>(one)));
+    EXPECT_NEAR(std::get<3>(threads), std::get<3>(one), 1.0e-9 * std::fabs(std::get<3>(one)));
+    EXPECT_LT(max_abs_diff(std::get<0>(threads), std::get<0>(one)), 1.0e-12 * LC);
+    EXPECT_EQ(max_abs_diff(std::get<1>(threads), std::get<1>(one)), 0.0);
+    EXPECT_EQ(max_abs_diff(std::get<0>(threads), std::get<0>(quiet)), 0.0);
+  }
+}
+
 // The bond lists are rebuilt only when a local index changes; sorting the atoms every few
 // steps moves every index and forces the rebuilds (with the viscoelastic history carried
 // through them) that an unsorted serial run skips: both must move the same

@@ -504,9 +504,6 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   if (lists_rebuilt || !contact_pairs_current()) refresh_contact_pairs(true);
   if (update->setupflag) check_densities();
   const bool ev = eflag || vflag_either;
-  // threads (the /omp styles) on steps without energy or virial, whose tallies are serial
-  const int threads = (threads_wanted > 1 && !ev && !generic_kernel) ? threads_wanted : 1;
-  partition_threads(threads);
   const bool visco = fix_family->history_per_bond > 0 || fix_family->history_per_atom > 0;
   // the global energy alone from the bond loop's force states (PeriVisco::
   // bond_energy_from_force), where every bond is in the pair list, no tally compute takes the
@@ -515,13 +512,21 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   // the surface correction (its family terms are not LPS's)
   const bool history_folded =
       pair_history.empty() || (split_history && pair_history_split && fold_back_extension);
-  energy_from_forces = eflag_global && !eflag_atom && threads == 1 && history_folded &&
+  energy_from_forces = eflag_global && !eflag_atom && history_folded &&
       directed_bonds.partner.empty() && num_tally_compute == 0 && surface == SURFACE_NONE;
+  // threads (the /omp styles) on the steps without energy or virial, and on those that tally
+  // only the global ones (LAMMPS 4 Jul 2026 tallies them on every step of a run with a fix
+  // that follows a variable): each thread sums its own share of them and of the dilatation
+  // pass's energy sums; per-atom tallies and tally computes are serial
+  const bool tallies_threaded = !eflag_atom && !vflag_atom && num_tally_compute == 0;
+  const int threads =
+      (threads_wanted > 1 && !generic_kernel && (!ev || tallies_threaded)) ? threads_wanted : 1;
+  partition_threads(threads);
   if (energy_from_forces && !weight_r0_sq_current) sum_weight_r0_sq();
   // else the pair list's deviatoric energy from per-particle sums (deviatoric_energy), but
   // for the general series, whose halves' history advances in the bond loop
-  energy_from_sums = eflag_either && !energy_from_forces && threads == 1 &&
-      (pair_history.empty() || pair_history_split);
+  energy_from_sums =
+      eflag_either && !energy_from_forces && (pair_history.empty() || pair_history_split);
   compute_dilatation(threads);
   PeriVisco::forward_comm(lmp, this);
   // after the dilatation pass: the bound needs 1 / m of both ends
@@ -721,6 +726,10 @@ double PairPeriLPSVisco::memory_usage()
   for (const auto &v : thread_theta) bytes += v.capacity() * sizeof(double);
   for (const auto &v : thread_dashpot_sum) bytes += v.capacity() * sizeof(double);
   for (const auto &v : thread_surface_sums) bytes += v.capacity() * sizeof(double);
+  for (const auto &v : thread_energy_sums) bytes += v.capacity() * sizeof(double);
+  for (const auto &t : thread_tallies)
+    bytes += (t.force_before.capacity() + t.beyond_before.capacity()) * sizeof(double);
+  bytes += force_before.capacity() * sizeof(double);
   bytes += (pair_history.capacity() + dashpot_weight_r0_sq.capacity() + weight_r0_sq.capacity()) *
           sizeof(double) +
       (history_first.capacity() + history_partner_slot.capacity() + contact_start.capacity() +

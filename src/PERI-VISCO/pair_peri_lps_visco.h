@@ -274,7 +274,9 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   bool weight_r0_sq_current;
   void sum_weight_r0_sq();
   void dilatation_pairs(int ilo, int ihi, double *theta_beyond, double *sum_beyond,
-                        double *surface_beyond);
+                        double *surface_beyond, double *energy_beyond);
+  // a thread's sums of the pair list's deviatoric energy for the particles beyond its share
+  std::vector<std::vector<double>> thread_energy_sums;
   void compute_dilatation(int threads);
 
   // ---- the force pass (pair_peri_lps_visco_forces.cpp) ----
@@ -286,17 +288,28 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   std::vector<std::vector<double>> thread_force, thread_theta;
   // a tallied step's forces before its bond loop, for the virial from the forces it leaves
   std::vector<double> force_before;
+  // a thread's share of a step that tallies the global energy and virial (no per-atom tallies,
+  // no tally computes): its sums, added to the members after the threads in their order, and
+  // the forces before its bond loop, on its own particles and on those beyond its share
+  struct ThreadTallies {
+    double energy;
+    double virial[6];
+    std::vector<double> force_before, beyond_before;
+  };
+  std::vector<ThreadTallies> thread_tallies;
   void partition_threads(int threads);
   void compute_pair_forces(int threads, int eflag);
   template <int VISCO, int EFLAG, int SURFACE> void compute_directed_bonds();
   void directed_bond_steps(bool visco, bool eflag);
+  // tallies: a thread's share of the energy and virial (null: the members, one thread)
   template <int VISCO, int EVFLAG, bool SURFACE>
-  double compute_pair_bonds(int ilo, int ihi, double *f_beyond);
+  double compute_pair_bonds(int ilo, int ihi, double *f_beyond, ThreadTallies *tallies);
   // the per-atom virial of a bond's two halves, as ev_tally(i, i, ...) and (j, j, ...) add it
   void tally_bond_virial_atom(int i, int j, double fpair_i, double fpair_j, double delx,
                               double dely, double delz);
   double pair_bond_steps(int visco, int ilo, int ihi, double *f_beyond);
-  double pair_bond_steps_tallied(int visco);
+  double pair_bond_steps_tallied(int visco, int ilo, int ihi, double *f_beyond,
+                                 ThreadTallies *tallies);
   // per-process running totals, summed by compute pair (pvector)
   double bonds_broken_tension, bonds_broken_compression, bonds_lost, energy_dissipated;
 
@@ -312,7 +325,8 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   double contact_skin;
   void refresh_contact_pairs(bool exclude_bonded);
   bool contact_pairs_current() const;
-  void compute_contact_unbonded(int ilo, int ihi, int jlo, int jhi, double *f_other, int eflag);
+  void compute_contact_unbonded(int ilo, int ihi, int jlo, int jhi, double *f_other, int eflag,
+                                ThreadTallies *tallies = nullptr);
   // the contact force coefficient c of two particles at distance r whose reference distance
   // is r0_ref (i gets c V_j (x_i - x_j), j the opposite with V_i), 0 when they are not in
   // contact; energy: the contact energy of i's side per V_j, stiffness (r - d)^2 / (2 delta).

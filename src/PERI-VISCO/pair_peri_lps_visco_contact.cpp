@@ -169,11 +169,13 @@ bool PairPeriLPSVisco::contact_pairs_current() const
 /* ----------------------------------------------------------------------
    short-range contact over the pairs without an intact bond (see refresh_contact_pairs), of
    the particles ilo .. ihi - 1; forces on particles jlo .. jhi - 1 go to f, the others to
-   f_other (a thread's own array)
+   f_other (a thread's own array); a thread's global energy and virial to its tallies, as
+   Pair::ev_tally() sums them (no per-atom tallies then)
 ------------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::compute_contact_unbonded(int ilo, int ihi, int jlo, int jhi,
-                                                double *f_other, int eflag)
+                                                double *f_other, int eflag,
+                                                ThreadTallies *tallies)
 {
   double *fp = atom->f[0];
   double **x = atom->x;
@@ -215,9 +217,21 @@ void PairPeriLPSVisco::compute_contact_unbonded(int ilo, int ihi, int jlo, int j
         f_j[1] -= dely * fj;
         f_j[2] -= delz * fj;
       }
-      if (evflag)
+      if (evflag && tallies) {
+        // ev_tally's global sums: the whole pair with Newton's third law or a local partner,
+        // else this end's half
+        const double share = (newton_pair || j < nlocal) ? 1.0 : 0.5;
+        if (eflag_global && eflag) tallies->energy += share * (energy * vfrac[j]);
+        if (vflag_global) {
+          const double fpair = share * (fi * vfrac[i]);
+          const double d[6] = {delx * delx, dely * dely, delz * delz,
+                               delx * dely, delx * delz, dely * delz};
+          for (int k = 0; k < 6; k++) tallies->virial[k] += d[k] * fpair;
+        }
+      } else if (evflag) {
         ev_tally(i, j, nlocal, newton_pair, eflag ? energy * vfrac[j] : 0.0, 0.0, fi * vfrac[i],
                  delx, dely, delz);
+      }
     }
   }
 }

@@ -149,10 +149,11 @@ struct PartnerTerms {
   const int *partner;
   const double *weight, *weight_partner, *length0, *term, *dashpot_x, *dashpot_y;
   // ENERGY: the bonds' e and d = e - eb (the first 'with_history'), for the partners' sums
-  // of PeriVisco::DeviatoricEnergySum (serial steps: every local partner is of this share)
+  // of PeriVisco::DeviatoricEnergySum, in their rows (energy) or, beyond this share, in a
+  // thread's own (energy_other)
   const double *bond_e, *bond_d;
   int with_history;
-  double *energy;
+  double *energy, *energy_other;
   // SURFACE: the bonds' factors q_ij, q_ji and the back extensions eb of the first
   // 'with_history' (advanced, or null: none), the ends' PeriVisco::SurfaceSum rows (local of
   // this share, local beyond it: surface_other), i's own continued in surface_i
@@ -214,7 +215,21 @@ static PERI_VISCO_INLINE_BODY double partner_terms(const PartnerTerms &t, int co
         }
       }
     } else if (j < nlocal) {
-      dilatation_other[j] += weight_partner[k] * term[k];
+      // with ENERGY theta's sum and the energy sums to the thread's rows of them, added to the
+      // partner's after the threads (as theta's are to theta)
+      if (ENERGY) {
+        double *_noalias energy_j = t.energy_other + DEVIATORIC_ENERGY_SUMS * j;
+        energy_j[ENERGY_R0_E] += weight_partner[k] * term[k];
+        const double e = t.bond_e[k];
+        energy_j[ENERGY_E_E] += weight_partner[k] * (e * e);
+        if (k < t.with_history) {
+          const double d = t.bond_d[k];
+          energy_j[ENERGY_D_D] += weight_partner[k] * (d * d);
+          energy_j[ENERGY_R0_D] += weight_partner[k] * (length0[k] * d);
+        }
+      } else {
+        dilatation_other[j] += weight_partner[k] * term[k];
+      }
       if (SURFACE)
         add_surface_terms(t.surface_other + SURFACE_SUMS * j, t.factor_partner[k],
                           weight_partner[k], length0[k], term[k], t.back_extension, k,
@@ -259,7 +274,8 @@ void PairPeriLPSVisco::sum_weight_r0_sq()
 ------------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
-                                        double *sum_beyond, double *surface_beyond)
+                                        double *sum_beyond, double *surface_beyond,
+                                        double *energy_beyond)
 {
   const double *_noalias xp = atom->x[0];
   const int *type = atom->type;
@@ -381,6 +397,7 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
                                      bond_d,
                                      with_history,
                                      energy_from_sums ? deviatoric_energy_sum[0] : nullptr,
+                                     energy_beyond,
                                      corrected ? pair_bonds.factor.data() + first : nullptr,
                                      corrected ? pair_bonds.factor_partner.data() + first
                                                : nullptr,
@@ -481,8 +498,14 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       for (auto &v : thread_surface_sums)
         if (v.size() < SURFACE_SUMS * (size_t) nlocal) v.resize(SURFACE_SUMS * (size_t) nmax);
   }
+  if (energy_from_sums && threads > 1) {
+    thread_energy_sums.resize(threads);
+    for (auto &v : thread_energy_sums)
+      if (v.size() < DEVIATORIC_ENERGY_SUMS * (size_t) nlocal)
+        v.resize(DEVIATORIC_ENERGY_SUMS * (size_t) nmax);
+  }
   if (threads == 1) {
-    dilatation_pairs(0, nlocal, nullptr, nullptr, nullptr);
+    dilatation_pairs(0, nlocal, nullptr, nullptr, nullptr, nullptr);
   } else {
 #if defined(_OPENMP)
 #pragma omp parallel num_threads(threads)
@@ -495,7 +518,11 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       if (tally_pairs) std::fill(own_sum, own_sum + DASHPOT_SUMS * nlocal, 0.0);
       double *own_surface = corrected ? thread_surface_sums[t].data() : nullptr;
       if (corrected) std::fill(own_surface, own_surface + SURFACE_SUMS * nlocal, 0.0);
-      dilatation_pairs(thread_first[t], thread_first[t + 1], own, own_sum, own_surface);
+      double *own_energy = energy_from_sums ? thread_energy_sums[t].data() : nullptr;
+      if (energy_from_sums)
+        std::fill(own_energy, own_energy + DEVIATORIC_ENERGY_SUMS * nlocal, 0.0);
+      dilatation_pairs(thread_first[t], thread_first[t + 1], own, own_sum, own_surface,
+                       own_energy);
 #if defined(_OPENMP)
 #pragma omp barrier
 #endif
@@ -504,6 +531,13 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       for (int s = 0; s < threads; s++) {
         const double *other = thread_theta[s].data();
         for (int k = klo; k < khi; k++) theta[k] += other[k];
+        if (energy_from_sums) {
+          // theta's sum is the rows' ENERGY_R0_E there (copied to theta below)
+          const double *other_energy = thread_energy_sums[s].data();
+          double *sums = deviatoric_energy_sum[0];
+          for (int k = DEVIATORIC_ENERGY_SUMS * klo; k < DEVIATORIC_ENERGY_SUMS * khi; k++)
+            sums[k] += other_energy[k];
+        }
         if (corrected) {
           const double *other_surface = thread_surface_sums[s].data();
           double *sums = surface_sums.data();

@@ -69,10 +69,12 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
     compute_contact_unbonded(0, nlocal, 0, nall, nullptr, eflag);
     double dissipated;
     if (!ev) dissipated = pair_bond_steps(visco_steps, 0, nlocal, nullptr);
-    else dissipated = pair_bond_steps_tallied(visco);
+    else dissipated = pair_bond_steps_tallied(visco, 0, nlocal, nullptr, nullptr);
     if (tally_dissipation) energy_dissipated += dissipated;
     return;
   }
+  // a tallied step on threads (compute(): global tallies only): each thread sums its share
+  if (ev) thread_tallies.resize(threads);
   double dissipated_all = 0.0;
 #if defined(_OPENMP)
 #pragma omp parallel num_threads(threads) reduction(+ : dissipated_all)
@@ -82,8 +84,14 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
     const int ilo = thread_first[t], ihi = thread_first[t + 1];
     double *own = thread_force[t].data();
     std::fill(own, own + 3 * nall, 0.0);
-    compute_contact_unbonded(ilo, ihi, ilo, ihi, own, 0);
-    dissipated_all += pair_bond_steps(visco_steps, ilo, ihi, own);
+    ThreadTallies *tallies = ev ? &thread_tallies[t] : nullptr;
+    if (tallies) {
+      tallies->energy = 0.0;
+      std::fill(tallies->virial, tallies->virial + 6, 0.0);
+    }
+    compute_contact_unbonded(ilo, ihi, ilo, ihi, own, eflag, tallies);
+    if (!ev) dissipated_all += pair_bond_steps(visco_steps, ilo, ihi, own);
+    else dissipated_all += pair_bond_steps_tallied(visco, ilo, ihi, own, tallies);
 #if defined(_OPENMP)
 #pragma omp barrier
 #endif
@@ -94,6 +102,11 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
       for (int k = 3 * klo; k < 3 * khi; k++) fp[k] += other[k];
     }
   }
+  if (ev)
+    for (const ThreadTallies &tallies : thread_tallies) {
+      eng_vdwl += tallies.energy;
+      for (int k = 0; k < 6; k++) virial[k] += tallies.virial[k];
+    }
   if (tally_dissipation) energy_dissipated += dissipated_all;
 }
 
@@ -278,7 +291,8 @@ void PairPeriLPSVisco::tally_bond_virial_atom(int i, int j, double fpair_i, doub
 
 template <int VISCO, int EVFLAG, bool SURFACE>
 PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int ihi,
-                                                                    double *f_beyond)
+                                                                    double *f_beyond,
+                                                                    ThreadTallies *tallies)
 {
   // _noalias (LAMMPS's restrict): the force and history stores do not alias what the loop
   // reads, so that the compiler keeps the particle's coefficients and positions in registers
@@ -345,16 +359,20 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   const bool quiet_tallied = EVFLAG && VISCO < 2 && !callbacks && !vflag_atom;
   double energy_sum = 0.0, virial_sum[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   if (EVFLAG) {
-    energy_sum = eng_vdwl;
-    for (int k = 0; k < 6; k++) virial_sum[k] = virial[k];
+    energy_sum = tallies ? tallies->energy : eng_vdwl;
+    for (int k = 0; k < 6; k++) virial_sum[k] = tallies ? tallies->virial[k] : virial[k];
   }
   // the global virial from the forces the loop leaves (PeriVisco::add_force_virial), where no
   // per-atom virial or tally callback needs each bond's: the forces before it kept, and the
   // arms measured from the local particles' centre
   const bool force_virial = EVFLAG && vflag_global && !vflag_atom && !callbacks;
   double centre[3] = {0.0, 0.0, 0.0};
+  // a thread's: also the forces it leaves on the local particles beyond its share (its own
+  // array; the pair list's and the contact pairs' partners come after their particle)
+  std::vector<double> &before = tallies ? tallies->force_before : force_before;
   if (force_virial) {
-    force_before.assign(fp + 3 * ilo, fp + 3 * ihi);
+    before.assign(fp + 3 * ilo, fp + 3 * ihi);
+    if (tallies) tallies->beyond_before.assign(f_other + 3 * ihi, f_other + 3 * nlocal);
     for (int i = ilo; i < ihi; i++)
       for (int d = 0; d < 3; d++) centre[d] += xp[3 * i + d];
     for (int d = 0; d < 3; d++) centre[d] /= MAX(ihi - ilo, 1);
@@ -600,17 +618,24 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
     }
   }
   if (force_virial) {
-    const double *force_was = force_before.data() - 3 * ilo;
-    for (int i = ilo; i < ihi; i++) {
-      const double arm[3] = {xp[3 * i] - centre[0], xp[3 * i + 1] - centre[1],
-                             xp[3 * i + 2] - centre[2]};
-      const double force[3] = {(fp[3 * i] - force_was[3 * i]) * vfrac[i],
-                               (fp[3 * i + 1] - force_was[3 * i + 1]) * vfrac[i],
-                               (fp[3 * i + 2] - force_was[3 * i + 2]) * vfrac[i]};
-      add_force_virial(virial_sum, arm, force);
-    }
+    // the share's particles, then (a thread's) those beyond it
+    auto add_forces_left = [&](int first, int last, const double *now, const double *was) {
+      for (int i = first; i < last; i++) {
+        const double arm[3] = {xp[3 * i] - centre[0], xp[3 * i + 1] - centre[1],
+                               xp[3 * i + 2] - centre[2]};
+        const double force[3] = {(now[3 * i] - was[3 * i]) * vfrac[i],
+                                 (now[3 * i + 1] - was[3 * i + 1]) * vfrac[i],
+                                 (now[3 * i + 2] - was[3 * i + 2]) * vfrac[i]};
+        add_force_virial(virial_sum, arm, force);
+      }
+    };
+    add_forces_left(ilo, ihi, fp, before.data() - 3 * ilo);
+    if (tallies) add_forces_left(ihi, nlocal, f_other, tallies->beyond_before.data() - 3 * ihi);
   }
-  if (EVFLAG) {
+  if (EVFLAG && tallies) {
+    tallies->energy = energy_sum;
+    for (int k = 0; k < 6; k++) tallies->virial[k] = virial_sum[k];
+  } else if (EVFLAG) {
     eng_vdwl = energy_sum;
     if (!callbacks)
       for (int k = 0; k < 6; k++) virial[k] = virial_sum[k];
@@ -626,26 +651,29 @@ PERI_VISCO_SIMD_CLONES double PairPeriLPSVisco::pair_bond_steps(int visco, int i
 {
   // the surface correction: its part of the force state in each of the forms below
   if (surface != SURFACE_NONE)
-    return visco == 2 ? compute_pair_bonds<2, 0, true>(ilo, ihi, f_beyond)
-        : visco       ? compute_pair_bonds<1, 0, true>(ilo, ihi, f_beyond)
-                      : compute_pair_bonds<0, 0, true>(ilo, ihi, f_beyond);
-  if (visco == 1) return compute_pair_bonds<1, 0, false>(ilo, ihi, f_beyond);
-  if (visco == 2) return compute_pair_bonds<2, 0, false>(ilo, ihi, f_beyond);
-  return compute_pair_bonds<0, 0, false>(ilo, ihi, f_beyond);
+    return visco == 2 ? compute_pair_bonds<2, 0, true>(ilo, ihi, f_beyond, nullptr)
+        : visco       ? compute_pair_bonds<1, 0, true>(ilo, ihi, f_beyond, nullptr)
+                      : compute_pair_bonds<0, 0, true>(ilo, ihi, f_beyond, nullptr);
+  if (visco == 1) return compute_pair_bonds<1, 0, false>(ilo, ihi, f_beyond, nullptr);
+  if (visco == 2) return compute_pair_bonds<2, 0, false>(ilo, ihi, f_beyond, nullptr);
+  return compute_pair_bonds<0, 0, false>(ilo, ihi, f_beyond, nullptr);
 }
 
-// the steps with energy or virial (serial), compiled for each ISA the same way: the general
-// loop with its tallies keeps more of its values in AVX-512's registers
-PERI_VISCO_SIMD_CLONES double PairPeriLPSVisco::pair_bond_steps_tallied(int visco)
+// the steps with energy or virial (one thread, or a thread's share with its tallies), compiled
+// for each ISA the same way: the general loop with its tallies keeps more of its values in
+// AVX-512's registers
+PERI_VISCO_SIMD_CLONES double PairPeriLPSVisco::pair_bond_steps_tallied(int visco, int ilo,
+                                                                        int ihi,
+                                                                        double *f_beyond,
+                                                                        ThreadTallies *tallies)
 {
-  const int nlocal = atom->nlocal;
   if (surface != SURFACE_NONE)
-    return visco == 2 ? compute_pair_bonds<2, 1, true>(0, nlocal, nullptr)
-        : visco       ? compute_pair_bonds<1, 1, true>(0, nlocal, nullptr)
-                      : compute_pair_bonds<0, 1, true>(0, nlocal, nullptr);
-  if (visco == 1) return compute_pair_bonds<1, 1, false>(0, nlocal, nullptr);
-  if (visco == 2) return compute_pair_bonds<2, 1, false>(0, nlocal, nullptr);
-  return compute_pair_bonds<0, 1, false>(0, nlocal, nullptr);
+    return visco == 2 ? compute_pair_bonds<2, 1, true>(ilo, ihi, f_beyond, tallies)
+        : visco       ? compute_pair_bonds<1, 1, true>(ilo, ihi, f_beyond, tallies)
+                      : compute_pair_bonds<0, 1, true>(ilo, ihi, f_beyond, tallies);
+  if (visco == 1) return compute_pair_bonds<1, 1, false>(ilo, ihi, f_beyond, tallies);
+  if (visco == 2) return compute_pair_bonds<2, 1, false>(ilo, ihi, f_beyond, tallies);
+  return compute_pair_bonds<0, 1, false>(ilo, ihi, f_beyond, tallies);
 }
 
 /* ----------------------------------------------------------------------
