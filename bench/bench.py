@@ -419,14 +419,18 @@ def full_plate_section():
              "particle, maxpartner entries of the partner's tag and of a two-byte code of its "
              "reference length into a table of the process's distinct lengths "
              "(PeriVisco::ReferenceLengthTable, bit for bit); the partners' local indices are "
-             "looked up when the bond lists are built, not stored. The pair list takes about 20 "
-             "(r0, weight, e, 1 / r and the partner's index and slot per pair bond). LAMMPS's "
+             "looked up when the bond lists are built, not stored. The pair list takes about 19 "
+             "(r0, weight, e, 1 / r, the partner's index and its two-byte slot in the family per "
+             "pair bond). LAMMPS's "
              "occasional neighbor lists, the bond family's and the adhesion fixes', each about "
              "0.5 GB on one rank, are emptied once used (PeriVisco::release_list_pages), and "
              "the bond lists no longer keep the partner's type. Until 9ac40e8 the plate took "
              "3.34 GB per rank on 2 ranks and 6.19 GB on 1 rank x 2 threads (measured "
              "2026-12-17); until e211656, with r0 (8 bytes) and the local index (4) in each of "
-             "the family's entries, 2.56 and 4.65 GB (2026-12-18).\n")
+             "the family's entries, 2.56 and 4.65 GB (2026-12-18); until 24d403d, with a "
+             "four-byte slot, every pair the contact search found kept for its filter (33.5 MB "
+             "per rank) and the particle dump's text (17 MB), 2.05 GB per rank on 2 ranks "
+             "(2026-12-18).\n")
     # where its time goes: examples/lg-plate/profile_full.py's breakdowns (stored with --out)
     folder = os.path.join(top, "doc", "results", "lg-plate")
     profiles = sorted(p for p in os.listdir(folder) if p.startswith("profile") and
