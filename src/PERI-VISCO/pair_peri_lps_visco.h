@@ -307,6 +307,8 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   // the per-atom virial of a bond's two halves, as ev_tally(i, i, ...) and (j, j, ...) add it
   void tally_bond_virial_atom(int i, int j, double fpair_i, double fpair_j, double delx,
                               double dely, double delz);
+  template <int EVFLAG>
+  double pair_bond_forms(int visco, int ilo, int ihi, double *f_beyond, ThreadTallies *tallies);
   double pair_bond_steps(int visco, int ilo, int ihi, double *f_beyond);
   double pair_bond_steps_tallied(int visco, int ilo, int ihi, double *f_beyond,
                                  ThreadTallies *tallies);

@@ -171,6 +171,20 @@ static inline void add_surface_terms(double *_noalias sums, double factor, doubl
     sums[SURFACE_R0_EB] += weight * (length0 * back_extension[k]);
 }
 
+// ENERGY: bond k's terms of its partner's PeriVisco::DeviatoricEnergySum, theta's with them
+static inline void add_partner_energy(double *_noalias energy_j, const PartnerTerms &t, int k)
+{
+  const double w = t.weight_partner[k];
+  energy_j[ENERGY_R0_E] += w * t.term[k];
+  const double e = t.bond_e[k];
+  energy_j[ENERGY_E_E] += w * (e * e);
+  if (k < t.with_history) {
+    const double d = t.bond_d[k];
+    energy_j[ENERGY_D_D] += w * (d * d);
+    energy_j[ENERGY_R0_D] += w * (t.length0[k] * d);
+  }
+}
+
 template <bool ENERGY, bool SURFACE>
 static PERI_VISCO_INLINE_BODY double partner_terms(const PartnerTerms &t, int count, int tallied,
                                                    int ihi, int nlocal, double sum,
@@ -199,37 +213,16 @@ static PERI_VISCO_INLINE_BODY double partner_terms(const PartnerTerms &t, int co
                           length0[k], term[k], t.back_extension, k, t.with_history);
       // with ENERGY theta's sum goes to the partner's row of energy sums (ENERGY_R0_E: one
       // cache line per partner for all its sums), copied to theta after the pass
-      if (ENERGY) t.energy[DEVIATORIC_ENERGY_SUMS * j + ENERGY_R0_E] += weight_partner[k] * term[k];
+      if (ENERGY) add_partner_energy(t.energy + DEVIATORIC_ENERGY_SUMS * j, t, k);
       else dilatation[j] += weight_partner[k] * term[k];
       if (k < tallied)
         add_dashpot(dashpot + DASHPOT_SUMS * j, weight_partner[k], length0[k], dashpot_x[k],
                     dashpot_y[k]);
-      if (ENERGY) {
-        double *_noalias energy_j = t.energy + DEVIATORIC_ENERGY_SUMS * j;
-        const double e = t.bond_e[k];
-        energy_j[ENERGY_E_E] += weight_partner[k] * (e * e);
-        if (k < t.with_history) {
-          const double d = t.bond_d[k];
-          energy_j[ENERGY_D_D] += weight_partner[k] * (d * d);
-          energy_j[ENERGY_R0_D] += weight_partner[k] * (length0[k] * d);
-        }
-      }
     } else if (j < nlocal) {
       // with ENERGY theta's sum and the energy sums to the thread's rows of them, added to the
       // partner's after the threads (as theta's are to theta)
-      if (ENERGY) {
-        double *_noalias energy_j = t.energy_other + DEVIATORIC_ENERGY_SUMS * j;
-        energy_j[ENERGY_R0_E] += weight_partner[k] * term[k];
-        const double e = t.bond_e[k];
-        energy_j[ENERGY_E_E] += weight_partner[k] * (e * e);
-        if (k < t.with_history) {
-          const double d = t.bond_d[k];
-          energy_j[ENERGY_D_D] += weight_partner[k] * (d * d);
-          energy_j[ENERGY_R0_D] += weight_partner[k] * (length0[k] * d);
-        }
-      } else {
-        dilatation_other[j] += weight_partner[k] * term[k];
-      }
+      if (ENERGY) add_partner_energy(t.energy_other + DEVIATORIC_ENERGY_SUMS * j, t, k);
+      else dilatation_other[j] += weight_partner[k] * term[k];
       if (SURFACE)
         add_surface_terms(t.surface_other + SURFACE_SUMS * j, t.factor_partner[k],
                           weight_partner[k], length0[k], term[k], t.back_extension, k,

@@ -643,20 +643,28 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   return dissipated;
 }
 
+// the pair list's bond loop of the material kinds and the correction of this run
+template <int EVFLAG>
+PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::pair_bond_forms(int visco, int ilo, int ihi,
+                                                                 double *f_beyond,
+                                                                 ThreadTallies *tallies)
+{
+  if (surface != SURFACE_NONE)
+    return visco == 2 ? compute_pair_bonds<2, EVFLAG, true>(ilo, ihi, f_beyond, tallies)
+        : visco       ? compute_pair_bonds<1, EVFLAG, true>(ilo, ihi, f_beyond, tallies)
+                      : compute_pair_bonds<0, EVFLAG, true>(ilo, ihi, f_beyond, tallies);
+  if (visco == 1) return compute_pair_bonds<1, EVFLAG, false>(ilo, ihi, f_beyond, tallies);
+  if (visco == 2) return compute_pair_bonds<2, EVFLAG, false>(ilo, ihi, f_beyond, tallies);
+  return compute_pair_bonds<0, EVFLAG, false>(ilo, ihi, f_beyond, tallies);
+}
+
 // the steps without energy or virial, the bond loop compiled for each ISA of the SIMD clones:
 // the scalar loop gains from AVX's three-operand forms and AVX-512's 32 registers (fewer
 // copies and spills), and the clones give the same bits (no FMA, see above)
 PERI_VISCO_SIMD_CLONES double PairPeriLPSVisco::pair_bond_steps(int visco, int ilo, int ihi,
                                                                 double *f_beyond)
 {
-  // the surface correction: its part of the force state in each of the forms below
-  if (surface != SURFACE_NONE)
-    return visco == 2 ? compute_pair_bonds<2, 0, true>(ilo, ihi, f_beyond, nullptr)
-        : visco       ? compute_pair_bonds<1, 0, true>(ilo, ihi, f_beyond, nullptr)
-                      : compute_pair_bonds<0, 0, true>(ilo, ihi, f_beyond, nullptr);
-  if (visco == 1) return compute_pair_bonds<1, 0, false>(ilo, ihi, f_beyond, nullptr);
-  if (visco == 2) return compute_pair_bonds<2, 0, false>(ilo, ihi, f_beyond, nullptr);
-  return compute_pair_bonds<0, 0, false>(ilo, ihi, f_beyond, nullptr);
+  return pair_bond_forms<0>(visco, ilo, ihi, f_beyond, nullptr);
 }
 
 // the steps with energy or virial (one thread, or a thread's share with its tallies), compiled
@@ -667,13 +675,7 @@ PERI_VISCO_SIMD_CLONES double PairPeriLPSVisco::pair_bond_steps_tallied(int visc
                                                                         double *f_beyond,
                                                                         ThreadTallies *tallies)
 {
-  if (surface != SURFACE_NONE)
-    return visco == 2 ? compute_pair_bonds<2, 1, true>(ilo, ihi, f_beyond, tallies)
-        : visco       ? compute_pair_bonds<1, 1, true>(ilo, ihi, f_beyond, tallies)
-                      : compute_pair_bonds<0, 1, true>(ilo, ihi, f_beyond, tallies);
-  if (visco == 1) return compute_pair_bonds<1, 1, false>(ilo, ihi, f_beyond, tallies);
-  if (visco == 2) return compute_pair_bonds<2, 1, false>(ilo, ihi, f_beyond, tallies);
-  return compute_pair_bonds<0, 1, false>(ilo, ihi, f_beyond, tallies);
+  return pair_bond_forms<1>(visco, ilo, ihi, f_beyond, tallies);
 }
 
 /* ----------------------------------------------------------------------
