@@ -274,7 +274,10 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   bool weight_r0_sq_current;
   void sum_weight_r0_sq();
   void dilatation_pairs(int ilo, int ihi, double *theta_beyond, double *sum_beyond,
-                        double *surface_beyond, double *energy_beyond);
+                        double *surface_beyond);
+  template <bool ENERGY>
+  void dilatation_pair_forms(int ilo, int ihi, double *theta_beyond, double *sum_beyond,
+                             double *surface_beyond);
   // a thread's sums of the pair list's deviatoric energy for the particles beyond its share
   std::vector<std::vector<double>> thread_energy_sums;
   void compute_dilatation(int threads);

@@ -149,11 +149,11 @@ struct PartnerTerms {
   const int *partner;
   const double *weight, *weight_partner, *length0, *term, *dashpot_x, *dashpot_y;
   // ENERGY: the bonds' e and d = e - eb (the first 'with_history'), for the partners' sums
-  // of PeriVisco::DeviatoricEnergySum, in their rows (energy) or, beyond this share, in a
-  // thread's own (energy_other)
+  // of PeriVisco::DeviatoricEnergySum, in their rows (beyond this share: a thread's own rows,
+  // in place of theta's, dilatation_other)
   const double *bond_e, *bond_d;
   int with_history;
-  double *energy, *energy_other;
+  double *energy;
   // SURFACE: the bonds' factors q_ij, q_ji and the back extensions eb of the first
   // 'with_history' (advanced, or null: none), the ends' PeriVisco::SurfaceSum rows (local of
   // this share, local beyond it: surface_other), i's own continued in surface_i
@@ -220,8 +220,8 @@ static PERI_VISCO_INLINE_BODY double partner_terms(const PartnerTerms &t, int co
                     dashpot_y[k]);
     } else if (j < nlocal) {
       // with ENERGY theta's sum and the energy sums to the thread's rows of them, added to the
-      // partner's after the threads (as theta's are to theta)
-      if (ENERGY) add_partner_energy(t.energy_other + DEVIATORIC_ENERGY_SUMS * j, t, k);
+      // partner's after the threads, as theta's are to theta
+      if (ENERGY) add_partner_energy(dilatation_other + DEVIATORIC_ENERGY_SUMS * j, t, k);
       else dilatation_other[j] += weight_partner[k] * term[k];
       if (SURFACE)
         add_surface_terms(t.surface_other + SURFACE_SUMS * j, t.factor_partner[k],
@@ -267,8 +267,21 @@ void PairPeriLPSVisco::sum_weight_r0_sq()
 ------------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
-                                        double *sum_beyond, double *surface_beyond,
-                                        double *energy_beyond)
+                                        double *sum_beyond, double *surface_beyond)
+{
+  if (energy_from_sums)
+    dilatation_pair_forms<true>(ilo, ihi, theta_beyond, sum_beyond, surface_beyond);
+  else
+    dilatation_pair_forms<false>(ilo, ihi, theta_beyond, sum_beyond, surface_beyond);
+}
+
+// ENERGY: with the pair list's deviatoric-energy sums (energy_from_sums), a function of its own,
+// so that the steps without them keep their registers and layout (one function for both took the
+// plate's steps 1.04x their time, its dilatation pass 1.06x, once the threads' energy rows were
+// added to it)
+template <bool ENERGY>
+void PairPeriLPSVisco::dilatation_pair_forms(int ilo, int ihi, double *theta_beyond,
+                                             double *sum_beyond, double *surface_beyond)
 {
   const double *_noalias xp = atom->x[0];
   const int *type = atom->type;
@@ -344,7 +357,7 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
             failure_screen_tension[itype], failure_screen_compression[itype], contact_max,
             extension + first + k, inverse_length + first + k, term + k, SplitHistoryChunk());
       }
-      if (energy_from_sums) {
+      if (ENERGY) {
         // i's parts of its deviatoric energy (bond_e, bond_d for the partners'), SIMD loops
         const double *_noalias e_list = extension + first;
         const double *_noalias w = weight + first;
@@ -389,8 +402,7 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
                                      bond_e,
                                      bond_d,
                                      with_history,
-                                     energy_from_sums ? deviatoric_energy_sum[0] : nullptr,
-                                     energy_beyond,
+                                     ENERGY ? deviatoric_energy_sum[0] : nullptr,
                                      corrected ? pair_bonds.factor.data() + first : nullptr,
                                      corrected ? pair_bonds.factor_partner.data() + first
                                                : nullptr,
@@ -404,12 +416,12 @@ void PairPeriLPSVisco::dilatation_pairs(int ilo, int ihi, double *theta_beyond,
   partner_terms<ENERGY, SURFACE>(partners, count, tallied, ihi, nlocal, sum, dilatation,         \
                                  dilatation_other, dashpot, dashpot_other)
       if (corrected)
-        sum = energy_from_sums ? PARTNER_TERMS(true, true) : PARTNER_TERMS(false, true);
+        sum = PARTNER_TERMS(ENERGY, true);
       else
-        sum = energy_from_sums ? PARTNER_TERMS(true, false) : PARTNER_TERMS(false, false);
+        sum = PARTNER_TERMS(ENERGY, false);
 #undef PARTNER_TERMS
     }
-    if (energy_from_sums) deviatoric_energy_sum[i][ENERGY_R0_E] += sum;
+    if (ENERGY) deviatoric_energy_sum[i][ENERGY_R0_E] += sum;
     else dilatation[i] += sum;
     if (corrected)
       for (int k = 0; k < SURFACE_SUMS; k++) surface[SURFACE_SUMS * i + k] += surface_i[k];
@@ -498,7 +510,7 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
         v.resize(DEVIATORIC_ENERGY_SUMS * (size_t) nmax);
   }
   if (threads == 1) {
-    dilatation_pairs(0, nlocal, nullptr, nullptr, nullptr, nullptr);
+    dilatation_pairs(0, nlocal, nullptr, nullptr, nullptr);
   } else {
 #if defined(_OPENMP)
 #pragma omp parallel num_threads(threads)
@@ -511,11 +523,12 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
       if (tally_pairs) std::fill(own_sum, own_sum + DASHPOT_SUMS * nlocal, 0.0);
       double *own_surface = corrected ? thread_surface_sums[t].data() : nullptr;
       if (corrected) std::fill(own_surface, own_surface + SURFACE_SUMS * nlocal, 0.0);
+      // with the energy sums, the rows of them beyond the share in place of theta's
       double *own_energy = energy_from_sums ? thread_energy_sums[t].data() : nullptr;
       if (energy_from_sums)
         std::fill(own_energy, own_energy + DEVIATORIC_ENERGY_SUMS * nlocal, 0.0);
-      dilatation_pairs(thread_first[t], thread_first[t + 1], own, own_sum, own_surface,
-                       own_energy);
+      dilatation_pairs(thread_first[t], thread_first[t + 1], energy_from_sums ? own_energy : own,
+                       own_sum, own_surface);
 #if defined(_OPENMP)
 #pragma omp barrier
 #endif
