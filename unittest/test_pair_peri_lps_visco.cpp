@@ -742,7 +742,8 @@ TEST(Laminated, GlobalTalliesOnThreadsEqualOneThread)
     bool layers;
   };
   const Scene scenes[] = {
-      {"glass", "peri/lps-tc", "pair_coeff * * laminated-glass.materials glass glass glass\n", false},
+      {"glass", "peri/lps-tc", "pair_coeff * * laminated-glass.materials glass glass glass\n",
+       false},
       {"one viscoelastic material with a volumetric term", "peri/lps-visco",
        "pair_coeff * * bulk 14.9e9 shear 14.9e9 lambda 0.5 tau 1.0e-7 prony_bulk 0.3 2.0e-7 "
        "s0t 1.0e-3 density 2200\nset group all density 2200\n",
@@ -758,8 +759,8 @@ TEST(Laminated, GlobalTalliesOnThreadsEqualOneThread)
     const std::string style = std::string(scene.style) + (threads > 1 ? "/omp" : "");
     Instance lmp;
     lmp.commands((threads > 1 ? fmt::format("package omp {}\n", threads) : std::string()) +
-                 block_deck(16, 4, 8, LC, 3) + (scene.layers ? laminated_layers() : "") + "pair_style " + style +
-                 " horizon 0.003015\n" + scene.coeff +
+                 block_deck(16, 4, 8, LC, 3) + (scene.layers ? laminated_layers() : "") +
+                 "pair_style " + style + " horizon 0.003015\n" + scene.coeff +
                  "timestep 1.0e-8\n"
                  "fix 1 all nve\n"
                  "compute d all damage/atom\n" +
