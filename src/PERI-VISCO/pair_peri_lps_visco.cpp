@@ -517,8 +517,13 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   // threads (the /omp styles) on the steps without energy or virial, and on those that tally
   // only the global ones (LAMMPS 4 Jul 2026 tallies them on every step of a run with a fix
   // that follows a variable): each thread sums its own share of them and of the dilatation
-  // pass's energy sums; per-atom tallies and tally computes are serial
-  const bool tallies_threaded = !eflag_atom && !vflag_atom && num_tally_compute == 0;
+  // pass's energy sums; per-atom tallies and tally computes are serial, and so is the general
+  // Prony series with the surface correction, which took 1.34x one thread's time on 2 threads
+  // (the cylinder, 300 steps; not traced)
+  const bool general_series_corrected =
+      surface != SURFACE_NONE && !pair_history.empty() && !pair_history_split;
+  const bool tallies_threaded =
+      !eflag_atom && !vflag_atom && num_tally_compute == 0 && !general_series_corrected;
   const int threads =
       (threads_wanted > 1 && !generic_kernel && (!ev || tallies_threaded)) ? threads_wanted : 1;
   partition_threads(threads);
