@@ -274,6 +274,23 @@ TEST(PairPeriLPSTC, ExcludedContactAgreesWithLammpsPeriLPS)
   separate_bodies_agree("neigh_modify exclude group a b\n", false);
 }
 
+// ours and LAMMPS's peri/lps run side by side, 'stages' runs of 'steps': the same positions
+// after each (and kinetic energy, v_ke, with ke), and the closest pair of ours seen (v_closest)
+static double run_alongside_lammps(Instance &ours, Instance &lammps, int stages, int steps,
+                                   bool ke)
+{
+  double closest = LC;
+  for (int stage = 0; stage < stages; stage++) {
+    ours.command(fmt::format("run {}", steps));
+    lammps.command(fmt::format("run {}", steps));
+    auto x_ours = ours.gather("x", 3), x_lammps = lammps.gather("x", 3);
+    EXPECT_LT(max_abs_diff(x_ours, x_lammps), 1.0e-12 * LC) << "after " << (stage + 1) * steps;
+    if (ke) EXPECT_NEAR(ours.equal("v_ke"), lammps.equal("v_ke"), 1.0e-9 * lammps.equal("v_ke"));
+    closest = std::min(closest, ours.equal("v_closest"));
+  }
+  return closest;
+}
+
 // A bar crushed from both ends: bonded neighbours pressed below 0.9 of their reference length
 // get the short-range contact force on top of their bond's (LAMMPS's peri/lps applies it to
 // every pair). The bond loop tests for it only for particles whose dilatation pass found such a
@@ -303,15 +320,7 @@ TEST(PairPeriLPSTC, BondedContactAgreesWithLammpsPeriLPS)
   lammps.commands_lammps_peri(
       deck(fmt::format("pair_style peri/lps\npair_coeff * * {} {} {} 1.0 0.0\n", K_GLASS,
                        G_GLASS, HORIZON)));
-  double closest = LC;
-  for (int stage = 0; stage < 4; stage++) {
-    ours.command("run 50");
-    lammps.command("run 50");
-    auto x_ours = ours.gather("x", 3), x_lammps = lammps.gather("x", 3);
-    EXPECT_LT(max_abs_diff(x_ours, x_lammps), 1.0e-12 * LC) << "after " << (stage + 1) * 50;
-    EXPECT_NEAR(ours.equal("v_ke"), lammps.equal("v_ke"), 1.0e-9 * lammps.equal("v_ke"));
-    closest = std::min(closest, ours.equal("v_closest"));
-  }
+  const double closest = run_alongside_lammps(ours, lammps, 4, 50, true);
   // the test means something only if bonded neighbours came into contact
   EXPECT_LT(closest, 0.9 * LC);
 }
@@ -351,14 +360,7 @@ TEST(PairPeriLPSTC, BrokenBondsTakeContactAsLammpsPeriLPS)
   // the bar broke in two before the halves were turned
   const double damage_turned = ours.equal("v_damage");
   EXPECT_GT(damage_turned, 10.0);
-  double closest = LC;
-  for (int stage = 0; stage < 6; stage++) {
-    ours.command("run 25");
-    lammps.command("run 25");
-    auto x_ours = ours.gather("x", 3), x_lammps = lammps.gather("x", 3);
-    EXPECT_LT(max_abs_diff(x_ours, x_lammps), 1.0e-12 * LC) << "after " << (stage + 1) * 25;
-    closest = std::min(closest, ours.equal("v_closest"));
-  }
+  const double closest = run_alongside_lammps(ours, lammps, 6, 25, false);
   // the faces met: particles nearer than the contact distance of their lattice neighbours
   EXPECT_LT(closest, 0.9 * LC);
 }
