@@ -53,12 +53,8 @@ base_env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_ALLOW_RUN_AS_ROOT="1",
                 LAMMPS_POTENTIALS=os.path.join(top, "potentials"))
 
 
-def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False, sf=False, core=0,
-        exe=None):
-    """One LAMMPS run; returns loop time (the fastest segment's, if the input runs in segments),
-    bonds, steps, last thermo line, largest RSS (bytes, all ranks together). suffix_omp: package
-    omp with 'threads' threads (the inputs name the /omp style); sf: also -sf omp (for inputs
-    that name the plain styles); core: the core of a one-core run; exe: another lmp"""
+def command(inp, variables, ranks=1, threads=1, suffix_omp=False, sf=False, core=0, exe=None):
+    """the command line of one LAMMPS run (see run())"""
     cmd = [exe or lmp, "-in", inp, "-log", "none"]
     for k, v in variables.items():
         cmd += ["-var", k, str(v)]
@@ -72,15 +68,13 @@ def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False, sf=False
         # every one-core run on the same core: the machine's two cores have run at speeds up to
         # 1.5x apart, and a run left to the scheduler lands on either
         cmd = ["taskset", "-c", str(core)] + cmd
-    env = dict(base_env, OMP_NUM_THREADS=str(threads))
-    with tempfile.NamedTemporaryFile("r", suffix=".time") as tf:
-        cmd = ["/usr/bin/time", "-f", "%M", "-o", tf.name] + cmd
-        out = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True)
-        if out.returncode != 0:
-            sys.exit(f"failed: {' '.join(cmd)}\n{out.stdout[-2000:]}\n{out.stderr[-2000:]}")
-        rss_kb = [int(x) for x in tf.read().split() if x.isdigit()]
-    text = out.stdout
-    # an input may run in segments (in.block's 'segments'): the fastest of them, next to all
+    return cmd
+
+
+def parse(text, rss_text):
+    """a run's loop time (the fastest segment's, if the input runs in segments), bonds, steps,
+    last thermo line and largest resident set, from its output and /usr/bin/time's"""
+    rss_kb = [int(x) for x in rss_text.split() if x.isdigit()]
     loops = re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps", text)
     bonds = re.search(r"total # of bonds = (\d+)", text)
     thermo = re.findall(r"^\s+\d+\s+\S+\s+(\S+)\s*$", text, re.M)
@@ -91,6 +85,38 @@ def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False, sf=False
                 bonds=int(bonds.group(1)) if bonds else None,
                 last=float(thermo[-1]) if thermo else float("nan"),
                 rss=(rss_kb[-1] * 1024 if rss_kb else 0))
+
+
+def run(inp, variables, cwd=here, ranks=1, threads=1, suffix_omp=False, sf=False, core=0,
+        exe=None):
+    """One LAMMPS run; returns loop time (the fastest segment's, if the input runs in segments),
+    bonds, steps, last thermo line, largest RSS (bytes, all ranks together). suffix_omp: package
+    omp with 'threads' threads (the inputs name the /omp style); sf: also -sf omp (for inputs
+    that name the plain styles); core: the core of a one-core run; exe: another lmp"""
+    return run_together(inp, variables, [dict(ranks=ranks, threads=threads, suffix_omp=suffix_omp,
+                                               sf=sf, core=core, exe=exe)], cwd)[0]
+
+
+def run_together(inp, variables, runs, cwd=here):
+    """the runs of 'runs' (each a dict of run()'s keywords) started at once, in the same folder
+    (the inputs write no files); their results when all have ended"""
+    procs = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for n, kw in enumerate(runs):
+            rss_file = os.path.join(tmp, f"{n}.time")
+            cmd = ["/usr/bin/time", "-f", "%M", "-o", rss_file] + command(inp, variables, **kw)
+            env = dict(base_env, OMP_NUM_THREADS=str(kw.get("threads", 1)))
+            procs.append((cmd, rss_file, subprocess.Popen(cmd, cwd=cwd, env=env, text=True,
+                                                          stdout=subprocess.PIPE,
+                                                          stderr=subprocess.PIPE)))
+        results = []
+        for cmd, rss_file, p in procs:
+            stdout, stderr = p.communicate()
+            if p.returncode != 0:
+                sys.exit(f"failed: {' '.join(cmd)}\n{stdout[-2000:]}\n{stderr[-2000:]}")
+            with open(rss_file) as f:
+                results.append(parse(stdout, f.read()))
+    return results
 
 
 def lammps_version(exe=None):
@@ -316,9 +342,19 @@ for rep in range(4):
         kinds = [("core 0", {}, style), ("two", dict(ranks=2), style),
                  ("threads", dict(threads=2, suffix_omp=True), omp_style(style)),
                  ("core 1", dict(core=1), style)]
+        # and the machine's own ceiling: two copies of the one-rank run at once, one on each
+        # core, each doing the whole work (what two cores give work that needs no exchange)
+        kinds.insert(2, ("copies", None, style))
         times = {}
         for kind, kw, name in (kinds if rep % 2 == 0 else kinds[::-1]):
-            r = run("in.block", dict(dims, pairstyle=name, **coeffs), **kw)
+            variables = dict(dims, pairstyle=name, **coeffs)
+            if kind == "copies":
+                both = run_together("in.block", variables, [dict(core=0), dict(core=1)])
+                times[kind] = max(r["loop"] for r in both)
+                print(f"scaling {style} copies: " + " / ".join(f"{r['loop']:.2f}" for r in both) +
+                      " s", flush=True)
+                continue
+            r = run("in.block", variables, **kw)
             times[kind] = r["loop"]
             print(f"scaling {style} {kind}: segments " +
                   " ".join(f"{t:.2f}" for t in r["segments"]) + " s", flush=True)
@@ -332,9 +368,15 @@ def scaling_cell(r, parallel):
     return f"**{core0:.2f}x** | {slower:.2f}x"
 
 
+def ceiling(t):
+    """two copies' work in the time of the slower copy, over one run's on core 0"""
+    return 2.0 * t["core 0"] / t["copies"]
+
+
 lines = ["| style (large block) | 1 rank s, core 0 / core 1 | 2 MPI ranks s | speed-up | "
-         "vs the slower core | 1 rank x 2 threads s | speed-up | vs the slower core |",
-         "|---|---|---|---|---|---|---|---|"]
+         "vs the slower core | 1 rank x 2 threads s | speed-up | vs the slower core | "
+         "two copies at once s | the cores' ceiling |",
+         "|---|---|---|---|---|---|---|---|---|---|"]
 for style, coeffs, ref in block_styles:
     if not ref:
         continue
@@ -342,23 +384,31 @@ for style, coeffs, ref in block_styles:
     fastest = {k: min(t[k] for t in r) for k in r[0]}
     lines.append(f"| {style} | {fastest['core 0']:.2f} / {fastest['core 1']:.2f} | "
                  f"{fastest['two']:.2f} | {scaling_cell(r, 'two')} | {fastest['threads']:.2f} | "
-                 f"{scaling_cell(r, 'threads')} |")
+                 f"{scaling_cell(r, 'threads')} | {fastest['copies']:.2f} | "
+                 f"{median([ceiling(t) for t in r]):.2f}x |")
 lines.append("")
 for style, coeffs, ref in block_styles:
     if not ref:
         continue
     rounds_two = sorted(t["core 0"] / t["two"] for t in rounds[style])
     rounds_threads = sorted(t["core 0"] / t["threads"] for t in rounds[style])
+    rounds_ceiling = sorted(ceiling(t) for t in rounds[style])
     lines.append(f"- {style}, each round's speed-up against core 0, lowest to highest: 2 ranks " +
                  " - ".join(f"{x:.2f}" for x in rounds_two) + "; 2 threads " +
-                 " - ".join(f"{x:.2f}" for x in rounds_threads))
+                 " - ".join(f"{x:.2f}" for x in rounds_threads) + "; the ceiling " +
+                 " - ".join(f"{x:.2f}" for x in rounds_ceiling))
 scaling_table = ("\n".join(lines) + "\n\nTimes (50 steps): the fastest of four rounds of three "
                  "segments each (one setup per run). Speed-ups: the median of the rounds' own "
                  "ratios (each round's runs follow each other within a minute, the order "
                  "alternating from round to round), against the one-rank run on core 0 (bold), "
                  "and against the slower of the two cores' one-rank runs of the round: this "
                  "machine's virtual cores run in spells up to 1.5x slower, one or both, and a "
-                 "run on both cores, its work split in equal halves, waits for the slower.")
+                 "run on both cores, its work split in equal halves, waits for the slower. "
+                 "The cores' ceiling: two copies of the one-rank run started at once, one on "
+                 "each core, each with the whole block; twice the one-rank time on core 0 over "
+                 "the slower copy's, the median of the rounds. It is what the two cores give "
+                 "work that exchanges nothing (their shared caches, memory and the host's "
+                 "share of the machine), the bound of 2 ranks and 2 threads.")
 print(scaling_table)
 
 # ---- 4. the paper's beam ---------------------------------------------------------------------
