@@ -196,6 +196,8 @@ void FixPeriDamage::measure()
   double broken = 0.0, first_time = -1.0;
   int ndamaged = 0;
   std::vector<int> damaged;
+  // with atom_modify map array (the scenes'), the map itself: one load per partner, not a call
+  const int *map_array = atom->map_style == Atom::MAP_ARRAY ? atom->get_map_array() : nullptr;
   for (int i = 0; i < nlocal; i++) {
     double *out = peratom[i];
     out[0] = out[1] = out[2] = 0.0;
@@ -204,12 +206,18 @@ void FixPeriDamage::measure()
     const double *rec = family->break_record(i);
     const double vinter = family->initial_volume(i);
     if (vinter > 0.0) {
+      // the volume of the intact partners present here, in the family's order. Any image of a
+      // partner has its volume (ghosts carry vfrac), so the first one the map gives will do:
+      // the same sum as over FixPeriNeighVisco::local_partner's closest images, without the
+      // search for them. A broken bond or an absent partner adds +0.0, which leaves the sum
+      // (never -0.0) as it is: the loop has no branch
+      const tagint *partner_tag = family->partner[i];
+      const int count = family->bond_count(i);
       double intact = 0.0;
-      // the family's local indices are current after the step's force computation
-      for (int jj = 0; jj < family->bond_count(i); jj++) {
-        if (family->bond_partner(i, jj) == 0) continue;
-        const int j = family->local_partner(i, jj);
-        if (j >= 0) intact += vfrac[j];
+      for (int jj = 0; jj < count; jj++) {
+        const tagint tag = partner_tag[jj];
+        const int j = tag == 0 ? -1 : map_array ? map_array[tag] : atom->map(tag);
+        intact += j >= 0 ? vfrac[j] : 0.0;
       }
       out[0] = 1.0 - intact / vinter;
       out[1] = rec[FixPeriNeighVisco::BROKEN_VOLUME_TENSION] / vinter;
