@@ -197,7 +197,9 @@ void FixPeriDamage::measure()
   int ndamaged = 0;
   std::vector<int> damaged;
   // with atom_modify map array (the scenes'), the map itself: one load per partner, not a call
-  const int *map_array = atom->map_style == Atom::MAP_ARRAY ? atom->get_map_array() : nullptr;
+  // (but for the KOKKOS package's atom, which keeps a map of its own behind atom->map)
+  const int *map_array =
+      (atom->map_style == Atom::MAP_ARRAY && !atomKK) ? atom->get_map_array() : nullptr;
   for (int i = 0; i < nlocal; i++) {
     double *out = peratom[i];
     out[0] = out[1] = out[2] = 0.0;
@@ -210,7 +212,7 @@ void FixPeriDamage::measure()
       // partner has its volume (ghosts carry vfrac), so the first one the map gives will do:
       // the same sum as over FixPeriNeighVisco::local_partner's closest images, without the
       // search for them. A broken bond or an absent partner adds +0.0, which leaves the sum
-      // (never -0.0) as it is: the loop has no branch
+      // (never -0.0) as it is, so that the loop is written with selects, not branches
       const tagint *partner_tag = family->partner[i];
       const int count = family->bond_count(i);
       double intact = 0.0;
