@@ -191,15 +191,10 @@ void FixPeriDamage::measure()
   if (!family->family_built()) return;
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
-  const double *vfrac = atom->vfrac;
 
   double broken = 0.0, first_time = -1.0;
   int ndamaged = 0;
   std::vector<int> damaged;
-  // with atom_modify map array (the scenes'), the map itself: one load per partner, not a call
-  // (but for the KOKKOS package's atom, which keeps a map of its own behind atom->map)
-  const int *map_array =
-      (atom->map_style == Atom::MAP_ARRAY && !atomKK) ? atom->get_map_array() : nullptr;
   for (int i = 0; i < nlocal; i++) {
     double *out = peratom[i];
     out[0] = out[1] = out[2] = 0.0;
@@ -208,20 +203,7 @@ void FixPeriDamage::measure()
     const double *rec = family->break_record(i);
     const double vinter = family->initial_volume(i);
     if (vinter > 0.0) {
-      // the volume of the intact partners present here, in the family's order. Any image of a
-      // partner has its volume (ghosts carry vfrac), so the first one the map gives will do:
-      // the same sum as over FixPeriNeighVisco::local_partner's closest images, without the
-      // search for them. A broken bond or an absent partner adds +0.0, which leaves the sum
-      // (never -0.0) as it is, so that the loop is written with selects, not branches
-      const tagint *partner_tag = family->partner[i];
-      const int count = family->bond_count(i);
-      double intact = 0.0;
-      for (int jj = 0; jj < count; jj++) {
-        const tagint tag = partner_tag[jj];
-        const int j = tag == 0 ? -1 : map_array ? map_array[tag] : atom->map(tag);
-        intact += j >= 0 ? vfrac[j] : 0.0;
-      }
-      out[0] = 1.0 - intact / vinter;
+      out[0] = 1.0 - family->intact_partner_volume(i) / vinter;
       out[1] = rec[FixPeriNeighVisco::BROKEN_VOLUME_TENSION] / vinter;
       out[2] = rec[FixPeriNeighVisco::BROKEN_VOLUME_COMPRESSION] / vinter;
     }

@@ -773,3 +773,28 @@ void FixPeriNeighVisco::unpack_forward_comm(int n, int first, double *buf)
   for (int i = first; i < first + n; i++)
     for (int k = 0; k < 6; k++) dilatation_shape[i][k] = buf[m++];
 }
+
+/* ----------------------------------------------------------------------
+   sum V_j over the intact partners of i that this process has, in the family's order. Any
+   image of a partner has its volume (ghosts carry vfrac), so the first one the map gives will
+   do: the same sum as over local_partner()'s closest images, without the search for them. With
+   atom_modify map array the map itself is read (one load per partner, not a call), but for the
+   KOKKOS package's atom, which keeps a map of its own behind atom->map. A broken bond or an
+   absent partner adds +0.0, which leaves the sum (never -0.0) as it is, so that the loop is
+   written with selects, not branches
+------------------------------------------------------------------------- */
+
+double FixPeriNeighVisco::intact_partner_volume(int i) const
+{
+  const int *map_array =
+      (atom->map_style == Atom::MAP_ARRAY && !atomKK) ? atom->get_map_array() : nullptr;
+  const double *vfrac = atom->vfrac;
+  const tagint *partner_tag = partner[i];
+  double intact = 0.0;
+  for (int jj = 0; jj < npartner[i]; jj++) {
+    const tagint tag = partner_tag[jj];
+    const int j = tag == 0 ? -1 : map_array ? map_array[tag] : atom->map(tag);
+    intact += j >= 0 ? vfrac[j] : 0.0;
+  }
+  return intact;
+}

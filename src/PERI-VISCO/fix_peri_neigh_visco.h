@@ -87,6 +87,10 @@ class FixPeriNeighVisco : public FixPeriNeigh {
     const int j = atom->map(partner[i][jj]);
     return (j >= 0 && atom->sametag[j] >= 0) ? domain->closest_image(i, j) : j;
   }
+  // the volume of particle i's intact partners present on this process, sum V_j in the
+  // family's order (initial_volume(i) is the same sum over the family as built): the damage
+  // D_i = 1 - intact_partner_volume(i) / initial_volume(i) of fix peri/damage
+  double intact_partner_volume(int i) const;
   double lattice_spacing() const;
 
   // Breaks bond jj of particle i for good (kind 1: tension, 2: compression) and records it for
