@@ -673,6 +673,83 @@ TEST(Laminated, GeneralSeriesPairKernelEqualsGenericKernel)
       LC);
 }
 
+// kernel lattice (PeriVisco::LatticeBonds: the pair list's elastic bonds in lattice order, the
+// viscoelastic ones in the list) computes what the pair kernel computes, to round-off (the sums
+// in another order, the offsets' r0): the glass / PVB / glass bar pulled apart until the glass
+// breaks, with one volume and with smaller PVB particles (both ends' weights), breaks the same
+// bonds. Its thermo steps tally pe/atom (the whole list), the others not (the lattice)
+TEST(Laminated, LatticeKernelEqualsPairKernel)
+{
+  char smaller[128];
+  snprintf(smaller, sizeof(smaller), "set type 2 volume %.17g\n", 0.8 * LC * LC * LC);
+  for (const std::string volumes : {std::string(), std::string(smaller)}) {
+    SCOPED_TRACE(volumes.empty() ? "one volume" : "smaller type-2 particles");
+    const KernelRun fast = laminated_pulled_apart("", volumes, "peri/lps-visco", "");
+    const KernelRun lattice =
+        laminated_pulled_apart("kernel lattice", volumes, "peri/lps-visco", "");
+    double damage = 0.0;
+    for (double d : fast.damage) damage += d;
+    EXPECT_GT(damage, 1.0) << "the glass should have broken";
+    EXPECT_LT(max_abs_diff(fast.x, lattice.x), 1.0e-12 * LC);
+    EXPECT_EQ(max_abs_diff(fast.damage, lattice.damage), 0.0);
+    EXPECT_GT(fast.dissipated, 0.0);
+    EXPECT_NEAR(fast.dissipated, lattice.dissipated, 1.0e-10 * fast.dissipated);
+    EXPECT_LT(max_abs_diff(fast.energy, lattice.energy), 1.0e-9 * max_abs(fast.energy));
+    EXPECT_NEAR(fast.pe, lattice.pe, 1.0e-10 * std::fabs(fast.pe));
+    EXPECT_NEAR(fast.press, lattice.press, 1.0e-9 * std::fabs(fast.press));
+  }
+}
+
+// The same for elastic glass alone (peri/lps-tc: every bond in lattice order), where every step
+// tallies the global energy and pressure (thermo 1: the lattice's sums of w e t and of the
+// bonds' virial) and bonds break in tension; and the lattice's loops lane by lane (a processor
+// without AVX-512) give the AVX-512 loops' bits
+TEST(Laminated, LatticeKernelTalliesEqualPairKernel)
+{
+  auto run = [](const std::string &kernel, std::vector<double> &pe, std::vector<double> &press) {
+    Instance lmp;
+    lmp.commands(block_deck(16, 4, 8, LC) +
+                 "pair_style peri/lps-tc horizon 0.003015 " + kernel + "\n"
+                 "pair_coeff * * laminated-glass.materials glass\n"
+                 "timestep 1.0e-8\n"
+                 "fix 1 all nve\n"
+                 "compute d all damage/atom\n"
+                 "variable pe equal pe\n"
+                 "variable press equal press\n"
+                 "fix e all vector 1 v_pe v_press\n"
+                 "thermo_style custom step pe press\n"
+                 "thermo 1\n" + pulled_apart());
+    pe.clear();
+    press.clear();
+    for (int k = 1; k <= 300; k += 23) {
+      pe.push_back(lmp.equal(fmt::format("f_e[{}][1]", k)));
+      press.push_back(lmp.equal(fmt::format("f_e[{}][2]", k)));
+    }
+    return KernelRun{lmp.gather_by_position("x", 3), lmp.gather_by_position("c_d", 1), {}, 0.0,
+                     lmp.equal("pe"), lmp.equal("press")};
+  };
+  std::vector<double> pe_fast, press_fast, pe_lattice, press_lattice;
+  const KernelRun fast = run("", pe_fast, press_fast);
+  const KernelRun lattice = run("kernel lattice", pe_lattice, press_lattice);
+  double damage = 0.0;
+  for (double d : fast.damage) damage += d;
+  EXPECT_GT(damage, 1.0) << "the glass should have broken";
+  EXPECT_LT(max_abs_diff(fast.x, lattice.x), 1.0e-12 * LC);
+  EXPECT_EQ(max_abs_diff(fast.damage, lattice.damage), 0.0);
+  ASSERT_GT(max_abs(pe_fast), 0.0);
+  EXPECT_LT(max_abs_diff(pe_fast, pe_lattice), 1.0e-10 * max_abs(pe_fast));
+  EXPECT_LT(max_abs_diff(press_fast, press_lattice), 1.0e-9 * max_abs(press_fast));
+
+  // the lane-by-lane loops of a processor without AVX-512 give the vector loops' bits
+  LAMMPS_NS::PeriVisco::LatticeBonds::lanes_only = true;
+  std::vector<double> pe_lanes, press_lanes;
+  const KernelRun lanes = run("kernel lattice", pe_lanes, press_lanes);
+  LAMMPS_NS::PeriVisco::LatticeBonds::lanes_only = false;
+  EXPECT_EQ(max_abs_diff(lanes.x, lattice.x), 0.0);
+  EXPECT_EQ(max_abs_diff(pe_lanes, pe_lattice), 0.0);
+  EXPECT_EQ(max_abs_diff(press_lanes, press_lattice), 0.0);
+}
+
 // A step that tallies the global energy alone (thermo pe, no pe/atom, no tally compute): for
 // elastic glass (peri/lps-tc) and a viscoelastic material whose history folds into the
 // extensions from the bond loop's force states and the family terms

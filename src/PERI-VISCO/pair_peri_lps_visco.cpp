@@ -32,6 +32,7 @@
 #include "peri_visco_compat.h"
 #include "update.h"
 
+#include <cmath>
 #include <cstring>
 #include <sstream>
 
@@ -88,6 +89,8 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   dissipation_setting = DISSIPATION_AUTO;
   tally_dissipation = steps_untallied = false;
   generic_kernel = false;
+  lattice_kernel = lattice_step = false;
+  pair_list_end = nullptr;
   surface = SURFACE_NONE;
   surface_pressure = nullptr;
   nmax = 0;
@@ -180,12 +183,13 @@ void PairPeriLPSVisco::allocate()
 
 void PairPeriLPSVisco::settings(int narg, char **arg)
 {
-  // pair_style peri/lps-visco [horizon delta] [kernel fast|generic] [surface none|pals-theta]
-  // [dissipation auto|yes|no]: the horizon of materials that do not give one; the loop elastic
-  // bonds take (generic: the general one, for checking); the surface correction; whether the
-  // dashpots' work is tallied (compute pair, [4])
+  // pair_style peri/lps-visco [horizon delta] [kernel fast|generic|lattice]
+  // [surface none|pals-theta] [dissipation auto|yes|no]: the horizon of materials that do not
+  // give one; the loop elastic bonds take (generic: the general one, for checking; lattice: the
+  // pair list's elastic bonds in lattice order, PeriVisco::LatticeBonds); the surface
+  // correction; whether the dashpots' work is tallied (compute pair, [4])
   default_horizon = 0.0;
-  generic_kernel = false;
+  generic_kernel = lattice_kernel = false;
   surface = SURFACE_NONE;
   dissipation_setting = DISSIPATION_AUTO;
   // a keyword that takes one of two words: true for 'second'
@@ -210,7 +214,15 @@ void PairPeriLPSVisco::settings(int narg, char **arg)
                    force->pair_style, default_horizon);
       iarg += 2;
     } else if (strcmp(arg[iarg], "kernel") == 0) {
-      generic_kernel = one_of(iarg, "fast", "generic");
+      if (iarg + 1 >= narg)
+        error->all(FLERR, "Illegal pair_style {} command: 'kernel' needs fast, generic or lattice",
+                   force->pair_style);
+      const std::string value = arg[iarg + 1];
+      if (value != "fast" && value != "generic" && value != "lattice")
+        error->all(FLERR, "Illegal pair_style {} command: kernel must be fast, generic or "
+                   "lattice, got '{}'", force->pair_style, value);
+      generic_kernel = value == "generic";
+      lattice_kernel = value == "lattice";
       iarg += 2;
     } else if (strcmp(arg[iarg], "surface") == 0) {
       surface = one_of(iarg, "none", "pals-theta") ? SURFACE_PALS_THETA : SURFACE_NONE;
@@ -387,6 +399,34 @@ void PairPeriLPSVisco::init_style()
                  "spacing {}: no bonds would form", force->pair_style, m.horizon, i, lc);
   }
 
+  // kernel lattice: the sites of the particles' reference positions, which a periodic image
+  // (a ghost's x0 is its original's) would not give
+  if (lattice_kernel && (domain->xperiodic || domain->yperiodic || domain->zperiodic))
+    error->all(FLERR, "Pair style {} kernel lattice needs shrink-wrapped or fixed boundaries "
+               "(boundary s, f or m in each direction), not periodic ones", force->pair_style);
+
+  // kernel lattice: every particle's reference position a site of the lattice (checked here for
+  // all processes at once; PeriVisco::LatticeBonds places the sites of each one's particles)
+  if (lattice_kernel) {
+    double **x0 = atom->x0;
+    const int nlocal = atom->nlocal;
+    double lo_local[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, lo[3];
+    for (int i = 0; i < nlocal; i++)
+      for (int d = 0; d < 3; d++) lo_local[d] = MIN(lo_local[d], x0[i][d]);
+    MPI_Allreduce(lo_local, lo, 3, MPI_DOUBLE, MPI_MIN, world);
+    tagint off_local = MAXTAGINT, off;
+    for (int i = 0; i < nlocal; i++)
+      for (int d = 0; d < 3; d++) {
+        const double cells = (x0[i][d] - lo[d]) / lc;
+        if (std::fabs(cells - std::round(cells)) > 1.0e-6) off_local = MIN(off_local, atom->tag[i]);
+      }
+    MPI_Allreduce(&off_local, &off, 1, MPI_LMP_TAGINT, MPI_MIN, world);
+    if (off != MAXTAGINT)
+      error->all(FLERR, "Pair style {} kernel lattice: the reference position of particle {} is "
+                 "not a site of a simple cubic lattice of spacing {} (kernel fast takes any "
+                 "particles)", force->pair_style, off, lc);
+  }
+
   // no neighbor list: bonds are found through the family, and the short-range contact, which
   // acts below 1.35 lc, searches its own pairs (refresh_contact_pairs), applying the type and
   // group exclusions of neigh_modify
@@ -524,8 +564,16 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
       surface != SURFACE_NONE && !pair_history.empty() && !pair_history_split;
   const bool tallies_threaded =
       !eflag_atom && !vflag_atom && num_tally_compute == 0 && !general_series_corrected;
-  const int threads =
-      (threads_wanted > 1 && !generic_kernel && (!ev || tallies_threaded)) ? threads_wanted : 1;
+  // kernel lattice: the pair list's elastic bonds in lattice order (PeriVisco::LatticeBonds)
+  // without the surface correction, on the steps without energy or virial or with the global
+  // ones alone (the energy from the force states), on one thread (the lattice's passes on one
+  // take less time than the pair list's on two); the others take the whole pair list
+  lattice_step = lattice_kernel && surface == SURFACE_NONE && directed_bonds.partner.empty() &&
+      (!ev || (!eflag_atom && !vflag_atom && num_tally_compute == 0 &&
+               (!eflag_global || energy_from_forces)));
+  pair_list_end = lattice_step ? pair_elastic_first.data() : pair_bonds.start.data() + 1;
+  const int threads = (threads_wanted > 1 && !generic_kernel && !lattice_step &&
+                       (!ev || tallies_threaded)) ? threads_wanted : 1;
   partition_threads(threads);
   if (energy_from_forces && !weight_r0_sq_current) sum_weight_r0_sq();
   // else the pair list's deviatoric energy from per-particle sums (deviatoric_energy), but
@@ -661,7 +709,7 @@ void PairPeriLPSVisco::write_restart(FILE *fp)
     out << "\n";
   }
   // after the types: read back by files of this version, absent from older ones
-  out << "kernel " << (generic_kernel ? "generic" : "fast") << "\n";
+  out << "kernel " << (generic_kernel ? "generic" : lattice_kernel ? "lattice" : "fast") << "\n";
   const char *setting[] = {"auto", "yes", "no"};
   out << "dissipation " << setting[dissipation_setting] << "\n";
   out << "surface " << (surface == SURFACE_PALS_THETA ? "pals-theta" : "none") << "\n";
@@ -708,7 +756,10 @@ void PairPeriLPSVisco::read_restart(FILE *fp)
       in >> interface_mode[i][j] >> interface_s0t[i][j] >> interface_s0c[i][j];
   }
   std::string word, kernel;
-  if (in >> word >> kernel && word == "kernel") generic_kernel = (kernel == "generic");
+  if (in >> word >> kernel && word == "kernel") {
+    generic_kernel = kernel == "generic";
+    lattice_kernel = kernel == "lattice";
+  }
   std::string tally;
   if (in >> word >> tally && word == "dissipation")
     dissipation_setting = tally == "auto" ? DISSIPATION_AUTO
@@ -735,6 +786,7 @@ double PairPeriLPSVisco::memory_usage()
   for (const auto &t : thread_tallies)
     bytes += (t.force_before.capacity() + t.beyond_before.capacity()) * sizeof(double);
   bytes += force_before.capacity() * sizeof(double);
+  bytes += lattice_bonds.memory_usage() + pair_elastic_first.capacity() * sizeof(int);
   bytes += (pair_history.capacity() + dashpot_weight_r0_sq.capacity() + weight_r0_sq.capacity()) *
           sizeof(double) +
       (history_first.capacity() + history_partner_slot.capacity() + contact_start.capacity() +

@@ -13,6 +13,7 @@ PairStyle(peri/lps-visco,PairPeriLPSVisco);
 
 #include "pair.h"
 #include "peri_bond_family_owner.h"
+#include "peri_lattice_bonds.h"
 #include "peri_lps_kernel.h"
 #include "peri_material.h"
 #include "peri_pair_search.h"
@@ -161,6 +162,20 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   // once from each end, each particle summing its own in the family's order
   BondList pair_bonds, directed_bonds;
   bool generic_kernel;    // pair_style ... kernel generic: every bond from both ends, one loop
+  // pair_style ... kernel lattice: the pair list's elastic bonds in lattice order on the steps
+  // that allow it (lattice_step), PeriVisco::LatticeBonds
+  bool lattice_kernel;
+  PeriVisco::LatticeBonds lattice_bonds;
+  bool lattice_step;
+  // per local particle: where its elastic bonds begin in the pair list (after those with a
+  // viscoelastic half), and the end of what the pair list's passes take of its bonds this
+  // step (start[i + 1]; on a lattice step its viscoelastic bonds alone)
+  std::vector<int> pair_elastic_first;
+  const int *pair_list_end;
+  std::vector<PeriVisco::LatticeBonds::Flagged> lattice_flagged;
+  void build_lattice_bonds();
+  void test_lattice_flagged(double *tally);
+  int pair_bond_index(int i, int j, int &owner) const;
   // pair_style ... surface none|pals-theta (PeriVisco::SurfaceCorrection,
   // peri_surface_correction.h), in either kernel
   int surface;

@@ -8,8 +8,13 @@
 #include "pair_peri_lps_visco.h"
 
 #include "atom.h"
+#include "error.h"
 #include "fix_peri_neigh_visco.h"
+#include "force.h"
 
+#include <algorithm>
+#include <cmath>
+#include <string>
 #include <vector>
 
 using namespace LAMMPS_NS;
@@ -106,6 +111,7 @@ void PairPeriLPSVisco::refresh_bond_cache()
 
   size_t next[2] = {0, 0};
   BondList *lists[2] = {&directed_bonds, &pair_bonds};
+  pair_elastic_first.assign(nlocal, 0);
   for (int i = 0; i < nlocal; i++) {
     for (int k = 0; k < 2; k++) lists[k]->start[i] = (int) next[k];
     look_up_partners(i);
@@ -113,6 +119,7 @@ void PairPeriLPSVisco::refresh_bond_cache()
     // them, so that the force pass's SIMD loop finds the history bonds of a particle together
     // (and their history in the same order); the list from both ends keeps the family's order
     for (int pass = 0; pass < 2; pass++) {
+      if (pass == 1) pair_elastic_first[i] = (int) next[1];
       for (int jj = 0; jj < npartner[i]; jj++) {
         const int k = kind(i, jj);
         if (k < 0) continue;
@@ -157,6 +164,7 @@ void PairPeriLPSVisco::refresh_bond_cache()
     }
   }
   load_bond_history();
+  if (lattice_kernel) build_lattice_bonds();
 }
 
 /* ----------------------------------------------------------------------
@@ -226,6 +234,7 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
     if (j < atom->nlocal) sums[j] -= l.partner_weight()[b] * r0_sq;
   };
   if (weight_r0_sq_current) lower(weight_r0_sq);
+  if (lattice_kernel) lattice_bonds.clear_bond(i, j);
   if (!surface_weight_r0_sq.empty()) lower(surface_weight_r0_sq);
   l.slot[b] = (BondList::Slot) (-1 - l.slot[b]);
   l.weight[b] = 0.0;
@@ -234,4 +243,86 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
   broken_bonds_unhanded = true;
   if (kind == 1) bonds_broken_tension += halves;
   else bonds_broken_compression += halves;
+}
+
+/* ----------------------------------------------------------------------
+   kernel lattice: the pair list's intact elastic bonds as PeriVisco::LatticeBonds, with the
+   sites of all local and ghost particles. Each offset's omega beta is the list's for a bond of
+   that length (one horizon for all of them: partial_volume_factor), and each bond's weights
+   must be its offset's times the partner's volume, which the check below asks of every bond.
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::build_lattice_bonds()
+{
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  const int *type = atom->type;
+  const double *vfrac = atom->vfrac;
+  const BondList &l = pair_bonds;
+  const double lc = lattice_spacing;
+  auto fail = [&](const std::string &why) {
+    error->one(FLERR, "Pair style {} kernel lattice: {} (kernel fast takes any particles)",
+               force->pair_style, why);
+  };
+  // the elastic bonds' one horizon
+  double horizon = 0.0;
+  for (int i = 0; i < nlocal; i++)
+    for (int b = pair_elastic_first[i]; b < l.start[i + 1]; b++) {
+      const double h = horizon_pair[type[i]][type[l.partner[b]]];
+      if (horizon == 0.0) horizon = h;
+      else if (h != horizon)
+        fail(fmt::format("its elastic bonds have more than one horizon ({} and {})", horizon, h));
+    }
+  std::string why = lattice_bonds.place_sites(nall, atom->x0, lc);
+  if (!why.empty()) fail(why);
+  std::vector<double> screen_tension(nall), screen_compression(nall);
+  for (int a = 0; a < nall; a++) {
+    screen_tension[a] = failure_screen_tension[type[a]];
+    screen_compression[a] = failure_screen_compression[type[a]];
+  }
+  auto each_bond = [&](auto add) {
+    for (int i = 0; i < nlocal; i++)
+      for (int b = pair_elastic_first[i]; b < l.start[i + 1]; b++)
+        if (l.weight[b] > 0.0) add(i, l.partner[b]);
+  };
+  const int reach = (int) std::floor(horizon / lc + 1.0e-9);
+  why = lattice_bonds.add_bonds(each_bond, nlocal, vfrac, screen_tension.data(),
+                                screen_compression.data(), std::max(reach, 1));
+  if (!why.empty()) fail(why);
+  const double half_lc = lattice_half_spacing();
+  for (int k = 0; k < lattice_bonds.offsets(); k++) {
+    int di, dj, dk;
+    lattice_bonds.offset_vector(k, di, dj, dk);
+    const double r0 = lc * std::sqrt((double) (di * di + dj * dj + dk * dk));
+    lattice_bonds.length0[k] = r0;
+    lattice_bonds.omega_beta[k] = influence(r0) * partial_volume_factor(r0, horizon, half_lc);
+  }
+  const double *weight_partner = l.partner_weight();
+  for (int i = 0; i < nlocal; i++)
+    for (int b = pair_elastic_first[i]; b < l.start[i + 1]; b++) {
+      if (!(l.weight[b] > 0.0)) continue;
+      const int j = l.partner[b], k = lattice_bonds.offset_of(i, j);
+      const double omega_beta = lattice_bonds.omega_beta[k];
+      if (std::fabs(l.length0[b] - lattice_bonds.length0[k]) > 1.0e-12 * l.length0[b] ||
+          std::fabs(omega_beta * vfrac[j] - l.weight[b]) > 1.0e-12 * l.weight[b] ||
+          std::fabs(omega_beta * vfrac[i] - weight_partner[b]) > 1.0e-12 * weight_partner[b])
+        fail(fmt::format("the bond of particles {} and {} has a reference length or weight other "
+                         "than its lattice offset's", atom->tag[i], atom->tag[j]));
+    }
+}
+
+/* ----------------------------------------------------------------------
+   the pair list's index of the bond of particles i and j (local or ghost) and the particle
+   'owner' that lists it: i where j is a ghost or i < j (refresh_bond_cache); -1 if it is not
+   listed
+------------------------------------------------------------------------- */
+
+int PairPeriLPSVisco::pair_bond_index(int i, int j, int &owner) const
+{
+  const int nlocal = atom->nlocal;
+  owner = (j >= nlocal || (i < nlocal && i < j)) ? i : j;
+  const int other = owner == i ? j : i;
+  if (owner >= nlocal) return -1;
+  for (int b = pair_bonds.start[owner]; b < pair_bonds.start[owner + 1]; b++)
+    if (pair_bonds.partner[b] == other) return b;
+  return -1;
 }

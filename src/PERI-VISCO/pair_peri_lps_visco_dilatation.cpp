@@ -287,6 +287,9 @@ void PairPeriLPSVisco::dilatation_pair_forms(int ilo, int ihi, double *theta_bey
   const int *type = atom->type;
   const int nlocal = atom->nlocal;
   const int *_noalias start = pair_bonds.start.data();
+  // the end of each particle's bonds this pass takes (compute(): its viscoelastic ones alone on
+  // a lattice step, whose elastic ones PeriVisco::LatticeBonds takes)
+  const int *_noalias end = pair_list_end;
   const int *_noalias partner_index = pair_bonds.partner.data();
   const double *_noalias length0 = pair_bonds.length0.data();
   const double *_noalias weight = pair_bonds.weight.data();
@@ -324,8 +327,8 @@ void PairPeriLPSVisco::dilatation_pair_forms(int ilo, int ihi, double *theta_bey
     const int history_end = split ? start[i] + first_history[i + 1] - first_history[i] : 0;
     const double fold_i = split ? history_fold[itype] : 0.0;
     double surface_i[SURFACE_SUMS] = {0.0, 0.0};
-    for (int first = start[i]; first < start[i + 1]; first += TERM_CHUNK) {
-      const int last = MIN(first + TERM_CHUNK, start[i + 1]);
+    for (int first = start[i]; first < end[i]; first += TERM_CHUNK) {
+      const int last = MIN(first + TERM_CHUNK, end[i]);
       for (int b = first; b < last; b++) {
         const int j = partner_index[b];
         const double delx = xi - xp[3 * j];
@@ -511,6 +514,7 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
   }
   if (threads == 1) {
     dilatation_pairs(0, nlocal, nullptr, nullptr, nullptr);
+    if (lattice_step) lattice_bonds.dilatation(nlocal, atom->x, theta);
   } else {
 #if defined(_OPENMP)
 #pragma omp parallel num_threads(threads)

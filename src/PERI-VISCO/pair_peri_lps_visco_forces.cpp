@@ -67,6 +67,18 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
   const int visco_steps = (visco == 1 && fold_back_extension) ? 0 : visco;
   if (threads == 1) {
     compute_contact_unbonded(0, nlocal, 0, nall, nullptr, eflag);
+    if (lattice_step) {
+      // the elastic bonds in lattice order, then the tests of those its screen found due; the
+      // global energy from the force states (compute(): energy_from_forces), the virial
+      double tally[7] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+      lattice_bonds.forces(nlocal, atom->x, bond_end_coef[0], BOND_END_COEFFICIENTS, SUM_TERM,
+                           SHEAR_TERM, 1.35 * lattice_spacing, atom->f, lattice_flagged,
+                           ev ? tally : nullptr);
+      test_lattice_flagged(tally);
+      if (eflag_global) eng_vdwl += 0.5 * tally[0];
+      if (vflag_global)
+        for (int k = 0; k < 6; k++) virial[k] += tally[1 + k];
+    }
     double dissipated;
     if (!ev) dissipated = pair_bond_steps(visco_steps, 0, nlocal, nullptr);
     else dissipated = pair_bond_steps_tallied(visco, 0, nlocal, nullptr, nullptr);
@@ -305,6 +317,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   const double *_noalias coef = particle_coef[0];
   const double *_noalias end_coef = bond_end_coef[0];
   const int *_noalias start = pair_bonds.start.data();
+  // the end of each particle's bonds this loop takes (compute_dilatation's)
+  const int *_noalias end = pair_list_end;
   const int *_noalias partner_index = pair_bonds.partner.data();
   const BondList::Slot *_noalias slot = pair_bonds.slot.data();
   const char *ghost_partner = pair_bonds.ghost_partner.data();
@@ -379,7 +393,8 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
   }
 
   for (int i = ilo; i < ihi; i++) {
-    if (start[i] == start[i + 1]) continue;
+    const int end_i = end[i];
+    if (start[i] == end_i) continue;
     const double *ci = coef + PARTICLE_COEFFICIENTS * i;
     const double *bi = end_coef + BOND_END_COEFFICIENTS * i;
     const double pressure_i = SURFACE ? pressure[i] : 0.0;
@@ -415,7 +430,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       // of i's force in bond order, as in the loop below; the virial where it is tallied, in
       // the loop's order
       const QuietParticle particle = {i,           start[i],        history_end,
-                                      start[i + 1], VISCO == 1 && !fold, energy_back,
+                                      end_i,        VISCO == 1 && !fold, energy_back,
                                       history_i,    fold_product_i};
       double f_i[3] = {0.0, 0.0, 0.0};
       // the energy from the force states (energy_forces: no history, or the folded one)
@@ -443,7 +458,7 @@ PERI_VISCO_INLINE_BODY double PairPeriLPSVisco::compute_pair_bonds(int ilo, int 
       fp[3 * i + 2] += f_i[2];
       continue;
     }
-    for (int b = start[i]; b < start[i + 1]; b++) {
+    for (int b = start[i]; b < end_i; b++) {
       const int j = partner_index[b];
       const double *bj = end_coef + BOND_END_COEFFICIENTS * j;
       const double delx = xi - xp[3 * j];
@@ -850,4 +865,59 @@ void PairPeriLPSVisco::directed_bond_steps(bool visco, bool eflag)
   } else {
     eflag ? compute_directed_bonds<0, 1, 0>() : compute_directed_bonds<0, 0, 0>();
   }
+}
+
+/* ----------------------------------------------------------------------
+   kernel lattice: the tests of the bonds the lattice's force pass found near a threshold or
+   pressed into contact, as the pair list's loop makes them for a particle the dilatation pass
+   found so (compute_pair_bonds): the contact force of a bonded pair along the bond (its energy
+   and virial into 'tally', as LatticeBonds::forces sums them), and the failure test, which breaks the bond in the pair list, the family and the lattice. The bond's
+   own force is the lattice pass's (it acts on the step it breaks, as in the list)
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::test_lattice_flagged(double *tally)
+{
+  if (lattice_flagged.empty()) return;
+  double **x = atom->x;
+  double **f = atom->f;
+  const int *type = atom->type;
+  const double *vfrac = atom->vfrac;
+  const int nlocal = atom->nlocal;
+  const double contact_max = 1.35 * lattice_spacing;
+  for (const LatticeBonds::Flagged &flagged : lattice_flagged) {
+    const int i = lattice_bonds.atom_at(flagged.site);
+    const int j = lattice_bonds.atom_at(lattice_bonds.partner_site(flagged.site, flagged.offset));
+    const double bond0 = lattice_bonds.length0[flagged.offset];
+    const double delx = x[i][0] - x[j][0];
+    const double dely = x[i][1] - x[j][1];
+    const double delz = x[i][2] - x[j][2];
+    const double r = sqrt(delx * delx + dely * dely + delz * delz);
+    if (r < contact_max && r < 0.9 * bond0) {
+      double energy;
+      const double c = contact_coefficient(type[i], type[j], r, bond0, energy);
+      if (i < nlocal) {
+        const double c_i = c * vfrac[j];
+        f[i][0] += delx * c_i;
+        f[i][1] += dely * c_i;
+        f[i][2] += delz * c_i;
+      }
+      if (j < nlocal) {
+        const double c_j = c * vfrac[i];
+        f[j][0] -= delx * c_j;
+        f[j][1] -= dely * c_j;
+        f[j][2] -= delz * c_j;
+      }
+      // its energy and virial as the list's tallies take them (0.5 per local end; the energy
+      // in compute_pair_forces's 0.5 tally[0]: twice it here)
+      const double share = 0.5 * ((i < nlocal ? 1.0 : 0.0) + (j < nlocal ? 1.0 : 0.0));
+      tally[0] += 2.0 * share * energy * vfrac[j];
+      add_bond_virial(tally + 1, delx, dely, delz, (c * vfrac[j]) * vfrac[i] * share);
+    }
+    const int broken = failure[type[i]][type[j]].check(bond_extension(r, bond0), bond0);
+    if (!broken) continue;
+    int owner;
+    const int b = pair_bond_index(i, j, owner);
+    if (b >= 0) break_pair_bond(owner, b, broken);
+  }
+  lattice_flagged.clear();
 }

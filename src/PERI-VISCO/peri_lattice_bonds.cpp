@@ -1,0 +1,528 @@
+/* ----------------------------------------------------------------------
+   PERI-VISCO package for LAMMPS.
+
+   PeriVisco::LatticeBonds (peri_lattice_bonds.h): the sites, the bonds' bits, and the two bond
+   passes in lattice order, as AVX-512 loops where the processor has it and as the same
+   arithmetic lane by lane where it does not (the same bits: IEEE operations, no FMA, no sum
+   reordered between the two).
+------------------------------------------------------------------------- */
+
+#include "peri_lattice_bonds.h"
+
+#include "peri_lps_kernel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define PERI_LATTICE_AVX512 1
+#include <immintrin.h>
+#endif
+
+using namespace LAMMPS_NS;
+using namespace PeriVisco;
+
+static constexpr int LANES = 8;
+
+/* ---------------------------------------------------------------------- */
+
+std::string LatticeBonds::place_sites(int n, double **x0, double lc)
+{
+  nall = n;
+  atom_site.assign(n, -1);
+  site_cx.assign(n, 0);
+  site_cy.assign(n, 0);
+  site_cz.assign(n, 0);
+  if (!(lc > 0.0)) return "the lattice spacing is not known (no lattice command)";
+  double lo[3] = {0.0, 0.0, 0.0};
+  for (int d = 0; d < 3; d++) {
+    lo[d] = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < n; a++) lo[d] = std::min(lo[d], x0[a][d]);
+  }
+  std::int64_t extent[3] = {1, 1, 1};
+  std::vector<std::int64_t> *coordinate[3] = {&site_cx, &site_cy, &site_cz};
+  for (int a = 0; a < n; a++)
+    for (int d = 0; d < 3; d++) {
+      const double cells = (x0[a][d] - lo[d]) / lc;
+      const std::int64_t c = std::llround(cells);
+      // the lattice command's positions are (c + origin) lc to round-off
+      if (std::fabs(cells - (double) c) > 1.0e-6)
+        return "a particle's reference position is not a site of a simple cubic lattice of "
+               "the lattice command's spacing";
+      (*coordinate[d])[a] = c;
+      extent[d] = std::max(extent[d], c + 1);
+    }
+  const std::int64_t sites = extent[0] * extent[1] * extent[2];
+  // a box mostly empty would cost more than the bonds it holds (and a huge one memory)
+  if (sites > 16 * (std::int64_t) std::max(n, 1) + 4096 || sites > (1 << 30))
+    return "the particles fill less than 1/16 of the box of lattice sites they take";
+  box_nx = (int) extent[0];
+  box_ny = (int) extent[1];
+  box_nz = (int) extent[2];
+  nsites = (int) sites;
+  site_atom.assign(nsites, -1);
+  for (int a = 0; a < n; a++) {
+    const std::int64_t s = site_cx[a] + extent[0] * (site_cy[a] + extent[1] * site_cz[a]);
+    if (site_atom[s] >= 0) return "two particles have the same reference position";
+    site_atom[s] = a;
+    atom_site[a] = (int) s;
+  }
+  return "";
+}
+
+std::string LatticeBonds::begin_offsets(int max_offset)
+{
+  if (max_offset < 1) return "the horizon is less than one lattice spacing";
+  stencil = max_offset;
+  const int side = 2 * stencil + 1;
+  offset_index.assign((size_t) side * side * side, -1);
+  offset_site.clear();
+  offset_di.clear();
+  offset_dj.clear();
+  offset_dk.clear();
+  return "";
+}
+
+// the bond's offset from its end with the smaller site number p; -1 where it is not one of the
+// stencil's (or not yet noted)
+int LatticeBonds::vector_of(int i, int j, int &p, int &di, int &dj, int &dk) const
+{
+  const int a = atom_site[i] < atom_site[j] ? i : j, b = a == i ? j : i;
+  p = atom_site[a];
+  const std::int64_t vx = site_cx[b] - site_cx[a], vy = site_cy[b] - site_cy[a],
+                     vz = site_cz[b] - site_cz[a];
+  if (std::llabs(vx) > stencil || std::llabs(vy) > stencil || std::llabs(vz) > stencil)
+    return -2;
+  di = (int) vx;
+  dj = (int) vy;
+  dk = (int) vz;
+  const int side = 2 * stencil + 1;
+  return offset_index[((size_t) (dk + stencil) * side + (dj + stencil)) * side + (di + stencil)];
+}
+
+bool LatticeBonds::note_offset(int i, int j)
+{
+  int p, di, dj, dk;
+  const int k = vector_of(i, j, p, di, dj, dk);
+  if (k == -2) return false;
+  if (k >= 0) return true;
+  const int side = 2 * stencil + 1;
+  offset_index[((size_t) (dk + stencil) * side + (dj + stencil)) * side + (di + stencil)] =
+      (int) offset_site.size();
+  offset_site.push_back(di + box_nx * (dj + box_ny * dk));
+  offset_di.push_back(di);
+  offset_dj.push_back(dj);
+  offset_dk.push_back(dk);
+  return true;
+}
+
+void LatticeBonds::allocate_bonds()
+{
+  // the passes take the offsets in seven interleaved runs of their order in memory, so that
+  // two offsets next to each other in a row (overlapping vectors) do not follow each other:
+  // a store that a load overlaps only in part is not forwarded to it (1.1x the force pass's
+  // time in bench/lattice_order.cpp)
+  const int count = (int) offset_site.size();
+  std::vector<int> by_site(count);
+  for (int k = 0; k < count; k++) by_site[k] = k;
+  std::sort(by_site.begin(), by_site.end(),
+            [&](int a, int b) { return offset_site[a] < offset_site[b]; });
+  std::vector<int> order;
+  for (int run = 0; run < 7; run++)
+    for (int m = run; m < count; m += 7) order.push_back(by_site[m]);
+  auto permute = [&](std::vector<int> &v) {
+    std::vector<int> w(count);
+    for (int m = 0; m < count; m++) w[m] = v[order[m]];
+    v.swap(w);
+  };
+  std::vector<int> new_index(count);
+  for (int m = 0; m < count; m++) new_index[order[m]] = m;
+  for (int &k : offset_index)
+    if (k >= 0) k = new_index[k];
+  permute(offset_site);
+  permute(offset_di);
+  permute(offset_dj);
+  permute(offset_dk);
+  length0.assign(count, 0.0);
+  omega_beta.assign(count, 0.0);
+
+  blocks = (nsites + LANES - 1) / LANES;
+  intact.assign((size_t) blocks * count, 0);
+  int reach = 0;
+  for (int s : offset_site) reach = std::max(reach, s);
+  // a block's partners at the farthest offset, eight sites on
+  site_pad = blocks * LANES + reach + LANES;
+  for (auto *v : {&xs, &ys, &zs, &sum_term, &shear_term, &volume, &screen_t, &screen_c, &local,
+                  &theta_site, &fx, &fy, &fz})
+    v->assign(site_pad, 0.0);
+}
+
+void LatticeBonds::set_bond(int i, int j, bool bonded)
+{
+  if (intact.empty()) return;
+  int p, di, dj, dk;
+  const int k = vector_of(i, j, p, di, dj, dk);
+  if (k < 0) return;
+  unsigned char &lanes = intact[(size_t) (p / LANES) * offset_site.size() + k];
+  const unsigned char bit = (unsigned char) (1u << (p % LANES));
+  lanes = bonded ? (unsigned char) (lanes | bit) : (unsigned char) (lanes & ~bit);
+}
+
+void LatticeBonds::set_site_values(int nlocal, const double *v, const double *st,
+                                   const double *sc)
+{
+  for (int a = 0; a < nall; a++) {
+    const int s = atom_site[a];
+    local[s] = a < nlocal ? 1.0 : 0.0;
+    volume[s] = v[a];
+    screen_t[s] = st[a];
+    screen_c[s] = sc[a];
+  }
+  const size_t count = offset_site.size();
+  block_bonded.assign(blocks, 0);
+  for (int b = 0; b < blocks; b++)
+    for (size_t k = 0; k < count && !block_bonded[b]; k++)
+      block_bonded[b] = intact[b * count + k] != 0;
+}
+
+void LatticeBonds::gather_positions(double **x)
+{
+  for (int a = 0; a < nall; a++) {
+    const int s = atom_site[a];
+    xs[s] = x[a][0];
+    ys[s] = x[a][1];
+    zs[s] = x[a][2];
+  }
+}
+
+/* ----------------------------------------------------------------------
+   the passes' loops. A lane is site p + l of block p and its partner q + l, q = p + offset;
+   the arithmetic is the pair list's (lengths_and_terms, quiet_pair_forces), lane by lane:
+     r = |x_p - x_q|, e = PeriVisco::bond_extension(r, r0), theta: w r0 e to both ends,
+     t = r0 (A_p + A_q) + (b_p + b_q) e, s = -t / r (inverse_or_zero), f_p += s w_p (x_p - x_q),
+     f_q -= s w_q (x_p - x_q), w_p = omega beta V_q, w_q = omega beta V_p.
+   The screen is the dilatation pass's: e beyond the ends' smaller thresholds, or r < contact_max
+   and r < 0.9 r0
+------------------------------------------------------------------------- */
+
+namespace {
+struct Arrays {
+  const double *xs, *ys, *zs, *volume, *sum_term, *shear_term, *screen_t, *screen_c, *local;
+  double *theta, *fx, *fy, *fz;
+  const unsigned char *intact, *block_bonded;
+  const int *offset_site;
+  const double *length0, *omega_beta;
+  int blocks, offsets;
+};
+}    // namespace
+
+static void dilatation_lanes(const Arrays &a)
+{
+  for (int block = 0; block < a.blocks; block++) {
+    if (!a.block_bonded[block]) continue;
+    const int p = LANES * block;
+    double own[LANES] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    const unsigned char *lanes = a.intact + (size_t) block * a.offsets;
+    for (int k = 0; k < a.offsets; k++) {
+      if (!lanes[k]) continue;
+      const int q = p + a.offset_site[k];
+      const double r0 = a.length0[k], omega_beta = a.omega_beta[k];
+      for (int l = 0; l < LANES; l++) {
+        if (!(lanes[k] >> l & 1)) continue;
+        const double dx = a.xs[p + l] - a.xs[q + l], dy = a.ys[p + l] - a.ys[q + l],
+                     dz = a.zs[p + l] - a.zs[q + l];
+        const double r = sqrt(dx * dx + dy * dy + dz * dz);
+        const double term = r0 * bond_extension(r, r0);
+        own[l] += (omega_beta * a.volume[q + l]) * term;
+        a.theta[q + l] += (omega_beta * a.volume[p + l]) * term;
+      }
+    }
+    for (int l = 0; l < LANES; l++) a.theta[p + l] += own[l];
+  }
+}
+
+template <bool TALLY>
+static void force_lanes(const Arrays &a, double contact_max,
+                        std::vector<LatticeBonds::Flagged> &flagged, double *tally)
+{
+  double energy[LANES] = {}, virial[6][LANES] = {};
+  for (int block = 0; block < a.blocks; block++) {
+    if (!a.block_bonded[block]) continue;
+    const int p = LANES * block;
+    double own[3][LANES] = {};
+    const unsigned char *lanes = a.intact + (size_t) block * a.offsets;
+    for (int k = 0; k < a.offsets; k++) {
+      if (!lanes[k]) continue;
+      const int q = p + a.offset_site[k];
+      const double r0 = a.length0[k], omega_beta = a.omega_beta[k];
+      for (int l = 0; l < LANES; l++) {
+        if (!(lanes[k] >> l & 1)) continue;
+        const int i = p + l, j = q + l;
+        const double dx = a.xs[i] - a.xs[j], dy = a.ys[i] - a.ys[j], dz = a.zs[i] - a.zs[j];
+        const double r = sqrt(dx * dx + dy * dy + dz * dz);
+        const double e = bond_extension(r, r0);
+        const double t = r0 * (a.sum_term[i] + a.sum_term[j]) +
+            (a.shear_term[i] + a.shear_term[j]) * e;
+        const double s = -t * inverse_or_zero(r);
+        const double weight_i = omega_beta * a.volume[j], weight_j = omega_beta * a.volume[i];
+        const double force_i = s * weight_i;
+        const double force_j = s * weight_j;
+        if (TALLY) {
+          // each local end's half of w e t (PeriVisco::bond_energy_from_force), and the bond's
+          // virial, half of it where one end is a ghost (ev_tally's share)
+          const double t_i = r0 * a.sum_term[i] + a.shear_term[i] * e;
+          energy[l] += e * ((a.local[i] * weight_i) * t_i + (a.local[j] * weight_j) * (t - t_i));
+          const double fpair = (force_i * a.volume[i]) * (0.5 * (a.local[i] + a.local[j]));
+          virial[0][l] += dx * dx * fpair;
+          virial[1][l] += dy * dy * fpair;
+          virial[2][l] += dz * dz * fpair;
+          virial[3][l] += dx * dy * fpair;
+          virial[4][l] += dx * dz * fpair;
+          virial[5][l] += dy * dz * fpair;
+        }
+        own[0][l] += dx * force_i;
+        own[1][l] += dy * force_i;
+        own[2][l] += dz * force_i;
+        a.fx[j] -= dx * force_j;
+        a.fy[j] -= dy * force_j;
+        a.fz[j] -= dz * force_j;
+        const double st = std::min(a.screen_t[i], a.screen_t[j]);
+        const double sc = std::min(a.screen_c[i], a.screen_c[j]);
+        if ((e > st * r0) | (e < -(sc * r0)) | ((r < contact_max) & (r < 0.9 * r0)))
+          flagged.push_back({i, k});
+      }
+    }
+    for (int l = 0; l < LANES; l++) {
+      a.fx[p + l] += own[0][l];
+      a.fy[p + l] += own[1][l];
+      a.fz[p + l] += own[2][l];
+    }
+  }
+  if (TALLY)
+    for (int l = 0; l < LANES; l++) {
+      tally[0] += energy[l];
+      for (int c = 0; c < 6; c++) tally[1 + c] += virial[c][l];
+    }
+}
+
+#if defined(PERI_LATTICE_AVX512)
+
+#define AVX512 __attribute__((target("avx512f")))
+
+AVX512 static inline __m512d negate(__m512d v)
+{
+  return _mm512_castsi512_pd(
+      _mm512_xor_si512(_mm512_castpd_si512(v), _mm512_set1_epi64((long long) 1 << 63)));
+}
+
+// r and e = bond_extension(r, r0) of the eight lanes
+AVX512 static inline void lengths(const Arrays &a, int p, int q, __m512d r0, __m512d &dx,
+                                  __m512d &dy, __m512d &dz, __m512d &r, __m512d &e)
+{
+  dx = _mm512_sub_pd(_mm512_loadu_pd(a.xs + p), _mm512_loadu_pd(a.xs + q));
+  dy = _mm512_sub_pd(_mm512_loadu_pd(a.ys + p), _mm512_loadu_pd(a.ys + q));
+  dz = _mm512_sub_pd(_mm512_loadu_pd(a.zs + p), _mm512_loadu_pd(a.zs + q));
+  r = _mm512_sqrt_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                   _mm512_mul_pd(dz, dz)));
+  const __m512d extension = _mm512_sub_pd(r, r0);
+  const __mmask8 tiny =
+      _mm512_cmp_pd_mask(_mm512_abs_pd(extension), _mm512_set1_pd(2.2204e-16), _CMP_LT_OQ);
+  e = _mm512_mask_mov_pd(extension, tiny, _mm512_setzero_pd());
+}
+
+AVX512 static void dilatation_avx512(const Arrays &a)
+{
+  for (int block = 0; block < a.blocks; block++) {
+    if (!a.block_bonded[block]) continue;
+    const int p = LANES * block;
+    const __m512d volume_p = _mm512_loadu_pd(a.volume + p);
+    __m512d own = _mm512_setzero_pd();
+    const unsigned char *lanes = a.intact + (size_t) block * a.offsets;
+    for (int k = 0; k < a.offsets; k++) {
+      const __mmask8 m = lanes[k];
+      if (!m) continue;
+      const int q = p + a.offset_site[k];
+      const __m512d r0 = _mm512_set1_pd(a.length0[k]), omega_beta = _mm512_set1_pd(a.omega_beta[k]);
+      __m512d dx, dy, dz, r, e;
+      lengths(a, p, q, r0, dx, dy, dz, r, e);
+      const __m512d term = _mm512_mul_pd(r0, e);
+      const __m512d w_p = _mm512_mul_pd(omega_beta, _mm512_loadu_pd(a.volume + q));
+      const __m512d w_q = _mm512_mul_pd(omega_beta, volume_p);
+      own = _mm512_mask_add_pd(own, m, own, _mm512_mul_pd(w_p, term));
+      const __m512d theta_q = _mm512_loadu_pd(a.theta + q);
+      _mm512_storeu_pd(a.theta + q, _mm512_mask_add_pd(theta_q, m, theta_q, _mm512_mul_pd(w_q, term)));
+    }
+    _mm512_storeu_pd(a.theta + p, _mm512_add_pd(_mm512_loadu_pd(a.theta + p), own));
+  }
+}
+
+template <bool TALLY>
+AVX512 static void forces_avx512(const Arrays &a, double contact_max,
+                                 std::vector<LatticeBonds::Flagged> &flagged, double *tally)
+{
+  const __m512d one = _mm512_set1_pd(1.0), zero = _mm512_setzero_pd();
+  const __m512d contact = _mm512_set1_pd(contact_max), pressed = _mm512_set1_pd(0.9);
+  const __m512d half = _mm512_set1_pd(0.5);
+  __m512d energy = zero, v0 = zero, v1 = zero, v2 = zero, v3 = zero, v4 = zero, v5 = zero;
+  for (int block = 0; block < a.blocks; block++) {
+    if (!a.block_bonded[block]) continue;
+    const int p = LANES * block;
+    const __m512d a_p = _mm512_loadu_pd(a.sum_term + p), b_p = _mm512_loadu_pd(a.shear_term + p);
+    const __m512d volume_p = _mm512_loadu_pd(a.volume + p);
+    const __m512d screen_t_p = _mm512_loadu_pd(a.screen_t + p);
+    const __m512d screen_c_p = _mm512_loadu_pd(a.screen_c + p);
+    const __m512d local_p = TALLY ? _mm512_loadu_pd(a.local + p) : zero;
+    __m512d own_x = zero, own_y = zero, own_z = zero;
+    const unsigned char *lanes = a.intact + (size_t) block * a.offsets;
+    for (int k = 0; k < a.offsets; k++) {
+      const __mmask8 m = lanes[k];
+      if (!m) continue;
+      const int q = p + a.offset_site[k];
+      const __m512d r0 = _mm512_set1_pd(a.length0[k]), omega_beta = _mm512_set1_pd(a.omega_beta[k]);
+      __m512d dx, dy, dz, r, e;
+      lengths(a, p, q, r0, dx, dy, dz, r, e);
+      const __m512d t = _mm512_add_pd(
+          _mm512_mul_pd(r0, _mm512_add_pd(a_p, _mm512_loadu_pd(a.sum_term + q))),
+          _mm512_mul_pd(_mm512_add_pd(b_p, _mm512_loadu_pd(a.shear_term + q)), e));
+      const __mmask8 positive = _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
+      const __m512d inverse = _mm512_maskz_div_pd(positive, one, r);
+      const __m512d s = _mm512_mul_pd(negate(t), inverse);
+      const __m512d weight_p = _mm512_mul_pd(omega_beta, _mm512_loadu_pd(a.volume + q));
+      const __m512d weight_q = _mm512_mul_pd(omega_beta, volume_p);
+      const __m512d force_p = _mm512_mul_pd(s, weight_p);
+      const __m512d force_q = _mm512_mul_pd(s, weight_q);
+      if (TALLY) {
+        const __m512d local_q = _mm512_loadu_pd(a.local + q);
+        const __m512d t_p = _mm512_add_pd(_mm512_mul_pd(r0, a_p), _mm512_mul_pd(b_p, e));
+        const __m512d w_e_t = _mm512_mul_pd(
+            e, _mm512_add_pd(_mm512_mul_pd(_mm512_mul_pd(local_p, weight_p), t_p),
+                             _mm512_mul_pd(_mm512_mul_pd(local_q, weight_q),
+                                           _mm512_sub_pd(t, t_p))));
+        energy = _mm512_mask_add_pd(energy, m, energy, w_e_t);
+        const __m512d fpair = _mm512_mul_pd(_mm512_mul_pd(force_p, volume_p),
+                                            _mm512_mul_pd(half, _mm512_add_pd(local_p, local_q)));
+        v0 = _mm512_mask_add_pd(v0, m, v0, _mm512_mul_pd(_mm512_mul_pd(dx, dx), fpair));
+        v1 = _mm512_mask_add_pd(v1, m, v1, _mm512_mul_pd(_mm512_mul_pd(dy, dy), fpair));
+        v2 = _mm512_mask_add_pd(v2, m, v2, _mm512_mul_pd(_mm512_mul_pd(dz, dz), fpair));
+        v3 = _mm512_mask_add_pd(v3, m, v3, _mm512_mul_pd(_mm512_mul_pd(dx, dy), fpair));
+        v4 = _mm512_mask_add_pd(v4, m, v4, _mm512_mul_pd(_mm512_mul_pd(dx, dz), fpair));
+        v5 = _mm512_mask_add_pd(v5, m, v5, _mm512_mul_pd(_mm512_mul_pd(dy, dz), fpair));
+      }
+      own_x = _mm512_mask_add_pd(own_x, m, own_x, _mm512_mul_pd(dx, force_p));
+      own_y = _mm512_mask_add_pd(own_y, m, own_y, _mm512_mul_pd(dy, force_p));
+      own_z = _mm512_mask_add_pd(own_z, m, own_z, _mm512_mul_pd(dz, force_p));
+      const __m512d fx_q = _mm512_loadu_pd(a.fx + q), fy_q = _mm512_loadu_pd(a.fy + q),
+                    fz_q = _mm512_loadu_pd(a.fz + q);
+      _mm512_storeu_pd(a.fx + q, _mm512_mask_sub_pd(fx_q, m, fx_q, _mm512_mul_pd(dx, force_q)));
+      _mm512_storeu_pd(a.fy + q, _mm512_mask_sub_pd(fy_q, m, fy_q, _mm512_mul_pd(dy, force_q)));
+      _mm512_storeu_pd(a.fz + q, _mm512_mask_sub_pd(fz_q, m, fz_q, _mm512_mul_pd(dz, force_q)));
+      // the screen (rare: the tests after the pass)
+      const __m512d st = _mm512_min_pd(screen_t_p, _mm512_loadu_pd(a.screen_t + q));
+      const __m512d sc = _mm512_min_pd(screen_c_p, _mm512_loadu_pd(a.screen_c + q));
+      const __mmask8 near =
+          _mm512_cmp_pd_mask(e, _mm512_mul_pd(st, r0), _CMP_GT_OQ) |
+          _mm512_cmp_pd_mask(e, negate(_mm512_mul_pd(sc, r0)), _CMP_LT_OQ) |
+          (_mm512_cmp_pd_mask(r, contact, _CMP_LT_OQ) &
+           _mm512_cmp_pd_mask(r, _mm512_mul_pd(pressed, r0), _CMP_LT_OQ));
+      const unsigned flag = (unsigned) (near & m);
+      if (flag)
+        for (int l = 0; l < LANES; l++)
+          if (flag >> l & 1) flagged.push_back({p + l, k});
+    }
+    _mm512_storeu_pd(a.fx + p, _mm512_add_pd(_mm512_loadu_pd(a.fx + p), own_x));
+    _mm512_storeu_pd(a.fy + p, _mm512_add_pd(_mm512_loadu_pd(a.fy + p), own_y));
+    _mm512_storeu_pd(a.fz + p, _mm512_add_pd(_mm512_loadu_pd(a.fz + p), own_z));
+  }
+  if (TALLY) {
+    // the lanes in order, as force_lanes sums them
+    alignas(64) double lanes[7][LANES];
+    const __m512d sums[7] = {energy, v0, v1, v2, v3, v4, v5};
+    for (int c = 0; c < 7; c++) {
+      _mm512_store_pd(lanes[c], sums[c]);
+      for (int l = 0; l < LANES; l++) tally[c] += lanes[c][l];
+    }
+  }
+}
+#endif
+
+bool LatticeBonds::lanes_only = false;
+
+bool LatticeBonds::vector_kernels() const
+{
+#if defined(PERI_LATTICE_AVX512)
+  return !lanes_only && __builtin_cpu_supports("avx512f");
+#else
+  return false;
+#endif
+}
+
+/* ---------------------------------------------------------------------- */
+
+void LatticeBonds::dilatation(int nlocal, double **x, double *theta)
+{
+  gather_positions(x);
+  std::fill(theta_site.begin(), theta_site.end(), 0.0);
+  const Arrays a = {xs.data(),         ys.data(),         zs.data(),
+                    volume.data(),     sum_term.data(),   shear_term.data(),
+                    screen_t.data(),   screen_c.data(),   local.data(),      theta_site.data(),
+                    fx.data(),         fy.data(),         fz.data(),
+                    intact.data(),     block_bonded.data(), offset_site.data(),
+                    length0.data(),    omega_beta.data(), blocks,
+                    (int) offset_site.size()};
+#if defined(PERI_LATTICE_AVX512)
+  if (vector_kernels()) dilatation_avx512(a);
+  else dilatation_lanes(a);
+#else
+  dilatation_lanes(a);
+#endif
+  for (int i = 0; i < nlocal; i++) theta[i] += theta_site[atom_site[i]];
+}
+
+void LatticeBonds::forces(int nlocal, double **x, const double *end_coef, int stride, int sum,
+                          int shear, double contact_max, double **f,
+                          std::vector<Flagged> &flagged, double *tally)
+{
+  (void) x;    // the positions the dilatation pass gathered (the same step)
+  for (int i = 0; i < nall; i++) {
+    const int s = atom_site[i];
+    sum_term[s] = end_coef[(size_t) stride * i + sum];
+    shear_term[s] = end_coef[(size_t) stride * i + shear];
+  }
+  std::fill(fx.begin(), fx.end(), 0.0);
+  std::fill(fy.begin(), fy.end(), 0.0);
+  std::fill(fz.begin(), fz.end(), 0.0);
+  const Arrays a = {xs.data(),         ys.data(),         zs.data(),
+                    volume.data(),     sum_term.data(),   shear_term.data(),
+                    screen_t.data(),   screen_c.data(),   local.data(),      theta_site.data(),
+                    fx.data(),         fy.data(),         fz.data(),
+                    intact.data(),     block_bonded.data(), offset_site.data(),
+                    length0.data(),    omega_beta.data(), blocks,
+                    (int) offset_site.size()};
+  bool done = false;
+#if defined(PERI_LATTICE_AVX512)
+  if (vector_kernels()) {
+    if (tally) forces_avx512<true>(a, contact_max, flagged, tally);
+    else forces_avx512<false>(a, contact_max, flagged, nullptr);
+    done = true;
+  }
+#endif
+  if (!done && tally) force_lanes<true>(a, contact_max, flagged, tally);
+  else if (!done) force_lanes<false>(a, contact_max, flagged, nullptr);
+  for (int i = 0; i < nlocal; i++) {
+    const int s = atom_site[i];
+    f[i][0] += fx[s];
+    f[i][1] += fy[s];
+    f[i][2] += fz[s];
+  }
+}
+
+double LatticeBonds::memory_usage() const
+{
+  double bytes = (double) (atom_site.capacity() + site_atom.capacity()) * sizeof(int);
+  bytes += (double) (site_cx.capacity() + site_cy.capacity() + site_cz.capacity()) *
+      sizeof(std::int64_t);
+  bytes += (double) intact.capacity() + block_bonded.capacity();
+  bytes += 13.0 * xs.capacity() * sizeof(double);
+  return bytes;
+}

@@ -1,0 +1,140 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   PERI-VISCO package for LAMMPS.
+
+   The elastic bonds of the pair list in lattice order (pair_style ... kernel lattice): the
+   particles of one process, local and ghost, as the sites of one simple cubic lattice (their
+   reference positions), numbered lexicographically (x fastest) in the box of sites they take;
+   each bond as one bit, at the site with the smaller number and the stencil offset to the other
+   end. The dilatation and force passes take eight consecutive sites at a time and one offset
+   after another: the eight partners are eight consecutive sites, read and written with plain
+   vector loads and stores, where the pair list gathers each partner by its index.
+
+   Why: the pair list's passes are bound by the instructions of those gathers and scatters (a
+   dozen cycles per bond and pass on this project's machine; doc/performance-experiments.md),
+   and the processors' own gather and scatter instructions are slower still.
+   bench/lattice_order.cpp measures the two layouts side by side.
+
+   What it keeps: per site its particle's position, the force-state coefficients A and b of
+   PeriVisco::bond_force_state, its volume and failure screen, and the sums it forms (theta's,
+   the forces); per bond nothing but the bit. r, e and 1 / r are formed again in the force pass,
+   and a bond's reference length and influence are its offset's (the lattice's r0 differs from
+   the family's, which the reference positions' round-off made, by about 1e-16 of r0). The sums
+   are taken in lattice order: not the pair list's bits (the tests compare the two to round-off).
+------------------------------------------------------------------------- */
+
+#ifndef LMP_PERI_LATTICE_BONDS_H
+#define LMP_PERI_LATTICE_BONDS_H
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace LAMMPS_NS {
+namespace PeriVisco {
+
+  class LatticeBonds {
+   public:
+    // a bond whose failure or contact test is due this step (the force pass's screen)
+    struct Flagged {
+      int site, offset;
+    };
+
+    // the sites of particles 0 .. nall - 1 from their reference positions x0 on the lattice of
+    // spacing lc; an empty string, or why they are not the sites of one lattice
+    std::string place_sites(int nall, double **x0, double lc);
+    // the bonds (i, j), given once each by each(add) calling add(i, j); an empty string, or
+    // why one is not a stencil offset of the lattice (more than 'max_offset' sites away in a
+    // direction). Per site: volume, and the smallest failure thresholds of its type (the
+    // screen of PeriVisco::TensionCompressionFailure, e > s_t r0 or e < -s_c r0)
+    template <class EachBond>
+    std::string add_bonds(EachBond each, int nlocal, const double *volume,
+                          const double *screen_tension, const double *screen_compression,
+                          int max_offset)
+    {
+      std::string why = begin_offsets(max_offset);
+      if (!why.empty()) return why;
+      bool off_stencil = false;
+      each([&](int i, int j) { off_stencil |= !note_offset(i, j); });
+      if (off_stencil) return "a bond joins particles that are not within the stencil";
+      allocate_bonds();
+      each([&](int i, int j) { set_bond(i, j, true); });
+      set_site_values(nlocal, volume, screen_tension, screen_compression);
+      return "";
+    }
+
+    int offsets() const { return (int) offset_site.size(); }
+    // the offset's lattice vector (in spacings)
+    void offset_vector(int k, int &di, int &dj, int &dk) const
+    {
+      di = offset_di[k];
+      dj = offset_dj[k];
+      dk = offset_dk[k];
+    }
+    // the offsets' reference lengths and influence times partial-volume factor (omega beta), set
+    // by the pair style after add_bonds
+    std::vector<double> length0, omega_beta;
+
+    // a bond of the pair list that breaks leaves the lattice's bonds (nothing if it is not one)
+    void clear_bond(int i, int j) { set_bond(i, j, false); }
+    int site_of(int atom) const { return atom_site[atom]; }
+    // the particles (local and ghost) the sites were placed for
+    int atoms() const { return nall; }
+    // the offset of the bond (i, j) (atoms), -1 for none
+    int offset_of(int i, int j) const
+    {
+      int p, di, dj, dk;
+      const int k = vector_of(i, j, p, di, dj, dk);
+      return k < 0 ? -1 : k;
+    }
+    int atom_at(int site) const { return site_atom[site]; }
+    // the offset's other end of a site
+    int partner_site(int site, int k) const { return site + offset_site[k]; }
+
+    // the dilatation pass: theta_i += sum w r0 e over the lattice's bonds of the local
+    // particles 0 .. nlocal - 1 (both ends' terms), positions x of all
+    void dilatation(int nlocal, double **x, double *theta);
+    // the force pass with the coefficients of PeriVisco::bond_force_state (end_coef: stride
+    // 'stride', SUM_TERM and SHEAR_TERM at 'sum' and 'shear', local and ghost particles) added
+    // to f of the local particles; the bonds near a threshold or in contact (r < contact_max
+    // and r < 0.9 r0) are appended to 'flagged' for their tests. With 'tally' (7 values): the
+    // sum of w e t over the local ends' halves (PeriVisco::bond_energy_from_force) added to
+    // tally[0], the bonds' virial (half of a bond with a ghost end) to tally[1 .. 6]
+    void forces(int nlocal, double **x, const double *end_coef, int stride, int sum, int shear,
+                double contact_max, double **f, std::vector<Flagged> &flagged,
+                double *tally = nullptr);
+
+    // the AVX-512 loops where the processor has them (and lanes_only is false)
+    bool vector_kernels() const;
+    // the tests' switch to the lane-by-lane loops (which give the same bits) on any processor
+    static bool lanes_only;
+    double memory_usage() const;
+
+   private:
+    int nall = 0, nsites = 0, blocks = 0, site_pad = 0;
+    int box_nx = 0, box_ny = 0, box_nz = 0;
+    int stencil = 0;    // offsets within +-stencil sites in each direction
+    std::vector<int> atom_site, site_atom;
+    std::vector<int> offset_site, offset_di, offset_dj, offset_dk;
+    std::vector<int> offset_index;    // by lattice vector, -1 for none
+    std::vector<std::int64_t> site_cx, site_cy, site_cz;    // the atoms' lattice coordinates
+    // per block of eight sites and offset: the lanes with a bond
+    std::vector<unsigned char> intact;
+    std::vector<unsigned char> block_bonded;
+    // per site
+    std::vector<double> xs, ys, zs, sum_term, shear_term, volume, screen_t, screen_c;
+    std::vector<double> local;    // 1 for a local particle's site, 0 for a ghost's or none
+    std::vector<double> theta_site, fx, fy, fz;
+
+    std::string begin_offsets(int max_offset);
+    bool note_offset(int i, int j);
+    void allocate_bonds();
+    void set_bond(int i, int j, bool bonded);
+    void set_site_values(int nlocal, const double *v, const double *st, const double *sc);
+    int vector_of(int i, int j, int &p, int &di, int &dj, int &dk) const;
+    void gather_positions(double **x);
+  };
+
+}    // namespace PeriVisco
+}    // namespace LAMMPS_NS
+
+#endif
