@@ -153,6 +153,9 @@ cyl_cases = [
     ("peri/lps", f"{K} {G} {DELTA} {S0} 0.0", None),
     ("peri/lps/omp", f"{K} {G} {DELTA} {S0} 0.0", None),
     ("peri/lps-tc", f"bulk {K} shear {G} horizon {DELTA} s0t {S0}", "peri/lps"),
+    # the elastic bonds in lattice order (pair_style ... kernel lattice; the cylinder's particles
+    # are sites of one lattice); the same dynamics to round-off
+    ("peri/lps-tc kernel lattice", f"bulk {K} shear {G} horizon {DELTA} s0t {S0}", "peri/lps"),
     ("peri/ves", f"{K} {G} {DELTA} {S0} 0.0 0.5 0.001", None),
     ("peri/lps-visco", f"bulk {K} shear {G} horizon {DELTA} s0t {S0} lambda 0.5 tau 0.001",
      "peri/ves"),
@@ -295,6 +298,15 @@ block_styles = [
      dict(glass=f"bulk {KG} shear {GG} horizon {D} s0t 1e-4 density 2500",
           pvb=f"bulk {KP} shear {GP} horizon {D} lambda 0.5 tau 2e-4 density 1000",
           interface="bonded"), "peri/ves"),
+    # the elastic bonds in lattice order (pair_style ... kernel lattice): all of peri/lps-tc's,
+    # the glass's of peri/lps-visco (the PVB's and the glass/PVB bonds stay in the pair list)
+    ("peri/lps-tc kernel lattice",
+     dict(glass=f"bulk {KG} shear {GG} horizon {D} s0t 1e-4 density 2500",
+          pvb=f"bulk {KP} shear {GP} horizon {D} density 1000", interface="bonded"), "peri/lps"),
+    ("peri/lps-visco kernel lattice",
+     dict(glass=f"bulk {KG} shear {GG} horizon {D} s0t 1e-4 density 2500",
+          pvb=f"bulk {KP} shear {GP} horizon {D} lambda 0.5 tau 2e-4 density 1000",
+          interface="bonded"), "peri/ves"),
 ]
 sizes = [("small", dict(nx=50, ny=25, nz=20, steps=200)),
          ("large", dict(nx=100, ny=50, nz=40, steps=50))]
@@ -431,9 +443,11 @@ print(beam_text)
 
 def full_plate_section():
     """The paper's plate at full resolution (examples/lg-plate/measure_full.py), if measured:
-    on 2 ranks (full-resolution.json) and on 1 rank x 2 threads (full-resolution-threads.json)"""
+    on 2 ranks (full-resolution.json), on 1 rank x 2 threads (full-resolution-threads.json) and on
+    2 ranks with kernel lattice (full-resolution-lattice.json)"""
     rows = []
-    for name in ("full-resolution.json", "full-resolution-threads.json"):
+    for name in ("full-resolution.json", "full-resolution-threads.json",
+                 "full-resolution-lattice.json"):
         path = os.path.join(top, "doc", "results", "lg-plate", name)
         if os.path.exists(path):
             rows.append(json.load(open(path)))
@@ -453,6 +467,8 @@ def full_plate_section():
         threads = f.get("threads", 1)
         ns = f["seconds_per_step"] / f["bonds"] * 1e9 * f["np"] * threads
         how = f"{f['np']} rank(s) x {threads} thread(s)"
+        if f.get("kernel", "fast") != "fast":
+            how += f", kernel {f['kernel']}"
         # the release from the run's provenance (scripts/results.py); the measurements stored
         # before it was recorded were all made with 2021
         release = f.get("lammps") or f.get("provenance", {}).get("lammps", "29 Sep 2021")

@@ -7,7 +7,7 @@ full-resolution.json (default: into the run folder; scripts/results.py --run giv
 doc/results/lg-plate/ for doc/results.md and doc/performance.md).
 
     /usr/bin/python3 measure_full.py [--np 2] [--threads 1] [--steps 250] [--surface none]
-                                     [--out FILE]
+                                     [--kernel fast] [--out FILE]
 
 The default 250 steps hold what every step of the run pays for at its rate: ten damage
 measurements (every 25 steps) and a thermo output (every 250); 20 steps, the default before,
@@ -15,7 +15,8 @@ held none and gave 0.21 s per step where the whole run averaged 0.34 (its later 
 carry the cracks and their contact, and the machine's speed drifts). --threads N runs the /omp
 styles on N OpenMP threads per rank (-sf omp -pk omp N). The outputs (pictures and dumps at
 the paper's times, history.dat) go to runs/full-dx<dx>mm, for plot.py. --surface pals-theta
-runs it with the pair style's surface correction (runs/full-dx<dx>mm-pals-theta).
+runs it with the pair style's surface correction (runs/full-dx<dx>mm-pals-theta), --kernel
+lattice with the glass's bonds in lattice order (runs/full-dx<dx>mm-lattice).
 """
 import argparse
 import os
@@ -41,6 +42,8 @@ def add_run_arguments(parser, ranks):
     parser.add_argument("--dx", type=float, default=0.3e-3)
     parser.add_argument("--surface", choices=("none", "pals-theta"), default="none",
                         help="the pair style's surface correction (in.lg-plate's surface)")
+    parser.add_argument("--kernel", choices=("fast", "lattice"), default="fast",
+                        help="the pair style's kernel (in.lg-plate's kernel)")
     parser.add_argument("--runs", default=os.path.join(HERE, "runs"), help="folder of the runs")
 
 
@@ -52,6 +55,8 @@ def plate_command(args, out):
             str(args.steps * DT)])
     if args.surface != "none":
         cmd += ["-var", "surface", args.surface]
+    if args.kernel != "fast":
+        cmd += ["-var", "kernel", args.kernel]
     if args.threads > 1:
         cmd += ["-sf", "omp", "-pk", "omp", str(args.threads)]
     return cmd
@@ -77,7 +82,8 @@ def main():
     args = parser.parse_args()
     out = os.path.join(args.runs, f"full-dx{args.dx * 1e3:g}mm" +
                        ("" if args.threads == 1 else f"-threads{args.threads}") +
-                       ("" if args.surface == "none" else f"-{args.surface}"))
+                       ("" if args.surface == "none" else f"-{args.surface}") +
+                       ("" if args.kernel == "fast" else f"-{args.kernel}"))
     if args.out is None:
         args.out = os.path.join(out, "full-resolution.json")
     os.makedirs(out, exist_ok=True)
@@ -87,7 +93,7 @@ def main():
     rss = re.search(r"Maximum resident set size \(kbytes\): (\d+)", result.stderr)
     facts.update({
         "np": args.np, "threads": args.threads, "dx": args.dx, "steps_run": args.steps,
-        "surface": args.surface,
+        "surface": args.surface, "kernel": args.kernel,
         "wall_s": wall, "date": time.strftime("%Y-%m-%d"),
         "setup_s": wall - facts["loop_s"],
         "seconds_per_step": facts["loop_s"] / args.steps,
@@ -98,6 +104,8 @@ def main():
     variables = {"dx": args.dx, "dt": DT, "tend": args.steps * DT}
     if args.surface != "none":
         variables["surface"] = args.surface
+    if args.kernel != "fast":
+        variables["kernel"] = args.kernel
     log = os.path.join(out, "log.lammps")
     pdcases.save_run(out, HERE, "in.lg-plate", variables, args.np, cmd, log)
     facts["provenance"] = pdcases.provenance([out], "examples/lg-plate/measure_full.py " +

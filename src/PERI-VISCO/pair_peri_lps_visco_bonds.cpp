@@ -273,21 +273,9 @@ void PairPeriLPSVisco::build_lattice_bonds()
         fail(fmt::format("its elastic bonds have more than one horizon ({} and {})", horizon, h));
     }
   std::string why = lattice_bonds.place_sites(nall, atom->x0, lc);
+  if (why.empty()) why = lattice_bonds.begin_bonds(horizon / lc);
   if (!why.empty()) fail(why);
-  std::vector<double> screen_tension(nall), screen_compression(nall);
-  for (int a = 0; a < nall; a++) {
-    screen_tension[a] = failure_screen_tension[type[a]];
-    screen_compression[a] = failure_screen_compression[type[a]];
-  }
-  auto each_bond = [&](auto add) {
-    for (int i = 0; i < nlocal; i++)
-      for (int b = pair_elastic_first[i]; b < l.start[i + 1]; b++)
-        if (l.weight[b] > 0.0) add(i, l.partner[b]);
-  };
-  const int reach = (int) std::floor(horizon / lc + 1.0e-9);
-  why = lattice_bonds.add_bonds(each_bond, nlocal, vfrac, screen_tension.data(),
-                                screen_compression.data(), std::max(reach, 1));
-  if (!why.empty()) fail(why);
+  // the offsets' r0 and omega beta, then each bond with the check of its weights
   const double half_lc = lattice_half_spacing();
   for (int k = 0; k < lattice_bonds.offsets(); k++) {
     int di, dj, dk;
@@ -300,7 +288,10 @@ void PairPeriLPSVisco::build_lattice_bonds()
   for (int i = 0; i < nlocal; i++)
     for (int b = pair_elastic_first[i]; b < l.start[i + 1]; b++) {
       if (!(l.weight[b] > 0.0)) continue;
-      const int j = l.partner[b], k = lattice_bonds.offset_of(i, j);
+      const int j = l.partner[b], k = lattice_bonds.add_bond(i, j);
+      if (k < 0)
+        fail(fmt::format("the bond of particles {} and {} is not a stencil offset of the "
+                         "lattice", atom->tag[i], atom->tag[j]));
       const double omega_beta = lattice_bonds.omega_beta[k];
       if (std::fabs(l.length0[b] - lattice_bonds.length0[k]) > 1.0e-12 * l.length0[b] ||
           std::fabs(omega_beta * vfrac[j] - l.weight[b]) > 1.0e-12 * l.weight[b] ||
@@ -308,6 +299,12 @@ void PairPeriLPSVisco::build_lattice_bonds()
         fail(fmt::format("the bond of particles {} and {} has a reference length or weight other "
                          "than its lattice offset's", atom->tag[i], atom->tag[j]));
     }
+  std::vector<double> screen_tension(nall), screen_compression(nall);
+  for (int a = 0; a < nall; a++) {
+    screen_tension[a] = failure_screen_tension[type[a]];
+    screen_compression[a] = failure_screen_compression[type[a]];
+  }
+  lattice_bonds.finish_bonds(nlocal, vfrac, screen_tension.data(), screen_compression.data());
 }
 
 /* ----------------------------------------------------------------------

@@ -514,7 +514,10 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
   }
   if (threads == 1) {
     dilatation_pairs(0, nlocal, nullptr, nullptr, nullptr);
-    if (lattice_step) lattice_bonds.dilatation(nlocal, atom->x, theta);
+    // with the global energy from the force states (compute(): energy_from_forces), the sums
+    // it takes from this pass
+    if (lattice_step)
+      lattice_bonds.dilatation(nlocal, atom->x, theta, energy_from_forces && eflag_global);
   } else {
 #if defined(_OPENMP)
 #pragma omp parallel num_threads(threads)

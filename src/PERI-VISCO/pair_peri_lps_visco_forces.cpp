@@ -71,8 +71,8 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
       // the elastic bonds in lattice order, then the tests of those its screen found due; the
       // global energy from the force states (compute(): energy_from_forces), the virial
       double tally[7] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-      lattice_bonds.forces(nlocal, atom->x, bond_end_coef[0], BOND_END_COEFFICIENTS, SUM_TERM,
-                           SHEAR_TERM, 1.35 * lattice_spacing, atom->f, lattice_flagged,
+      lattice_bonds.forces(nlocal, bond_end_coef[0], BOND_END_COEFFICIENTS, SUM_TERM, SHEAR_TERM,
+                           1.35 * lattice_spacing, atom->f, lattice_flagged,
                            ev ? tally : nullptr);
       test_lattice_flagged(tally);
       if (eflag_global) eng_vdwl += 0.5 * tally[0];
@@ -871,8 +871,9 @@ void PairPeriLPSVisco::directed_bond_steps(bool visco, bool eflag)
    kernel lattice: the tests of the bonds the lattice's force pass found near a threshold or
    pressed into contact, as the pair list's loop makes them for a particle the dilatation pass
    found so (compute_pair_bonds): the contact force of a bonded pair along the bond (its energy
-   and virial into 'tally', as LatticeBonds::forces sums them), and the failure test, which breaks the bond in the pair list, the family and the lattice. The bond's
-   own force is the lattice pass's (it acts on the step it breaks, as in the list)
+   and virial into 'tally', as LatticeBonds::forces sums them), and the failure test, which
+   breaks the bond in the pair list, the family and the lattice. The bond's own force is the
+   lattice pass's (it acts on the step it breaks, as in the list)
 ------------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::test_lattice_flagged(double *tally)

@@ -71,21 +71,62 @@ std::string LatticeBonds::place_sites(int n, double **x0, double lc)
   return "";
 }
 
-std::string LatticeBonds::begin_offsets(int max_offset)
+std::string LatticeBonds::begin_bonds(double reach)
 {
-  if (max_offset < 1) return "the horizon is less than one lattice spacing";
-  stencil = max_offset;
+  stencil = (int) std::floor(reach);
+  if (stencil < 1) return "the horizon is less than one lattice spacing";
   const int side = 2 * stencil + 1;
   offset_index.assign((size_t) side * side * side, -1);
+  // the half of the stencil towards higher site numbers, in their order in memory, then in
+  // seven interleaved runs of it: two offsets next to each other in a row (overlapping
+  // vectors) do not follow each other, as a store that a load overlaps only in part is not
+  // forwarded to it (1.1x the force pass's time in bench/lattice_order.cpp)
+  std::vector<int> di, dj, dk, site;
+  for (int c = -stencil; c <= stencil; c++)
+    for (int b = -stencil; b <= stencil; b++)
+      for (int a = -stencil; a <= stencil; a++) {
+        const int linear = a + box_nx * (b + box_ny * c);
+        if (linear <= 0 || a * a + b * b + c * c > reach * reach * (1.0 + 1.0e-12)) continue;
+        di.push_back(a);
+        dj.push_back(b);
+        dk.push_back(c);
+        site.push_back(linear);
+      }
+  const int count = (int) site.size();
+  std::vector<int> by_site(count);
+  for (int k = 0; k < count; k++) by_site[k] = k;
+  std::sort(by_site.begin(), by_site.end(), [&](int a, int b) { return site[a] < site[b]; });
   offset_site.clear();
   offset_di.clear();
   offset_dj.clear();
   offset_dk.clear();
+  for (int run = 0; run < 7; run++)
+    for (int m = run; m < count; m += 7) {
+      const int k = by_site[m];
+      offset_index[((size_t) (dk[k] + stencil) * side + (dj[k] + stencil)) * side +
+                   (di[k] + stencil)] = (int) offset_site.size();
+      offset_site.push_back(site[k]);
+      offset_di.push_back(di[k]);
+      offset_dj.push_back(dj[k]);
+      offset_dk.push_back(dk[k]);
+    }
+  length0.assign(count, 0.0);
+  omega_beta.assign(count, 0.0);
+
+  blocks = (nsites + LANES - 1) / LANES;
+  intact.assign((size_t) blocks * count, 0);
+  int farthest = 0;
+  for (int s : offset_site) farthest = std::max(farthest, s);
+  // a block's partners at the farthest offset, eight sites on
+  site_pad = blocks * LANES + farthest + LANES;
+  for (auto *v : {&xs, &ys, &zs, &sum_term, &shear_term, &volume, &screen_t, &screen_c, &local,
+                  &theta_site, &weight_e_e, &fx, &fy, &fz})
+    v->assign(site_pad, 0.0);
   return "";
 }
 
 // the bond's offset from its end with the smaller site number p; -1 where it is not one of the
-// stencil's (or not yet noted)
+// stencil's
 int LatticeBonds::vector_of(int i, int j, int &p, int &di, int &dj, int &dk) const
 {
   const int a = atom_site[i] < atom_site[j] ? i : j, b = a == i ? j : i;
@@ -93,7 +134,7 @@ int LatticeBonds::vector_of(int i, int j, int &p, int &di, int &dj, int &dk) con
   const std::int64_t vx = site_cx[b] - site_cx[a], vy = site_cy[b] - site_cy[a],
                      vz = site_cz[b] - site_cz[a];
   if (std::llabs(vx) > stencil || std::llabs(vy) > stencil || std::llabs(vz) > stencil)
-    return -2;
+    return -1;
   di = (int) vx;
   dj = (int) vy;
   dk = (int) vz;
@@ -101,76 +142,24 @@ int LatticeBonds::vector_of(int i, int j, int &p, int &di, int &dj, int &dk) con
   return offset_index[((size_t) (dk + stencil) * side + (dj + stencil)) * side + (di + stencil)];
 }
 
-bool LatticeBonds::note_offset(int i, int j)
+int LatticeBonds::set_bond(int i, int j, bool bonded)
 {
+  if (intact.empty()) return -1;
   int p, di, dj, dk;
   const int k = vector_of(i, j, p, di, dj, dk);
-  if (k == -2) return false;
-  if (k >= 0) return true;
-  const int side = 2 * stencil + 1;
-  offset_index[((size_t) (dk + stencil) * side + (dj + stencil)) * side + (di + stencil)] =
-      (int) offset_site.size();
-  offset_site.push_back(di + box_nx * (dj + box_ny * dk));
-  offset_di.push_back(di);
-  offset_dj.push_back(dj);
-  offset_dk.push_back(dk);
-  return true;
-}
-
-void LatticeBonds::allocate_bonds()
-{
-  // the passes take the offsets in seven interleaved runs of their order in memory, so that
-  // two offsets next to each other in a row (overlapping vectors) do not follow each other:
-  // a store that a load overlaps only in part is not forwarded to it (1.1x the force pass's
-  // time in bench/lattice_order.cpp)
-  const int count = (int) offset_site.size();
-  std::vector<int> by_site(count);
-  for (int k = 0; k < count; k++) by_site[k] = k;
-  std::sort(by_site.begin(), by_site.end(),
-            [&](int a, int b) { return offset_site[a] < offset_site[b]; });
-  std::vector<int> order;
-  for (int run = 0; run < 7; run++)
-    for (int m = run; m < count; m += 7) order.push_back(by_site[m]);
-  auto permute = [&](std::vector<int> &v) {
-    std::vector<int> w(count);
-    for (int m = 0; m < count; m++) w[m] = v[order[m]];
-    v.swap(w);
-  };
-  std::vector<int> new_index(count);
-  for (int m = 0; m < count; m++) new_index[order[m]] = m;
-  for (int &k : offset_index)
-    if (k >= 0) k = new_index[k];
-  permute(offset_site);
-  permute(offset_di);
-  permute(offset_dj);
-  permute(offset_dk);
-  length0.assign(count, 0.0);
-  omega_beta.assign(count, 0.0);
-
-  blocks = (nsites + LANES - 1) / LANES;
-  intact.assign((size_t) blocks * count, 0);
-  int reach = 0;
-  for (int s : offset_site) reach = std::max(reach, s);
-  // a block's partners at the farthest offset, eight sites on
-  site_pad = blocks * LANES + reach + LANES;
-  for (auto *v : {&xs, &ys, &zs, &sum_term, &shear_term, &volume, &screen_t, &screen_c, &local,
-                  &theta_site, &fx, &fy, &fz})
-    v->assign(site_pad, 0.0);
-}
-
-void LatticeBonds::set_bond(int i, int j, bool bonded)
-{
-  if (intact.empty()) return;
-  int p, di, dj, dk;
-  const int k = vector_of(i, j, p, di, dj, dk);
-  if (k < 0) return;
+  if (k < 0) return -1;
   unsigned char &lanes = intact[(size_t) (p / LANES) * offset_site.size() + k];
   const unsigned char bit = (unsigned char) (1u << (p % LANES));
   lanes = bonded ? (unsigned char) (lanes | bit) : (unsigned char) (lanes & ~bit);
+  return k;
 }
 
-void LatticeBonds::set_site_values(int nlocal, const double *v, const double *st,
-                                   const double *sc)
+int LatticeBonds::add_bond(int i, int j)
+{
+  return set_bond(i, j, true);
+}
+
+void LatticeBonds::finish_bonds(int nlocal, const double *v, const double *st, const double *sc)
 {
   for (int a = 0; a < nall; a++) {
     const int s = atom_site[a];
@@ -203,26 +192,50 @@ void LatticeBonds::gather_positions(double **x)
      t = r0 (A_p + A_q) + (b_p + b_q) e, s = -t / r (inverse_or_zero), f_p += s w_p (x_p - x_q),
      f_q -= s w_q (x_p - x_q), w_p = omega beta V_q, w_q = omega beta V_p.
    The screen is the dilatation pass's: e beyond the ends' smaller thresholds, or r < contact_max
-   and r < 0.9 r0
+   and r < 0.9 r0. ENERGY (dilatation): the sums w e^2 to both ends as well (the energy from the
+   force states, LatticeBonds::forces). VIRIAL (forces): the bonds with one local end noted for
+   their correction (GhostEnds)
 ------------------------------------------------------------------------- */
 
-namespace {
-struct Arrays {
+struct LatticeBonds::Arrays {
   const double *xs, *ys, *zs, *volume, *sum_term, *shear_term, *screen_t, *screen_c, *local;
-  double *theta, *fx, *fy, *fz;
+  double *theta, *weight_e_e, *fx, *fy, *fz;
   const unsigned char *intact, *block_bonded;
   const int *offset_site;
   const double *length0, *omega_beta;
   int blocks, offsets;
 };
+
+namespace {
+using Arrays = LatticeBonds::Arrays;
+
+// the virial of the forces the pass leaves on the local sites, sum (x_p - c) (x) F_p, counts a
+// bond with a ghost end whole at its local end, where ev_tally's share is half of del (x) F:
+// PeriVisco::add_ghost_bond_virial adds the difference, bond by bond (the lanes of a
+// process's boundary)
+struct GhostEnds {
+  const double *centre;
+  double *virial;
+  void add(const Arrays &a, int i, int j, double dx, double dy, double dz, double force_i,
+           double force_j) const
+  {
+    if (a.local[i] != 0.0) {
+      const double arm[3] = {a.xs[i] - centre[0], a.ys[i] - centre[1], a.zs[i] - centre[2]};
+      add_ghost_bond_virial(virial, arm, dx, dy, dz, force_i * a.volume[i]);
+    } else {
+      const double arm[3] = {a.xs[j] - centre[0], a.ys[j] - centre[1], a.zs[j] - centre[2]};
+      add_ghost_bond_virial(virial, arm, -dx, -dy, -dz, force_j * a.volume[j]);
+    }
+  }
+};
 }    // namespace
 
-static void dilatation_lanes(const Arrays &a)
+template <bool ENERGY> static void dilatation_lanes(const Arrays &a)
 {
   for (int block = 0; block < a.blocks; block++) {
     if (!a.block_bonded[block]) continue;
     const int p = LANES * block;
-    double own[LANES] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    double own[LANES] = {}, own_e_e[LANES] = {};
     const unsigned char *lanes = a.intact + (size_t) block * a.offsets;
     for (int k = 0; k < a.offsets; k++) {
       if (!lanes[k]) continue;
@@ -233,20 +246,28 @@ static void dilatation_lanes(const Arrays &a)
         const double dx = a.xs[p + l] - a.xs[q + l], dy = a.ys[p + l] - a.ys[q + l],
                      dz = a.zs[p + l] - a.zs[q + l];
         const double r = sqrt(dx * dx + dy * dy + dz * dz);
-        const double term = r0 * bond_extension(r, r0);
-        own[l] += (omega_beta * a.volume[q + l]) * term;
-        a.theta[q + l] += (omega_beta * a.volume[p + l]) * term;
+        const double e = bond_extension(r, r0);
+        const double term = r0 * e;
+        const double w_p = omega_beta * a.volume[q + l], w_q = omega_beta * a.volume[p + l];
+        own[l] += w_p * term;
+        a.theta[q + l] += w_q * term;
+        if (ENERGY) {
+          own_e_e[l] += w_p * (e * e);
+          a.weight_e_e[q + l] += w_q * (e * e);
+        }
       }
     }
-    for (int l = 0; l < LANES; l++) a.theta[p + l] += own[l];
+    for (int l = 0; l < LANES; l++) {
+      a.theta[p + l] += own[l];
+      if (ENERGY) a.weight_e_e[p + l] += own_e_e[l];
+    }
   }
 }
 
-template <bool TALLY>
+template <bool VIRIAL>
 static void force_lanes(const Arrays &a, double contact_max,
-                        std::vector<LatticeBonds::Flagged> &flagged, double *tally)
+                        std::vector<LatticeBonds::Flagged> &flagged, const GhostEnds &ghosts)
 {
-  double energy[LANES] = {}, virial[6][LANES] = {};
   for (int block = 0; block < a.blocks; block++) {
     if (!a.block_bonded[block]) continue;
     const int p = LANES * block;
@@ -265,22 +286,8 @@ static void force_lanes(const Arrays &a, double contact_max,
         const double t = r0 * (a.sum_term[i] + a.sum_term[j]) +
             (a.shear_term[i] + a.shear_term[j]) * e;
         const double s = -t * inverse_or_zero(r);
-        const double weight_i = omega_beta * a.volume[j], weight_j = omega_beta * a.volume[i];
-        const double force_i = s * weight_i;
-        const double force_j = s * weight_j;
-        if (TALLY) {
-          // each local end's half of w e t (PeriVisco::bond_energy_from_force), and the bond's
-          // virial, half of it where one end is a ghost (ev_tally's share)
-          const double t_i = r0 * a.sum_term[i] + a.shear_term[i] * e;
-          energy[l] += e * ((a.local[i] * weight_i) * t_i + (a.local[j] * weight_j) * (t - t_i));
-          const double fpair = (force_i * a.volume[i]) * (0.5 * (a.local[i] + a.local[j]));
-          virial[0][l] += dx * dx * fpair;
-          virial[1][l] += dy * dy * fpair;
-          virial[2][l] += dz * dz * fpair;
-          virial[3][l] += dx * dy * fpair;
-          virial[4][l] += dx * dz * fpair;
-          virial[5][l] += dy * dz * fpair;
-        }
+        const double force_i = s * (omega_beta * a.volume[j]);
+        const double force_j = s * (omega_beta * a.volume[i]);
         own[0][l] += dx * force_i;
         own[1][l] += dy * force_i;
         own[2][l] += dz * force_i;
@@ -291,6 +298,8 @@ static void force_lanes(const Arrays &a, double contact_max,
         const double sc = std::min(a.screen_c[i], a.screen_c[j]);
         if ((e > st * r0) | (e < -(sc * r0)) | ((r < contact_max) & (r < 0.9 * r0)))
           flagged.push_back({i, k});
+        if (VIRIAL && a.local[i] != a.local[j])
+          ghosts.add(a, i, j, dx, dy, dz, force_i, force_j);
       }
     }
     for (int l = 0; l < LANES; l++) {
@@ -299,11 +308,6 @@ static void force_lanes(const Arrays &a, double contact_max,
       a.fz[p + l] += own[2][l];
     }
   }
-  if (TALLY)
-    for (int l = 0; l < LANES; l++) {
-      tally[0] += energy[l];
-      for (int c = 0; c < 6; c++) tally[1 + c] += virial[c][l];
-    }
 }
 
 #if defined(PERI_LATTICE_AVX512)
@@ -331,40 +335,56 @@ AVX512 static inline void lengths(const Arrays &a, int p, int q, __m512d r0, __m
   e = _mm512_mask_mov_pd(extension, tiny, _mm512_setzero_pd());
 }
 
-AVX512 static void dilatation_avx512(const Arrays &a)
+// a vector's value at both ends of its masked lanes: own (p's, summed over the offsets) and
+// the partners' (q's, in memory)
+AVX512 static inline void add_to_ends(__m512d &own, double *at_q, __mmask8 m, __m512d own_term,
+                                      __m512d partner_term)
+{
+  own = _mm512_mask_add_pd(own, m, own, own_term);
+  const __m512d now = _mm512_loadu_pd(at_q);
+  _mm512_storeu_pd(at_q, _mm512_mask_add_pd(now, m, now, partner_term));
+}
+
+template <bool ENERGY> AVX512 static void dilatation_avx512(const Arrays &a)
 {
   for (int block = 0; block < a.blocks; block++) {
     if (!a.block_bonded[block]) continue;
     const int p = LANES * block;
     const __m512d volume_p = _mm512_loadu_pd(a.volume + p);
-    __m512d own = _mm512_setzero_pd();
+    __m512d own = _mm512_setzero_pd(), own_e_e = _mm512_setzero_pd();
     const unsigned char *lanes = a.intact + (size_t) block * a.offsets;
     for (int k = 0; k < a.offsets; k++) {
       const __mmask8 m = lanes[k];
       if (!m) continue;
       const int q = p + a.offset_site[k];
-      const __m512d r0 = _mm512_set1_pd(a.length0[k]), omega_beta = _mm512_set1_pd(a.omega_beta[k]);
+      const __m512d r0 = _mm512_set1_pd(a.length0[k]);
+      const __m512d omega_beta = _mm512_set1_pd(a.omega_beta[k]);
       __m512d dx, dy, dz, r, e;
       lengths(a, p, q, r0, dx, dy, dz, r, e);
       const __m512d term = _mm512_mul_pd(r0, e);
       const __m512d w_p = _mm512_mul_pd(omega_beta, _mm512_loadu_pd(a.volume + q));
       const __m512d w_q = _mm512_mul_pd(omega_beta, volume_p);
-      own = _mm512_mask_add_pd(own, m, own, _mm512_mul_pd(w_p, term));
-      const __m512d theta_q = _mm512_loadu_pd(a.theta + q);
-      _mm512_storeu_pd(a.theta + q, _mm512_mask_add_pd(theta_q, m, theta_q, _mm512_mul_pd(w_q, term)));
+      add_to_ends(own, a.theta + q, m, _mm512_mul_pd(w_p, term), _mm512_mul_pd(w_q, term));
+      if (ENERGY) {
+        const __m512d e_e = _mm512_mul_pd(e, e);
+        add_to_ends(own_e_e, a.weight_e_e + q, m, _mm512_mul_pd(w_p, e_e),
+                    _mm512_mul_pd(w_q, e_e));
+      }
     }
     _mm512_storeu_pd(a.theta + p, _mm512_add_pd(_mm512_loadu_pd(a.theta + p), own));
+    if (ENERGY)
+      _mm512_storeu_pd(a.weight_e_e + p,
+                       _mm512_add_pd(_mm512_loadu_pd(a.weight_e_e + p), own_e_e));
   }
 }
 
-template <bool TALLY>
+template <bool VIRIAL>
 AVX512 static void forces_avx512(const Arrays &a, double contact_max,
-                                 std::vector<LatticeBonds::Flagged> &flagged, double *tally)
+                                 std::vector<LatticeBonds::Flagged> &flagged,
+                                 const GhostEnds &ghosts)
 {
   const __m512d one = _mm512_set1_pd(1.0), zero = _mm512_setzero_pd();
   const __m512d contact = _mm512_set1_pd(contact_max), pressed = _mm512_set1_pd(0.9);
-  const __m512d half = _mm512_set1_pd(0.5);
-  __m512d energy = zero, v0 = zero, v1 = zero, v2 = zero, v3 = zero, v4 = zero, v5 = zero;
   for (int block = 0; block < a.blocks; block++) {
     if (!a.block_bonded[block]) continue;
     const int p = LANES * block;
@@ -372,14 +392,16 @@ AVX512 static void forces_avx512(const Arrays &a, double contact_max,
     const __m512d volume_p = _mm512_loadu_pd(a.volume + p);
     const __m512d screen_t_p = _mm512_loadu_pd(a.screen_t + p);
     const __m512d screen_c_p = _mm512_loadu_pd(a.screen_c + p);
-    const __m512d local_p = TALLY ? _mm512_loadu_pd(a.local + p) : zero;
+    const __mmask8 local_p =
+        VIRIAL ? _mm512_cmp_pd_mask(_mm512_loadu_pd(a.local + p), zero, _CMP_NEQ_OQ) : 0;
     __m512d own_x = zero, own_y = zero, own_z = zero;
     const unsigned char *lanes = a.intact + (size_t) block * a.offsets;
     for (int k = 0; k < a.offsets; k++) {
       const __mmask8 m = lanes[k];
       if (!m) continue;
       const int q = p + a.offset_site[k];
-      const __m512d r0 = _mm512_set1_pd(a.length0[k]), omega_beta = _mm512_set1_pd(a.omega_beta[k]);
+      const __m512d r0 = _mm512_set1_pd(a.length0[k]);
+      const __m512d omega_beta = _mm512_set1_pd(a.omega_beta[k]);
       __m512d dx, dy, dz, r, e;
       lengths(a, p, q, r0, dx, dy, dz, r, e);
       const __m512d t = _mm512_add_pd(
@@ -388,27 +410,9 @@ AVX512 static void forces_avx512(const Arrays &a, double contact_max,
       const __mmask8 positive = _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
       const __m512d inverse = _mm512_maskz_div_pd(positive, one, r);
       const __m512d s = _mm512_mul_pd(negate(t), inverse);
-      const __m512d weight_p = _mm512_mul_pd(omega_beta, _mm512_loadu_pd(a.volume + q));
-      const __m512d weight_q = _mm512_mul_pd(omega_beta, volume_p);
-      const __m512d force_p = _mm512_mul_pd(s, weight_p);
-      const __m512d force_q = _mm512_mul_pd(s, weight_q);
-      if (TALLY) {
-        const __m512d local_q = _mm512_loadu_pd(a.local + q);
-        const __m512d t_p = _mm512_add_pd(_mm512_mul_pd(r0, a_p), _mm512_mul_pd(b_p, e));
-        const __m512d w_e_t = _mm512_mul_pd(
-            e, _mm512_add_pd(_mm512_mul_pd(_mm512_mul_pd(local_p, weight_p), t_p),
-                             _mm512_mul_pd(_mm512_mul_pd(local_q, weight_q),
-                                           _mm512_sub_pd(t, t_p))));
-        energy = _mm512_mask_add_pd(energy, m, energy, w_e_t);
-        const __m512d fpair = _mm512_mul_pd(_mm512_mul_pd(force_p, volume_p),
-                                            _mm512_mul_pd(half, _mm512_add_pd(local_p, local_q)));
-        v0 = _mm512_mask_add_pd(v0, m, v0, _mm512_mul_pd(_mm512_mul_pd(dx, dx), fpair));
-        v1 = _mm512_mask_add_pd(v1, m, v1, _mm512_mul_pd(_mm512_mul_pd(dy, dy), fpair));
-        v2 = _mm512_mask_add_pd(v2, m, v2, _mm512_mul_pd(_mm512_mul_pd(dz, dz), fpair));
-        v3 = _mm512_mask_add_pd(v3, m, v3, _mm512_mul_pd(_mm512_mul_pd(dx, dy), fpair));
-        v4 = _mm512_mask_add_pd(v4, m, v4, _mm512_mul_pd(_mm512_mul_pd(dx, dz), fpair));
-        v5 = _mm512_mask_add_pd(v5, m, v5, _mm512_mul_pd(_mm512_mul_pd(dy, dz), fpair));
-      }
+      const __m512d force_p =
+          _mm512_mul_pd(s, _mm512_mul_pd(omega_beta, _mm512_loadu_pd(a.volume + q)));
+      const __m512d force_q = _mm512_mul_pd(s, _mm512_mul_pd(omega_beta, volume_p));
       own_x = _mm512_mask_add_pd(own_x, m, own_x, _mm512_mul_pd(dx, force_p));
       own_y = _mm512_mask_add_pd(own_y, m, own_y, _mm512_mul_pd(dy, force_p));
       own_z = _mm512_mask_add_pd(own_z, m, own_z, _mm512_mul_pd(dz, force_p));
@@ -429,19 +433,27 @@ AVX512 static void forces_avx512(const Arrays &a, double contact_max,
       if (flag)
         for (int l = 0; l < LANES; l++)
           if (flag >> l & 1) flagged.push_back({p + l, k});
+      if (VIRIAL) {
+        // the lanes with one local end (rare: the process's boundary), in lane order
+        const __mmask8 local_q =
+            _mm512_cmp_pd_mask(_mm512_loadu_pd(a.local + q), zero, _CMP_NEQ_OQ);
+        const unsigned mixed = (unsigned) (m & (local_p ^ local_q));
+        if (mixed) {
+          alignas(64) double v[5][LANES];
+          _mm512_store_pd(v[0], dx);
+          _mm512_store_pd(v[1], dy);
+          _mm512_store_pd(v[2], dz);
+          _mm512_store_pd(v[3], force_p);
+          _mm512_store_pd(v[4], force_q);
+          for (int l = 0; l < LANES; l++)
+            if (mixed >> l & 1)
+              ghosts.add(a, p + l, q + l, v[0][l], v[1][l], v[2][l], v[3][l], v[4][l]);
+        }
+      }
     }
     _mm512_storeu_pd(a.fx + p, _mm512_add_pd(_mm512_loadu_pd(a.fx + p), own_x));
     _mm512_storeu_pd(a.fy + p, _mm512_add_pd(_mm512_loadu_pd(a.fy + p), own_y));
     _mm512_storeu_pd(a.fz + p, _mm512_add_pd(_mm512_loadu_pd(a.fz + p), own_z));
-  }
-  if (TALLY) {
-    // the lanes in order, as force_lanes sums them
-    alignas(64) double lanes[7][LANES];
-    const __m512d sums[7] = {energy, v0, v1, v2, v3, v4, v5};
-    for (int c = 0; c < 7; c++) {
-      _mm512_store_pd(lanes[c], sums[c]);
-      for (int l = 0; l < LANES; l++) tally[c] += lanes[c][l];
-    }
   }
 }
 #endif
@@ -459,31 +471,40 @@ bool LatticeBonds::vector_kernels() const
 
 /* ---------------------------------------------------------------------- */
 
-void LatticeBonds::dilatation(int nlocal, double **x, double *theta)
+LatticeBonds::Arrays LatticeBonds::arrays()
+{
+  return {xs.data(),         ys.data(),         zs.data(),           volume.data(),
+          sum_term.data(),   shear_term.data(), screen_t.data(),     screen_c.data(),
+          local.data(),      theta_site.data(), weight_e_e.data(),   fx.data(),
+          fy.data(),         fz.data(),         intact.data(),       block_bonded.data(),
+          offset_site.data(), length0.data(),   omega_beta.data(),   blocks,
+          (int) offset_site.size()};
+}
+
+void LatticeBonds::dilatation(int nlocal, double **x, double *theta, bool energy_sums)
 {
   gather_positions(x);
   std::fill(theta_site.begin(), theta_site.end(), 0.0);
-  const Arrays a = {xs.data(),         ys.data(),         zs.data(),
-                    volume.data(),     sum_term.data(),   shear_term.data(),
-                    screen_t.data(),   screen_c.data(),   local.data(),      theta_site.data(),
-                    fx.data(),         fy.data(),         fz.data(),
-                    intact.data(),     block_bonded.data(), offset_site.data(),
-                    length0.data(),    omega_beta.data(), blocks,
-                    (int) offset_site.size()};
+  if (energy_sums) std::fill(weight_e_e.begin(), weight_e_e.end(), 0.0);
+  energy_summed = energy_sums;
+  const Arrays a = arrays();
+  bool done = false;
 #if defined(PERI_LATTICE_AVX512)
-  if (vector_kernels()) dilatation_avx512(a);
-  else dilatation_lanes(a);
-#else
-  dilatation_lanes(a);
+  if (vector_kernels()) {
+    if (energy_sums) dilatation_avx512<true>(a);
+    else dilatation_avx512<false>(a);
+    done = true;
+  }
 #endif
+  if (!done && energy_sums) dilatation_lanes<true>(a);
+  else if (!done) dilatation_lanes<false>(a);
   for (int i = 0; i < nlocal; i++) theta[i] += theta_site[atom_site[i]];
 }
 
-void LatticeBonds::forces(int nlocal, double **x, const double *end_coef, int stride, int sum,
-                          int shear, double contact_max, double **f,
-                          std::vector<Flagged> &flagged, double *tally)
+void LatticeBonds::forces(int nlocal, const double *end_coef, int stride, int sum, int shear,
+                          double contact_max, double **f, std::vector<Flagged> &flagged,
+                          double *tally)
 {
-  (void) x;    // the positions the dilatation pass gathered (the same step)
   for (int i = 0; i < nall; i++) {
     const int s = atom_site[i];
     sum_term[s] = end_coef[(size_t) stride * i + sum];
@@ -492,29 +513,48 @@ void LatticeBonds::forces(int nlocal, double **x, const double *end_coef, int st
   std::fill(fx.begin(), fx.end(), 0.0);
   std::fill(fy.begin(), fy.end(), 0.0);
   std::fill(fz.begin(), fz.end(), 0.0);
-  const Arrays a = {xs.data(),         ys.data(),         zs.data(),
-                    volume.data(),     sum_term.data(),   shear_term.data(),
-                    screen_t.data(),   screen_c.data(),   local.data(),      theta_site.data(),
-                    fx.data(),         fy.data(),         fz.data(),
-                    intact.data(),     block_bonded.data(), offset_site.data(),
-                    length0.data(),    omega_beta.data(), blocks,
-                    (int) offset_site.size()};
+  // the arms of the virial from the centre of the local particles (add_force_virial)
+  double centre[3] = {0.0, 0.0, 0.0};
+  double virial[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  if (tally) {
+    for (int i = 0; i < nlocal; i++) {
+      const int s = atom_site[i];
+      centre[0] += xs[s];
+      centre[1] += ys[s];
+      centre[2] += zs[s];
+    }
+    for (double &c : centre) c /= std::max(nlocal, 1);
+  }
+  const GhostEnds ghosts = {centre, virial};
+  const Arrays a = arrays();
   bool done = false;
 #if defined(PERI_LATTICE_AVX512)
   if (vector_kernels()) {
-    if (tally) forces_avx512<true>(a, contact_max, flagged, tally);
-    else forces_avx512<false>(a, contact_max, flagged, nullptr);
+    if (tally) forces_avx512<true>(a, contact_max, flagged, ghosts);
+    else forces_avx512<false>(a, contact_max, flagged, ghosts);
     done = true;
   }
 #endif
-  if (!done && tally) force_lanes<true>(a, contact_max, flagged, tally);
-  else if (!done) force_lanes<false>(a, contact_max, flagged, nullptr);
+  if (!done && tally) force_lanes<true>(a, contact_max, flagged, ghosts);
+  else if (!done) force_lanes<false>(a, contact_max, flagged, ghosts);
   for (int i = 0; i < nlocal; i++) {
     const int s = atom_site[i];
     f[i][0] += fx[s];
     f[i][1] += fy[s];
     f[i][2] += fz[s];
   }
+  if (!tally) return;
+  // the local sites' sum of w e t over their halves, A sum w r0 e + b sum w e^2 (the force
+  // state's half t_p = r0 A_p + b_p e, PeriVisco::bond_energy_from_force), and the virial of
+  // the forces left on them
+  for (int i = 0; i < nlocal; i++) {
+    const int s = atom_site[i];
+    if (energy_summed) tally[0] += sum_term[s] * theta_site[s] + shear_term[s] * weight_e_e[s];
+    const double arm[3] = {xs[s] - centre[0], ys[s] - centre[1], zs[s] - centre[2]};
+    const double force[3] = {fx[s] * volume[s], fy[s] * volume[s], fz[s] * volume[s]};
+    add_force_virial(virial, arm, force);
+  }
+  for (int k = 0; k < 6; k++) tally[1 + k] += virial[k];
 }
 
 double LatticeBonds::memory_usage() const
@@ -523,6 +563,6 @@ double LatticeBonds::memory_usage() const
   bytes += (double) (site_cx.capacity() + site_cy.capacity() + site_cz.capacity()) *
       sizeof(std::int64_t);
   bytes += (double) intact.capacity() + block_bonded.capacity();
-  bytes += 13.0 * xs.capacity() * sizeof(double);
+  bytes += 14.0 * xs.capacity() * sizeof(double);
   return bytes;
 }

@@ -42,25 +42,15 @@ namespace PeriVisco {
     // the sites of particles 0 .. nall - 1 from their reference positions x0 on the lattice of
     // spacing lc; an empty string, or why they are not the sites of one lattice
     std::string place_sites(int nall, double **x0, double lc);
-    // the bonds (i, j), given once each by each(add) calling add(i, j); an empty string, or
-    // why one is not a stencil offset of the lattice (more than 'max_offset' sites away in a
-    // direction). Per site: volume, and the smallest failure thresholds of its type (the
+    // the stencil: every lattice vector within 'reach' spacings (the horizon's), the bits of
+    // none; an empty string, or why there is none
+    std::string begin_bonds(double reach);
+    // bond (i, j) (particles): its bit set; its offset, or -1 where it is not a stencil offset
+    int add_bond(int i, int j);
+    // after the bonds, per site: volume, and the smallest failure thresholds of its type (the
     // screen of PeriVisco::TensionCompressionFailure, e > s_t r0 or e < -s_c r0)
-    template <class EachBond>
-    std::string add_bonds(EachBond each, int nlocal, const double *volume,
-                          const double *screen_tension, const double *screen_compression,
-                          int max_offset)
-    {
-      std::string why = begin_offsets(max_offset);
-      if (!why.empty()) return why;
-      bool off_stencil = false;
-      each([&](int i, int j) { off_stencil |= !note_offset(i, j); });
-      if (off_stencil) return "a bond joins particles that are not within the stencil";
-      allocate_bonds();
-      each([&](int i, int j) { set_bond(i, j, true); });
-      set_site_values(nlocal, volume, screen_tension, screen_compression);
-      return "";
-    }
+    void finish_bonds(int nlocal, const double *volume, const double *screen_tension,
+                      const double *screen_compression);
 
     int offsets() const { return (int) offset_site.size(); }
     // the offset's lattice vector (in spacings)
@@ -71,35 +61,31 @@ namespace PeriVisco {
       dk = offset_dk[k];
     }
     // the offsets' reference lengths and influence times partial-volume factor (omega beta), set
-    // by the pair style after add_bonds
+    // by the pair style after begin_bonds
     std::vector<double> length0, omega_beta;
 
     // a bond of the pair list that breaks leaves the lattice's bonds (nothing if it is not one)
-    void clear_bond(int i, int j) { set_bond(i, j, false); }
+    void clear_bond(int i, int j) { (void) set_bond(i, j, false); }
     int site_of(int atom) const { return atom_site[atom]; }
+    int atom_at(int site) const { return site_atom[site]; }
     // the particles (local and ghost) the sites were placed for
     int atoms() const { return nall; }
-    // the offset of the bond (i, j) (atoms), -1 for none
-    int offset_of(int i, int j) const
-    {
-      int p, di, dj, dk;
-      const int k = vector_of(i, j, p, di, dj, dk);
-      return k < 0 ? -1 : k;
-    }
-    int atom_at(int site) const { return site_atom[site]; }
     // the offset's other end of a site
     int partner_site(int site, int k) const { return site + offset_site[k]; }
 
     // the dilatation pass: theta_i += sum w r0 e over the lattice's bonds of the local
-    // particles 0 .. nlocal - 1 (both ends' terms), positions x of all
-    void dilatation(int nlocal, double **x, double *theta);
-    // the force pass with the coefficients of PeriVisco::bond_force_state (end_coef: stride
-    // 'stride', SUM_TERM and SHEAR_TERM at 'sum' and 'shear', local and ghost particles) added
-    // to f of the local particles; the bonds near a threshold or in contact (r < contact_max
-    // and r < 0.9 r0) are appended to 'flagged' for their tests. With 'tally' (7 values): the
-    // sum of w e t over the local ends' halves (PeriVisco::bond_energy_from_force) added to
-    // tally[0], the bonds' virial (half of a bond with a ghost end) to tally[1 .. 6]
-    void forces(int nlocal, double **x, const double *end_coef, int stride, int sum, int shear,
+    // particles 0 .. nlocal - 1 (both ends' terms), positions x of all; with energy_sums also
+    // each site's sum w e^2, for the energy of the force pass that follows
+    void dilatation(int nlocal, double **x, double *theta, bool energy_sums);
+    // the force pass (the positions of the dilatation pass of the same step) with the
+    // coefficients of PeriVisco::bond_force_state (end_coef: stride 'stride', SUM_TERM and
+    // SHEAR_TERM at 'sum' and 'shear', local and ghost particles) added to f of the local
+    // particles; the bonds near a threshold or in contact (r < contact_max and r < 0.9 r0) are
+    // appended to 'flagged' for their tests. With 'tally' (7 values): the sum of w e t over the
+    // local ends' halves (PeriVisco::bond_energy_from_force, from the dilatation pass's sums:
+    // A_i sum w r0 e + b_i sum w e^2; where it took them) added to tally[0], the virial of the
+    // bonds (half of a bond with a ghost end, ev_tally's share) to tally[1 .. 6]
+    void forces(int nlocal, const double *end_coef, int stride, int sum, int shear,
                 double contact_max, double **f, std::vector<Flagged> &flagged,
                 double *tally = nullptr);
 
@@ -108,6 +94,9 @@ namespace PeriVisco {
     // the tests' switch to the lane-by-lane loops (which give the same bits) on any processor
     static bool lanes_only;
     double memory_usage() const;
+
+    // the passes' view of the arrays (peri_lattice_bonds.cpp)
+    struct Arrays;
 
    private:
     int nall = 0, nsites = 0, blocks = 0, site_pad = 0;
@@ -123,15 +112,13 @@ namespace PeriVisco {
     // per site
     std::vector<double> xs, ys, zs, sum_term, shear_term, volume, screen_t, screen_c;
     std::vector<double> local;    // 1 for a local particle's site, 0 for a ghost's or none
-    std::vector<double> theta_site, fx, fy, fz;
+    std::vector<double> theta_site, weight_e_e, fx, fy, fz;
+    bool energy_summed = false;    // the last dilatation pass summed w e^2
 
-    std::string begin_offsets(int max_offset);
-    bool note_offset(int i, int j);
-    void allocate_bonds();
-    void set_bond(int i, int j, bool bonded);
-    void set_site_values(int nlocal, const double *v, const double *st, const double *sc);
+    int set_bond(int i, int j, bool bonded);
     int vector_of(int i, int j, int &p, int &di, int &dj, int &dk) const;
     void gather_positions(double **x);
+    Arrays arrays();
   };
 
 }    // namespace PeriVisco
