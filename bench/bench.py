@@ -480,6 +480,13 @@ def full_plate_section():
                  f"{f['max_rss_gb_per_rank']:.2f} GB per rank, "
                  f"{f['max_rss_gb_per_rank'] * 1e9 * f['np'] / f['bonds']:.0f} bytes per bond in "
                  "all |\n")
+    if any(r.get("kernel", "fast") == "lattice" for r in rows):
+        text += ("\nkernel lattice (pair_style ... kernel lattice, measure_full.py --kernel "
+                 "lattice): the elastic bonds (the glass's and the rubber supports') in lattice "
+                 "order (PeriVisco::LatticeBonds), the PVB's viscoelastic ones in the pair list; "
+                 "the same scene to round-off, which its impactor's contact amplifies "
+                 "(doc/pair_peri_lps_tc.rst). The rows were measured on different days, in "
+                 "this machine's states of those days.\n")
     family = f.get("family_bytes_per_bond", 0)
     text += (f"\nThe bond family's arrays take {family:.0f} bytes per bond of these: per "
              "particle, maxpartner entries of the partner's tag and of a two-byte code of its "

@@ -164,7 +164,8 @@ void PairPeriLPSVisco::refresh_bond_cache()
     }
   }
   load_bond_history();
-  if (lattice_kernel) build_lattice_bonds();
+  // (the surface correction's steps take the whole pair list: no lattice for them)
+  if (lattice_kernel && surface == SURFACE_NONE) build_lattice_bonds();
 }
 
 /* ----------------------------------------------------------------------
@@ -234,7 +235,7 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
     if (j < atom->nlocal) sums[j] -= l.partner_weight()[b] * r0_sq;
   };
   if (weight_r0_sq_current) lower(weight_r0_sq);
-  if (lattice_kernel) lattice_bonds.clear_bond(i, j);
+  if (lattice_kernel && surface == SURFACE_NONE) lattice_bonds.clear_bond(i, j);
   if (!surface_weight_r0_sq.empty()) lower(surface_weight_r0_sq);
   l.slot[b] = (BondList::Slot) (-1 - l.slot[b]);
   l.weight[b] = 0.0;
