@@ -698,6 +698,21 @@ TEST(Laminated, LatticeKernelEqualsPairKernel)
     EXPECT_NEAR(fast.pe, lattice.pe, 1.0e-10 * std::fabs(fast.pe));
     EXPECT_NEAR(fast.press, lattice.press, 1.0e-9 * std::fabs(fast.press));
   }
+  // a scene of one viscoelastic material has no elastic bond: the pair list takes every bond,
+  // as kernel fast's, bit for bit
+  auto stretched = [](const std::string &kernel) {
+    Instance lmp;
+    lmp.commands(block_deck(8, 4, 4, LC) + "pair_style peri/lps-visco horizon 0.003015 " +
+                 kernel + "\npair_coeff * * laminated-glass.materials mitchell\n"
+                 "set group all density 2200\n"
+                 "timestep 1.0e-8\n"
+                 "fix 1 all nve\n"
+                 "velocity all ramp vx -2.0 2.0 x 0 8 units lattice\n"
+                 "run 100\n");
+    return lmp.gather_by_position("x", 3);
+  };
+  const std::vector<double> x_fast = stretched(""), x_lattice = stretched("kernel lattice");
+  EXPECT_EQ(max_abs_diff(x_fast, x_lattice), 0.0);
 }
 
 // The same for elastic glass alone (peri/lps-tc: every bond in lattice order), where every step

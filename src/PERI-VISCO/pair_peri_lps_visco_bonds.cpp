@@ -273,8 +273,13 @@ void PairPeriLPSVisco::build_lattice_bonds()
       else if (h != horizon)
         fail(fmt::format("its elastic bonds have more than one horizon ({} and {})", horizon, h));
     }
+  // a process without elastic bonds (a viscoelastic scene): the stencil of the largest horizon,
+  // no bits
+  if (horizon == 0.0)
+    for (int it = 1; it <= atom->ntypes; it++)
+      for (int jt = 1; jt <= atom->ntypes; jt++) horizon = MAX(horizon, horizon_pair[it][jt]);
   std::string why = lattice_bonds.place_sites(nall, atom->x0, lc);
-  if (why.empty()) why = lattice_bonds.begin_bonds(horizon / lc);
+  if (why.empty()) why = lattice_bonds.begin_bonds(MAX(horizon, lc) / lc);
   if (!why.empty()) fail(why);
   // the offsets' r0 and omega beta, then each bond with the check of its weights
   const double half_lc = lattice_half_spacing();
