@@ -247,22 +247,28 @@ inline KernelRun kernel_run(Instance &lmp)
           lmp.gather_by_position("c_pea", 1), lmp.equal("c_p[4]"), lmp.equal("pe"),
           lmp.equal("press")};
 }
-// the pair kernel's run against kernel generic's, to round-off, where the glass has broken
-// (the same bonds), and the /omp style's on threads against the pair kernel's
-inline void expect_kernels_agree(const KernelRun &fast, const KernelRun &generic,
-                                 const KernelRun &threaded, double spacing)
+// two kernels' runs of one breaking scene, to round-off, where the glass has broken (the same
+// bonds)
+inline void expect_runs_agree(const KernelRun &fast, const KernelRun &other, double spacing)
 {
   double damage = 0.0;
   for (double d : fast.damage) damage += d;
   EXPECT_GT(damage, 1.0) << "the glass should have broken";
-  EXPECT_LT(max_abs_diff(fast.x, generic.x), 1.0e-12 * spacing);
-  EXPECT_EQ(max_abs_diff(fast.damage, generic.damage), 0.0);
+  EXPECT_LT(max_abs_diff(fast.x, other.x), 1.0e-12 * spacing);
+  EXPECT_EQ(max_abs_diff(fast.damage, other.damage), 0.0);
   EXPECT_GT(fast.dissipated, 0.0);
-  EXPECT_NEAR(fast.dissipated, generic.dissipated, 1.0e-10 * fast.dissipated);
+  EXPECT_NEAR(fast.dissipated, other.dissipated, 1.0e-10 * fast.dissipated);
   EXPECT_GT(max_abs(fast.energy), 0.0);
-  EXPECT_LT(max_abs_diff(fast.energy, generic.energy), 1.0e-9 * max_abs(fast.energy));
-  EXPECT_NEAR(fast.pe, generic.pe, 1.0e-10 * std::fabs(fast.pe));
-  EXPECT_NEAR(fast.press, generic.press, 1.0e-9 * std::fabs(fast.press));
+  EXPECT_LT(max_abs_diff(fast.energy, other.energy), 1.0e-9 * max_abs(fast.energy));
+  EXPECT_NEAR(fast.pe, other.pe, 1.0e-10 * std::fabs(fast.pe));
+  EXPECT_NEAR(fast.press, other.press, 1.0e-9 * std::fabs(fast.press));
+}
+// the pair kernel's run against kernel generic's (expect_runs_agree), and the /omp style's on
+// threads against the pair kernel's
+inline void expect_kernels_agree(const KernelRun &fast, const KernelRun &generic,
+                                 const KernelRun &threaded, double spacing)
+{
+  expect_runs_agree(fast, generic, spacing);
   EXPECT_LT(max_abs_diff(threaded.x, fast.x), 1.0e-12 * spacing);
   EXPECT_EQ(max_abs_diff(threaded.damage, fast.damage), 0.0);
   EXPECT_NEAR(threaded.dissipated, fast.dissipated, 1.0e-10 * fast.dissipated);

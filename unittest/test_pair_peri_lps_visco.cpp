@@ -685,18 +685,9 @@ TEST(Laminated, LatticeKernelEqualsPairKernel)
   for (const std::string volumes : {std::string(), std::string(smaller)}) {
     SCOPED_TRACE(volumes.empty() ? "one volume" : "smaller type-2 particles");
     const KernelRun fast = laminated_pulled_apart("", volumes, "peri/lps-visco", "");
-    const KernelRun lattice =
-        laminated_pulled_apart("kernel lattice", volumes, "peri/lps-visco", "");
-    double damage = 0.0;
-    for (double d : fast.damage) damage += d;
-    EXPECT_GT(damage, 1.0) << "the glass should have broken";
-    EXPECT_LT(max_abs_diff(fast.x, lattice.x), 1.0e-12 * LC);
-    EXPECT_EQ(max_abs_diff(fast.damage, lattice.damage), 0.0);
-    EXPECT_GT(fast.dissipated, 0.0);
-    EXPECT_NEAR(fast.dissipated, lattice.dissipated, 1.0e-10 * fast.dissipated);
-    EXPECT_LT(max_abs_diff(fast.energy, lattice.energy), 1.0e-9 * max_abs(fast.energy));
-    EXPECT_NEAR(fast.pe, lattice.pe, 1.0e-10 * std::fabs(fast.pe));
-    EXPECT_NEAR(fast.press, lattice.press, 1.0e-9 * std::fabs(fast.press));
+    expect_runs_agree(fast,
+                      laminated_pulled_apart("kernel lattice", volumes, "peri/lps-visco", ""),
+                      LC);
   }
   // a scene of one viscoelastic material has no elastic bond: the pair list takes every bond,
   // as kernel fast's, bit for bit
