@@ -706,17 +706,31 @@ TEST(Laminated, LatticeKernelEqualsPairKernel)
   EXPECT_EQ(max_abs_diff(x_fast, x_lattice), 0.0);
 }
 
-// The same for elastic glass alone (peri/lps-tc: every bond in lattice order), where every step
-// tallies the global energy and pressure (thermo 1: the lattice's sums of w e t and of the
-// bonds' virial) and bonds break in tension; and the lattice's loops lane by lane (a processor
-// without AVX-512) give the AVX-512 loops' bits
+// The same where every step tallies the global energy and pressure (thermo 1), bonds breaking
+// in tension: elastic glass alone (peri/lps-tc: every bond in lattice order; the energy from the
+// force states, the lattice's sums A sum w r0 e + b sum w e^2, and its bonds' virial) and the
+// laminated bar (the energy from the dilatation pass's sums, to which the lattice adds its
+// bonds'); and the lattice's loops lane by lane (a processor without AVX-512) give the AVX-512
+// loops' bits
 TEST(Laminated, LatticeKernelTalliesEqualPairKernel)
 {
-  auto run = [](const std::string &kernel, std::vector<double> &pe, std::vector<double> &press) {
+  // the scene's deck before the pair style's keywords, and after them
+  struct Scene {
+    const char *name;
+    std::string deck, coeff;
+  };
+  const Scene scenes[] = {
+      {"glass (the energy from the force states)",
+       block_deck(16, 4, 8, LC) + "pair_style peri/lps-tc horizon 0.003015 ",
+       "pair_coeff * * laminated-glass.materials glass\n"},
+      {"laminated (the energy from the dilatation pass's sums)",
+       block_deck(16, 4, 8, LC, 3) + laminated_layers() +
+           "pair_style peri/lps-visco horizon 0.003015 ",
+       "pair_coeff * * laminated-glass.materials glass pvb glass\npair_coeff 1 2 bonded\n"}};
+  auto run = [](const Scene &scene, const std::string &kernel, std::vector<double> &pe,
+                std::vector<double> &press) {
     Instance lmp;
-    lmp.commands(block_deck(16, 4, 8, LC) +
-                 "pair_style peri/lps-tc horizon 0.003015 " + kernel + "\n"
-                 "pair_coeff * * laminated-glass.materials glass\n"
+    lmp.commands(scene.deck + kernel + "\n" + scene.coeff +
                  "timestep 1.0e-8\n"
                  "fix 1 all nve\n"
                  "compute d all damage/atom\n"
@@ -734,26 +748,29 @@ TEST(Laminated, LatticeKernelTalliesEqualPairKernel)
     return KernelRun{lmp.gather_by_position("x", 3), lmp.gather_by_position("c_d", 1), {}, 0.0,
                      lmp.equal("pe"), lmp.equal("press")};
   };
-  std::vector<double> pe_fast, press_fast, pe_lattice, press_lattice;
-  const KernelRun fast = run("", pe_fast, press_fast);
-  const KernelRun lattice = run("kernel lattice", pe_lattice, press_lattice);
-  double damage = 0.0;
-  for (double d : fast.damage) damage += d;
-  EXPECT_GT(damage, 1.0) << "the glass should have broken";
-  EXPECT_LT(max_abs_diff(fast.x, lattice.x), 1.0e-12 * LC);
-  EXPECT_EQ(max_abs_diff(fast.damage, lattice.damage), 0.0);
-  ASSERT_GT(max_abs(pe_fast), 0.0);
-  EXPECT_LT(max_abs_diff(pe_fast, pe_lattice), 1.0e-10 * max_abs(pe_fast));
-  EXPECT_LT(max_abs_diff(press_fast, press_lattice), 1.0e-9 * max_abs(press_fast));
+  for (const Scene &scene : scenes) {
+    SCOPED_TRACE(scene.name);
+    std::vector<double> pe_fast, press_fast, pe_lattice, press_lattice;
+    const KernelRun fast = run(scene, "", pe_fast, press_fast);
+    const KernelRun lattice = run(scene, "kernel lattice", pe_lattice, press_lattice);
+    double damage = 0.0;
+    for (double d : fast.damage) damage += d;
+    EXPECT_GT(damage, 1.0) << "the glass should have broken";
+    EXPECT_LT(max_abs_diff(fast.x, lattice.x), 1.0e-12 * LC);
+    EXPECT_EQ(max_abs_diff(fast.damage, lattice.damage), 0.0);
+    ASSERT_GT(max_abs(pe_fast), 0.0);
+    EXPECT_LT(max_abs_diff(pe_fast, pe_lattice), 1.0e-10 * max_abs(pe_fast));
+    EXPECT_LT(max_abs_diff(press_fast, press_lattice), 1.0e-9 * max_abs(press_fast));
 
-  // the lane-by-lane loops of a processor without AVX-512 give the vector loops' bits
-  LAMMPS_NS::PeriVisco::LatticeBonds::lanes_only = true;
-  std::vector<double> pe_lanes, press_lanes;
-  const KernelRun lanes = run("kernel lattice", pe_lanes, press_lanes);
-  LAMMPS_NS::PeriVisco::LatticeBonds::lanes_only = false;
-  EXPECT_EQ(max_abs_diff(lanes.x, lattice.x), 0.0);
-  EXPECT_EQ(max_abs_diff(pe_lanes, pe_lattice), 0.0);
-  EXPECT_EQ(max_abs_diff(press_lanes, press_lattice), 0.0);
+    // the lane-by-lane loops of a processor without AVX-512 give the vector loops' bits
+    LAMMPS_NS::PeriVisco::LatticeBonds::lanes_only = true;
+    std::vector<double> pe_lanes, press_lanes;
+    const KernelRun lanes = run(scene, "kernel lattice", pe_lanes, press_lanes);
+    LAMMPS_NS::PeriVisco::LatticeBonds::lanes_only = false;
+    EXPECT_EQ(max_abs_diff(lanes.x, lattice.x), 0.0);
+    EXPECT_EQ(max_abs_diff(pe_lanes, pe_lattice), 0.0);
+    EXPECT_EQ(max_abs_diff(press_lanes, press_lattice), 0.0);
+  }
 }
 
 // A step that tallies the global energy alone (thermo pe, no pe/atom, no tally compute): for

@@ -564,22 +564,25 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
       surface != SURFACE_NONE && !pair_history.empty() && !pair_history_split;
   const bool tallies_threaded =
       !eflag_atom && !vflag_atom && num_tally_compute == 0 && !general_series_corrected;
+  // else the pair list's deviatoric energy from per-particle sums (deviatoric_energy), but
+  // for the general series, whose halves' history advances in the bond loop
+  energy_from_sums =
+      eflag_either && !energy_from_forces && (pair_history.empty() || pair_history_split);
   // kernel lattice: the pair list's elastic bonds in lattice order (PeriVisco::LatticeBonds)
   // without the surface correction, on the steps without energy or virial or with the global
-  // ones alone (the energy from the force states), on one thread (the lattice's passes on one
-  // take less time than the pair list's on two); the others take the whole pair list
+  // ones alone (from the force states, or from the dilatation pass's sums, which the lattice
+  // adds to), on one thread (the lattice's passes on one take less time than the pair list's
+  // on two); the others take the whole pair list
+  // (a process whose lattice holds no bond, a viscoelastic scene's, takes the list: the same)
   lattice_step = lattice_kernel && surface == SURFACE_NONE && directed_bonds.partner.empty() &&
+      lattice_bonds.has_bonds() &&
       (!ev || (!eflag_atom && !vflag_atom && num_tally_compute == 0 &&
-               (!eflag_global || energy_from_forces)));
+               (!eflag_global || energy_from_forces || energy_from_sums)));
   pair_list_end = lattice_step ? pair_elastic_first.data() : pair_bonds.start.data() + 1;
   const int threads = (threads_wanted > 1 && !generic_kernel && !lattice_step &&
                        (!ev || tallies_threaded)) ? threads_wanted : 1;
   partition_threads(threads);
   if (energy_from_forces && !weight_r0_sq_current) sum_weight_r0_sq();
-  // else the pair list's deviatoric energy from per-particle sums (deviatoric_energy), but
-  // for the general series, whose halves' history advances in the bond loop
-  energy_from_sums =
-      eflag_either && !energy_from_forces && (pair_history.empty() || pair_history_split);
   compute_dilatation(threads);
   PeriVisco::forward_comm(lmp, this);
   // after the dilatation pass: the bound needs 1 / m of both ends

@@ -515,9 +515,15 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
   if (threads == 1) {
     dilatation_pairs(0, nlocal, nullptr, nullptr, nullptr);
     // with the global energy from the force states (compute(): energy_from_forces), the sums
-    // it takes from this pass
-    if (lattice_step)
-      lattice_bonds.dilatation(nlocal, atom->x, theta, energy_from_forces && eflag_global);
+    // it takes from this pass; with the energy from the pair list's sums (energy_from_sums),
+    // theta's and w e^2 into their rows (DeviatoricEnergySum), theta's copied from there below
+    if (lattice_step) {
+      const bool sums = energy_from_sums || (energy_from_forces && eflag_global);
+      lattice_bonds.dilatation(nlocal, atom->x, energy_from_sums ? nullptr : theta, sums);
+      if (energy_from_sums)
+        lattice_bonds.add_energy_sums(nlocal, deviatoric_energy_sum[0], DEVIATORIC_ENERGY_SUMS,
+                                      ENERGY_R0_E, ENERGY_E_E);
+    }
   } else {
 #if defined(_OPENMP)
 #pragma omp parallel num_threads(threads)

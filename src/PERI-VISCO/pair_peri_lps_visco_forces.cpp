@@ -75,7 +75,8 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
                            1.35 * lattice_spacing, atom->f, lattice_flagged,
                            ev ? tally : nullptr);
       test_lattice_flagged(tally);
-      if (eflag_global) eng_vdwl += 0.5 * tally[0];
+      // (with energy_from_sums the energy comes from the dilatation pass's sums)
+      if (eflag_global && energy_from_forces) eng_vdwl += 0.5 * tally[0];
       if (vflag_global)
         for (int k = 0; k < 6; k++) virial[k] += tally[1 + k];
     }

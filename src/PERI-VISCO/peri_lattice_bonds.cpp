@@ -173,6 +173,8 @@ void LatticeBonds::finish_bonds(int nlocal, const double *v, const double *st, c
   for (int b = 0; b < blocks; b++)
     for (size_t k = 0; k < count && !block_bonded[b]; k++)
       block_bonded[b] = intact[b * count + k] != 0;
+  bonded_blocks = 0;
+  for (int b = 0; b < blocks; b++) bonded_blocks += block_bonded[b];
 }
 
 void LatticeBonds::gather_positions(double **x)
@@ -498,7 +500,17 @@ void LatticeBonds::dilatation(int nlocal, double **x, double *theta, bool energy
 #endif
   if (!done && energy_sums) dilatation_lanes<true>(a);
   else if (!done) dilatation_lanes<false>(a);
-  for (int i = 0; i < nlocal; i++) theta[i] += theta_site[atom_site[i]];
+  if (theta)
+    for (int i = 0; i < nlocal; i++) theta[i] += theta_site[atom_site[i]];
+}
+
+void LatticeBonds::add_energy_sums(int nlocal, double *rows, int stride, int r0_e, int e_e) const
+{
+  for (int i = 0; i < nlocal; i++) {
+    double *row = rows + (size_t) stride * i;
+    row[r0_e] += theta_site[atom_site[i]];
+    row[e_e] += weight_e_e[atom_site[i]];
+  }
 }
 
 void LatticeBonds::forces(int nlocal, const double *end_coef, int stride, int sum, int shear,

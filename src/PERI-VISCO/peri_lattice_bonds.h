@@ -70,13 +70,18 @@ namespace PeriVisco {
     int atom_at(int site) const { return site_atom[site]; }
     // the particles (local and ghost) the sites were placed for
     int atoms() const { return nall; }
+    // some site holds a bond (when placed: a bond broken since leaves its block counted)
+    bool has_bonds() const { return bonded_blocks > 0; }
     // the offset's other end of a site
     int partner_site(int site, int k) const { return site + offset_site[k]; }
 
     // the dilatation pass: theta_i += sum w r0 e over the lattice's bonds of the local
-    // particles 0 .. nlocal - 1 (both ends' terms), positions x of all; with energy_sums also
-    // each site's sum w e^2, for the energy of the force pass that follows
+    // particles 0 .. nlocal - 1 (both ends' terms; theta null: kept for add_energy_sums),
+    // positions x of all; with energy_sums also each site's sum w e^2
     void dilatation(int nlocal, double **x, double *theta, bool energy_sums);
+    // the last dilatation pass's sums of the local particles added to rows of 'stride' values
+    // (PeriVisco::DeviatoricEnergySum): sum w r0 e at 'r0_e', sum w e^2 at 'e_e'
+    void add_energy_sums(int nlocal, double *rows, int stride, int r0_e, int e_e) const;
     // the force pass (the positions of the dilatation pass of the same step) with the
     // coefficients of PeriVisco::bond_force_state (end_coef: stride 'stride', SUM_TERM and
     // SHEAR_TERM at 'sum' and 'shear', local and ghost particles) added to f of the local
@@ -114,6 +119,7 @@ namespace PeriVisco {
     std::vector<double> local;    // 1 for a local particle's site, 0 for a ghost's or none
     std::vector<double> theta_site, weight_e_e, fx, fy, fz;
     bool energy_summed = false;    // the last dilatation pass summed w e^2
+    int bonded_blocks = 0;
 
     int set_bond(int i, int j, bool bonded);
     int vector_of(int i, int j, int &p, int &di, int &dj, int &dk) const;
