@@ -417,8 +417,9 @@ void PairPeriLPSVisco::init_style()
     tagint off_local = MAXTAGINT, off;
     for (int i = 0; i < nlocal; i++)
       for (int d = 0; d < 3; d++) {
-        const double cells = (x0[i][d] - lo[d]) / lc;
-        if (std::fabs(cells - std::round(cells)) > 1.0e-6) off_local = MIN(off_local, atom->tag[i]);
+        std::int64_t cells;
+        if (!PeriVisco::LatticeBonds::on_lattice(x0[i][d], lo[d], lc, cells))
+          off_local = MIN(off_local, atom->tag[i]);
       }
     MPI_Allreduce(&off_local, &off, 1, MPI_LMP_TAGINT, MPI_MIN, world);
     if (off != MAXTAGINT)

@@ -264,20 +264,20 @@ void PairPeriLPSVisco::build_lattice_bonds()
     error->one(FLERR, "Pair style {} kernel lattice: {} (kernel fast takes any particles)",
                force->pair_style, why);
   };
-  // the elastic bonds' one horizon
-  double horizon = 0.0;
-  for (int i = 0; i < nlocal; i++)
-    for (int b = pair_elastic_first[i]; b < l.start[i + 1]; b++) {
-      const double h = horizon_pair[type[i]][type[l.partner[b]]];
+  // the elastic bonds' one horizon, from the pairs of types whose bonds are elastic (no
+  // deviatoric Prony term at either end); a scene without elastic bonds takes the stencil of
+  // the largest horizon and holds none of its bits
+  double horizon = 0.0, largest = 0.0;
+  for (int it = 1; it <= atom->ntypes; it++)
+    for (int jt = it; jt <= atom->ntypes; jt++) {
+      const double h = horizon_pair[it][jt];
+      largest = MAX(largest, h);
+      if (h <= 0.0 || !deviatoric_half_empty(it, jt)) continue;
       if (horizon == 0.0) horizon = h;
       else if (h != horizon)
         fail(fmt::format("its elastic bonds have more than one horizon ({} and {})", horizon, h));
     }
-  // a process without elastic bonds (a viscoelastic scene): the stencil of the largest horizon,
-  // no bits
-  if (horizon == 0.0)
-    for (int it = 1; it <= atom->ntypes; it++)
-      for (int jt = 1; jt <= atom->ntypes; jt++) horizon = MAX(horizon, horizon_pair[it][jt]);
+  if (horizon == 0.0) horizon = largest;
   std::string why = lattice_bonds.place_sites(nall, atom->x0, lc);
   if (why.empty()) why = lattice_bonds.begin_bonds(MAX(horizon, lc) / lc);
   if (!why.empty()) fail(why);

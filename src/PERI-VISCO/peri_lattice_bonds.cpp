@@ -44,10 +44,8 @@ std::string LatticeBonds::place_sites(int n, double **x0, double lc)
   std::vector<std::int64_t> *coordinate[3] = {&site_cx, &site_cy, &site_cz};
   for (int a = 0; a < n; a++)
     for (int d = 0; d < 3; d++) {
-      const double cells = (x0[a][d] - lo[d]) / lc;
-      const std::int64_t c = std::llround(cells);
-      // the lattice command's positions are (c + origin) lc to round-off
-      if (std::fabs(cells - (double) c) > 1.0e-6)
+      std::int64_t c;
+      if (!on_lattice(x0[a][d], lo[d], lc, c))
         return "a particle's reference position is not a site of a simple cubic lattice of "
                "the lattice command's spacing";
       (*coordinate[d])[a] = c;

@@ -25,6 +25,7 @@
 #ifndef LMP_PERI_LATTICE_BONDS_H
 #define LMP_PERI_LATTICE_BONDS_H
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -39,6 +40,15 @@ namespace PeriVisco {
       int site, offset;
     };
 
+    // whether coordinate x is a site's of the lattice of spacing lc through lo: the lattice
+    // command's positions are (c + origin) lc to round-off (pair_style's check at init, and
+    // place_sites)
+    static bool on_lattice(double x, double lo, double lc, std::int64_t &cells)
+    {
+      const double c = (x - lo) / lc;
+      cells = std::llround(c);
+      return std::fabs(c - (double) cells) <= 1.0e-6;
+    }
     // the sites of particles 0 .. nall - 1 from their reference positions x0 on the lattice of
     // spacing lc; an empty string, or why they are not the sites of one lattice
     std::string place_sites(int nall, double **x0, double lc);
@@ -66,10 +76,7 @@ namespace PeriVisco {
 
     // a bond of the pair list that breaks leaves the lattice's bonds (nothing if it is not one)
     void clear_bond(int i, int j) { (void) set_bond(i, j, false); }
-    int site_of(int atom) const { return atom_site[atom]; }
     int atom_at(int site) const { return site_atom[site]; }
-    // the particles (local and ghost) the sites were placed for
-    int atoms() const { return nall; }
     // some site holds a bond (when placed: a bond broken since leaves its block counted)
     bool has_bonds() const { return bonded_blocks > 0; }
     // the offset's other end of a site
