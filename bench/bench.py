@@ -469,6 +469,8 @@ def full_plate_section():
         how = f"{f['np']} rank(s) x {threads} thread(s)"
         if f.get("kernel", "fast") != "fast":
             how += f", kernel {f['kernel']}"
+        if f.get("cuts", "lammps") != "lammps":
+            how += f", cuts {f['cuts']}"
         # the release from the run's provenance (scripts/results.py); the measurements stored
         # before it was recorded were all made with 2021
         release = f.get("lammps") or f.get("provenance", {}).get("lammps", "29 Sep 2021")
@@ -487,6 +489,13 @@ def full_plate_section():
                  "the same scene to round-off, which its impactor's contact amplifies "
                  "(doc/pair_peri_lps_tc.rst). The rows were measured on different days, in "
                  "this machine's states of those days.\n")
+    if any(r.get("cuts", "lammps") == "planes" for r in rows):
+        text += ("\ncuts planes (pair_style ... cuts planes, measure_full.py --cuts planes): the "
+                 "two ranks' cut moved from the plane of particles at x = 49.95 mm, where "
+                 "LAMMPS's uniform cut of the shrink-wrapped box puts it, to between two planes "
+                 "(peri_plane_cuts.h): without it round-off moves that plane's particles from "
+                 "rank to rank at every reneighbouring and the bond lists are built again each "
+                 "time.\n")
     family = f.get("family_bytes_per_bond", 0)
     text += (f"\nThe bond family's arrays take {family:.0f} bytes per bond of these: per "
              "particle, maxpartner entries of the partner's tag and of a two-byte code of its "

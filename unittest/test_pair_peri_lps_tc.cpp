@@ -4,6 +4,8 @@
 #include "peri_testing.h"
 
 #include "atom.h"
+#include "comm.h"
+#include "domain.h"
 #include "fix_peri_neigh_visco.h"
 #include "force.h"
 #include "modify.h"
@@ -539,6 +541,145 @@ TEST(PairPeriLPSTC, RankCountIndependent)
       EXPECT_NEAR(pe_world, serial.equal("pe"), 1.0e-10 * std::fabs(pe_world));
       EXPECT_NEAR(press_world, serial.equal("press"), 1.0e-9 * std::fabs(press_world));
     });
+  }
+}
+
+// pair_style ... cuts planes (peri_plane_cuts.h): a bar of 40 spacings along x, so that LAMMPS's
+// uniform cuts of 2 or 4 processes (at 1/2, or 1/4, 1/2, 3/4 of the shrink-wrapped box) fall on
+// planes of particles; displaced at random by 1e-9 spacings and reneighboured at every step.
+// With LAMMPS's cuts the particles of those planes change process as they vibrate, and each
+// change rebuilds or renumbers the bond lists (a new atom_index_generation or
+// ghost_index_generation of the family); with cuts planes the cuts lie between the planes, the
+// lists stay as they are during the run, and the run is the serial one to round-off
+TEST(PairPeriLPSTC, PlaneCutsKeepParticlesOnTheirProcesses)
+{
+  auto deck = [](const std::string &cuts) {
+    return block_deck(40, 4, 4, LC) + "pair_style peri/lps-tc cuts " + cuts + "\n" +
+        fmt::format("pair_coeff * * bulk {} shear {} horizon {}\n", K_GLASS, G_GLASS, HORIZON) +
+        "timestep 1.0e-8\n"
+        "fix 1 all nve\n"
+        "neighbor 1.0e-4 bin\n"
+        "neigh_modify every 1 delay 0 check no\n"
+        "thermo 0\n"
+        "run 2\n"
+        "displace_atoms all random 1.0e-12 1.0e-12 1.0e-12 4817 units box\n"
+        "run 0\n";
+  };
+  // the particles' distance along x to the nearest interior cut (the box's axis x), in spacings
+  auto clearance = [](Instance &lmp) {
+    auto *domain = lmp.lmp->domain;
+    auto *comm = lmp.lmp->comm;
+    auto x = lmp.gather("x", 3);
+    double nearest = HUGE_VAL;
+    for (int k = 1; k < comm->procgrid[0]; k++) {
+      const double cut = domain->boxlo[0] + comm->xsplit[k] * domain->prd[0];
+      for (size_t i = 0; i < x.size(); i += 3) nearest = std::min(nearest, std::fabs(x[i] - cut));
+    }
+    return nearest / LC;
+  };
+  auto rebuilds_in_run = [](Instance &lmp) {
+    auto *modify = lmp.lmp->modify;
+    auto *family = dynamic_cast<LAMMPS_NS::FixPeriNeighVisco *>(
+        modify->fix[modify->find_fix("PERI_NEIGH_VISCO")]);
+    const auto atoms = family->atom_index_generation, ghosts = family->ghost_index_generation;
+    lmp.command("run 200");
+    // the run's setup starts a generation of its own; the most of any process
+    long changes = (long) (family->atom_index_generation - atoms - 1 +
+                           family->ghost_index_generation - ghosts);
+    MPI_Allreduce(MPI_IN_PLACE, &changes, 1, MPI_LONG, MPI_MAX, MPI_COMM_WORLD);
+    return changes;
+  };
+
+  Instance lammps_cuts(MPI_COMM_WORLD), plane_cuts(MPI_COMM_WORLD);
+  lammps_cuts.commands(deck("lammps"));
+  plane_cuts.commands(deck("planes"));
+  const bool cut_in_x = lammps_cuts.lmp->comm->procgrid[0] > 1;
+  if (cut_in_x) {
+    // the premise: LAMMPS's cut on a plane, round-off away from its particles
+    ASSERT_LT(clearance(lammps_cuts), 1.0e-6) << world_size() << " ranks";
+    EXPECT_GT(clearance(plane_cuts), 0.25) << world_size() << " ranks";
+  }
+  const auto lammps_rebuilds = rebuilds_in_run(lammps_cuts);
+  const auto plane_rebuilds = rebuilds_in_run(plane_cuts);
+  if (cut_in_x) {
+    EXPECT_GT(lammps_rebuilds, 2) << world_size() << " ranks";
+    EXPECT_GT(clearance(plane_cuts), 0.25) << world_size() << " ranks";
+  }
+  EXPECT_EQ(plane_rebuilds, 0) << world_size() << " ranks";
+  auto x_planes = plane_cuts.gather_by_position("x", 3);
+  EXPECT_LT(max_abs_diff(x_planes, lammps_cuts.gather_by_position("x", 3)), 1.0e-12 * LC);
+  on_serial_instance([&](Instance &serial) {
+    serial.commands(deck("lammps") + "run 200\n");
+    EXPECT_LT(max_abs_diff(x_planes, serial.gather_by_position("x", 3)), 1.0e-12 * LC)
+        << world_size() << " ranks";
+  });
+  // restart files keep the setting
+  char file[64];
+  snprintf(file, sizeof(file), "peri_tc_plane_cuts_%d.bin", world_size());
+  plane_cuts.command(std::string("write_restart ") + file);
+  Instance again(MPI_COMM_WORLD);
+  again.commands(std::string("read_restart ") + file + "\nfix 1 all nve\nrun 0\n");
+  auto *owner = dynamic_cast<LAMMPS_NS::PeriVisco::BondFamilyOwner *>(again.lmp->force->pair);
+  ASSERT_NE(owner, nullptr);
+  EXPECT_EQ(owner->plane_cut_spacing(), LC);
+  if (cut_in_x) EXPECT_GT(clearance(again), 0.25) << world_size() << " ranks";
+  if (world_rank() == 0) remove(file);
+}
+
+// Where only the ghosts change (particles crossing a ghost cutoff's edge; FixPeriNeighVisco::
+// check_partners), the bond lists renumber their ghost partners instead of being built again:
+// the same lists, so kernel fast's run is the rebuilt one's bit for bit, and kernel lattice's
+// (whose sites are renumbered, not placed again) agrees to round-off. A bar of 40 spacings cut
+// once along x (2 x 1 x 1, or 2 x 2 x 1 on 4 ranks), between planes, stretched from its middle
+// (the velocity a ramp in x, 1000 m/s at the ends) and breaking: the particles near the cut
+// hardly move, those at the ghost cutoff's edges 3 spacings away cross them
+TEST(PairPeriLPSTC, GhostRenumberingEqualsRebuild)
+{
+  const std::string grid = world_size() == 4 ? "processors 2 2 1\n"
+      : world_size() == 2                    ? "processors 2 1 1\n"
+                                             : "";
+  auto deck = [&](const std::string &kernel) {
+    return grid + block_deck(40, 4, 4, LC) + "pair_style peri/lps-tc cuts planes kernel " +
+        kernel + "\n" +
+        fmt::format("pair_coeff * * bulk {} shear {} horizon {} s0t 2.0e-3\n", K_GLASS, G_GLASS,
+                    HORIZON) +
+        "timestep 1.0e-8\n"
+        "fix 1 all nve\n"
+        "compute d all damage/atom\n"
+        "neighbor 1.0e-4 bin\n"
+        "neigh_modify every 1 delay 0 check yes\n"
+        "thermo 0\n"
+        "velocity all ramp vx -1000.0 1000.0 x 0.0 0.04 sum no units box\n"
+        "run 400\n";
+  };
+  for (const std::string kernel : {"fast", "lattice"}) {
+    std::vector<double> x[2], damage[2];
+    long renumberings = 0;
+    for (const bool renumber : {true, false}) {
+      LAMMPS_NS::PairPeriLPSVisco::ghost_renumbering = renumber;
+      Instance lmp(MPI_COMM_WORLD);
+      lmp.commands(deck(kernel));
+      auto *modify = lmp.lmp->modify;
+      auto *family = dynamic_cast<LAMMPS_NS::FixPeriNeighVisco *>(
+          modify->fix[modify->find_fix("PERI_NEIGH_VISCO")]);
+      if (renumber) renumberings = (long) family->ghost_index_generation;
+      x[renumber] = lmp.gather_by_position("x", 3);
+      damage[renumber] = lmp.gather_by_position("c_d", 1);
+    }
+    LAMMPS_NS::PairPeriLPSVisco::ghost_renumbering = true;
+    MPI_Allreduce(MPI_IN_PLACE, &renumberings, 1, MPI_LONG, MPI_MAX, MPI_COMM_WORLD);
+    // the premise: some process saw its ghosts alone change
+    if (world_size() > 1) EXPECT_GT(renumberings, 0) << kernel << ", " << world_size() << " ranks";
+    double broken = 0.0;
+    for (double d : damage[1]) broken += d;
+    EXPECT_GT(broken, 1.0);
+    if (kernel == "fast") {
+      EXPECT_EQ(max_abs_diff(x[1], x[0]), 0.0) << world_size() << " ranks";
+    } else {
+      EXPECT_LT(max_abs_diff(x[1], x[0]), 1.0e-12 * LC) << world_size() << " ranks";
+    }
+    EXPECT_EQ(max_abs_diff(damage[1], damage[0]), 0.0)
+        << kernel << ", " << world_size() << " ranks";
   }
 }
 

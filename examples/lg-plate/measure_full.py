@@ -7,7 +7,7 @@ full-resolution.json (default: into the run folder; scripts/results.py --run giv
 doc/results/lg-plate/ for doc/results.md and doc/performance.md).
 
     /usr/bin/python3 measure_full.py [--np 2] [--threads 1] [--steps 250] [--surface none]
-                                     [--kernel fast] [--out FILE]
+                                     [--kernel fast] [--cuts lammps] [--out FILE]
 
 The default 250 steps hold what every step of the run pays for at its rate: ten damage
 measurements (every 25 steps) and a thermo output (every 250); 20 steps, the default before,
@@ -16,7 +16,8 @@ carry the cracks and their contact, and the machine's speed drifts). --threads N
 styles on N OpenMP threads per rank (-sf omp -pk omp N). The outputs (pictures and dumps at
 the paper's times, history.dat) go to runs/full-dx<dx>mm, for plot.py. --surface pals-theta
 runs it with the pair style's surface correction (runs/full-dx<dx>mm-pals-theta), --kernel
-lattice with the glass's bonds in lattice order (runs/full-dx<dx>mm-lattice).
+lattice with the glass's bonds in lattice order (runs/full-dx<dx>mm-lattice), --cuts planes with
+the processors' cuts between the planes of particles (runs/full-dx<dx>mm-...-planes).
 """
 import argparse
 import os
@@ -44,6 +45,8 @@ def add_run_arguments(parser, ranks):
                         help="the pair style's surface correction (in.lg-plate's surface)")
     parser.add_argument("--kernel", choices=("fast", "lattice"), default="fast",
                         help="the pair style's kernel (in.lg-plate's kernel)")
+    parser.add_argument("--cuts", choices=("lammps", "planes"), default="lammps",
+                        help="the processors' cuts (in.lg-plate's cuts)")
     parser.add_argument("--runs", default=os.path.join(HERE, "runs"), help="folder of the runs")
 
 
@@ -57,6 +60,8 @@ def plate_command(args, out):
         cmd += ["-var", "surface", args.surface]
     if args.kernel != "fast":
         cmd += ["-var", "kernel", args.kernel]
+    if args.cuts != "lammps":
+        cmd += ["-var", "cuts", args.cuts]
     if args.threads > 1:
         cmd += ["-sf", "omp", "-pk", "omp", str(args.threads)]
     return cmd
@@ -83,7 +88,8 @@ def main():
     out = os.path.join(args.runs, f"full-dx{args.dx * 1e3:g}mm" +
                        ("" if args.threads == 1 else f"-threads{args.threads}") +
                        ("" if args.surface == "none" else f"-{args.surface}") +
-                       ("" if args.kernel == "fast" else f"-{args.kernel}"))
+                       ("" if args.kernel == "fast" else f"-{args.kernel}") +
+                       ("" if args.cuts == "lammps" else f"-{args.cuts}"))
     if args.out is None:
         args.out = os.path.join(out, "full-resolution.json")
     os.makedirs(out, exist_ok=True)
@@ -93,7 +99,7 @@ def main():
     rss = re.search(r"Maximum resident set size \(kbytes\): (\d+)", result.stderr)
     facts.update({
         "np": args.np, "threads": args.threads, "dx": args.dx, "steps_run": args.steps,
-        "surface": args.surface, "kernel": args.kernel,
+        "surface": args.surface, "kernel": args.kernel, "cuts": args.cuts,
         "wall_s": wall, "date": time.strftime("%Y-%m-%d"),
         "setup_s": wall - facts["loop_s"],
         "seconds_per_step": facts["loop_s"] / args.steps,
@@ -106,6 +112,8 @@ def main():
         variables["surface"] = args.surface
     if args.kernel != "fast":
         variables["kernel"] = args.kernel
+    if args.cuts != "lammps":
+        variables["cuts"] = args.cuts
     log = os.path.join(out, "log.lammps")
     pdcases.save_run(out, HERE, "in.lg-plate", variables, args.np, cmd, log)
     facts["provenance"] = pdcases.provenance([out], "examples/lg-plate/measure_full.py " +

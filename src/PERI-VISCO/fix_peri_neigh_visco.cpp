@@ -12,6 +12,7 @@
 #include "neighbor.h"
 #include "pair.h"
 #include "peri_lps_kernel.h"
+#include "peri_plane_cuts.h"
 #include "peri_surface_correction.h"
 #include "peri_visco_compat.h"
 #include "update.h"
@@ -35,7 +36,8 @@ FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
     history_split_offset(0), atom_history(nullptr), factors_per_bond(0),
     dilatation_factor(nullptr), breaks(nullptr), history_step(-1),
     partners_checked(false),
-    neighbor_refreshes(0), atom_index_generation(0), local_count(-1), owner(nullptr),
+    neighbor_refreshes(0), atom_index_generation(0), ghost_index_generation(0),
+    local_count(-1), owner(nullptr),
     length_code(nullptr), lengths_as_doubles(false), unstable_step_distance(0.0),
     dilatation_shape(nullptr), restart_mismatch(MAXTAGINT)
 {
@@ -93,7 +95,25 @@ int FixPeriNeighVisco::setmask()
   // read: by the first copy_arrays(), pack_exchange() or pack_restart() (before any atom has
   // moved) and before the pair style rebuilds its lists; not at every reneighbouring, where
   // in a serial run no atom moves
-  return PRE_FORCE | POST_NEIGHBOR | MIN_POST_NEIGHBOR | POST_INTEGRATE;
+  // PRE_EXCHANGE: the owner's cuts between planes of particles (pair_style ... cuts planes)
+  return PRE_FORCE | POST_NEIGHBOR | MIN_POST_NEIGHBOR | POST_INTEGRATE | PRE_EXCHANGE;
+}
+
+/* ----------------------------------------------------------------------
+   pair_style ... cuts planes: the processors' cuts moved between planes of particles before
+   each exchange (a run's first included), so that round-off does not move a plane of particles
+   from one process to the other at each reneighbouring (peri_plane_cuts.h)
+------------------------------------------------------------------------- */
+
+void FixPeriNeighVisco::setup_pre_exchange()
+{
+  pre_exchange();
+}
+
+void FixPeriNeighVisco::pre_exchange()
+{
+  const double spacing = owner ? owner->plane_cut_spacing() : 0.0;
+  if (spacing > 0.0 && comm->nprocs > 1) PeriVisco::place_cuts_between_planes(lmp, spacing);
 }
 
 void FixPeriNeighVisco::store_pair_history()
@@ -391,8 +411,12 @@ void FixPeriNeighVisco::clear_bond_lengths()
 
 /* ----------------------------------------------------------------------
    after a neighbor list build: bonds to partners that are no longer known on this process
-   (moved beyond the ghost cutoff) are broken, and the bond lists are told (the generation)
-   when a partner's local index may have changed
+   (moved beyond the ghost cutoff) are broken, and the bond lists are told (the generations)
+   when a partner's local index may have changed: atom_index_generation when the local
+   particles are others or in another order (the lists are built again), ghost_index_generation
+   when only the ghosts are (particles crossing a ghost cutoff's edge): then every ghost of the
+   last check that is still here has its new index in ghost_renumbering, and the lists renumber
+   their ghost partners (the same lists as built again, in a fraction of the time)
 ------------------------------------------------------------------------- */
 
 int FixPeriNeighVisco::check_partners()
@@ -407,19 +431,29 @@ int FixPeriNeighVisco::check_partners()
   // second image here: every partner keeps its local index and is still here (a serial run
   // without periodic images between sortings, particles that stay on their process), and the
   // bond lists stay as they are
-  const int nall = nlocal + atom->nghost;
-  bool same_atoms = !update->setupflag && nlocal == local_count && nall == (int) index_tag.size();
-  for (int k = 0; same_atoms && k < nall; k++)
-    same_atoms = index_tag[k] == tag[k] && sametag[k] < 0;
-  if (same_atoms) return 0;
-  // else the lists are built again (the generation they follow moves): at a run's setup
-  // (types, volumes, the family itself), after an exchange or a sort (other atoms at the local
-  // indices), with other ghosts or periodic images (a partner's closest image)
-  atom_index_generation++;
+  const int nall = nlocal + atom->nghost, last_nall = (int) index_tag.size();
+  bool images = false;
+  for (int k = 0; k < nall && !images; k++) images = sametag[k] >= 0;
+  bool same_locals = !update->setupflag && !images && nlocal == local_count;
+  for (int k = 0; same_locals && k < nlocal; k++) same_locals = index_tag[k] == tag[k];
+  bool same_ghosts = same_locals && nall == last_nall;
+  for (int k = nlocal; same_ghosts && k < nall; k++) same_ghosts = index_tag[k] == tag[k];
+  if (same_ghosts) return 0;
+  // the same local particles, other ghosts: each ghost of the last check at its new index (-1:
+  // gone); a partner can be lost only if some ghost is gone
+  bool ghost_gone = !same_locals;
+  if (same_locals) {
+    ghost_renumbering.resize(last_nall - nlocal);
+    for (int k = nlocal; k < last_nall; k++) {
+      const int j = atom->map(index_tag[k]);
+      ghost_renumbering[k - nlocal] = j;
+      if (j < 0) ghost_gone = true;
+    }
+  }
   local_count = nlocal;
   index_tag.assign(tag, tag + nall);
   int lost = 0;
-  for (int i = 0; i < nlocal; i++)
+  for (int i = 0; ghost_gone && i < nlocal; i++)
     for (int jj = 0; jj < npartner[i]; jj++)
       // a bond broken since (by the pair style, which marked it in its lists) changes nothing
       if (partner[i][jj] != 0 && atom->map(partner[i][jj]) < 0) {
@@ -427,6 +461,14 @@ int FixPeriNeighVisco::check_partners()
         break_bond(i, jj, 1, 0.0);
         lost++;
       }
+  if (same_locals && lost == 0) {
+    ghost_index_generation++;
+    return 0;
+  }
+  // else the lists are built again (the generation they follow moves): at a run's setup
+  // (types, volumes, the family itself), after an exchange or a sort (other atoms at the local
+  // indices), with periodic images (a partner's closest image) or a bond lost
+  atom_index_generation++;
   return lost;
 }
 

@@ -42,6 +42,8 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   void init() override;
   int setmask() override;
   void setup_pre_force(int) override;
+  void setup_pre_exchange() override;
+  void pre_exchange() override;
   void setup_post_neighbor() override { partners_checked = false; }
   void post_neighbor() override { partners_checked = false; }
   void min_post_neighbor() override { partners_checked = false; }
@@ -85,7 +87,10 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   {
     if (partner[i][jj] == 0) return -1;
     const int j = atom->map(partner[i][jj]);
-    return (j >= 0 && atom->sametag[j] >= 0) ? domain->closest_image(i, j) : j;
+    // images only in a periodic box: elsewhere the sametag load (a cache miss per bond in the
+    // lists' rebuild) is skipped
+    if (j < 0 || !(domain->xperiodic || domain->yperiodic || domain->zperiodic)) return j;
+    return atom->sametag[j] >= 0 ? domain->closest_image(i, j) : j;
   }
   // the volume of particle i's intact partners present on this process, sum V_j in the
   // family's order (initial_volume(i) is the same sum over the family as built): the damage
@@ -131,10 +136,13 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   // sorted and ghosted only then): check_partners
   bool partners_checked;
   // neighbor_refreshes counts the checks (one per neighbor list build); atom_index_generation
-  // those that found other atoms or periodic images at the local or ghost indices (a partner's
-  // local index may have changed, a bond may be lost) or began a run: the pair style's bond
-  // lists and contact pairs follow it
-  bigint neighbor_refreshes, atom_index_generation;
+  // those that found other atoms or periodic images at the local indices, or a bond lost, or
+  // began a run: the pair style's bond lists and contact pairs follow it; ghost_index_generation
+  // those that found the same local particles and other ghosts, none of them a partner lost:
+  // the ghosts of the check before at their new indices in ghost_renumbering (-1: gone), for
+  // the bond lists to renumber their partners (check_partners)
+  bigint neighbor_refreshes, atom_index_generation, ghost_index_generation;
+  std::vector<int> ghost_renumbering;
   // the atom at each local and ghost index when last checked, the number of local ones
   std::vector<tagint> index_tag;
   int local_count;

@@ -43,6 +43,8 @@ static const char FAMILY_FIX_ID[] = "PERI_NEIGH_VISCO";
 
 /* ---------------------------------------------------------------------- */
 
+bool PairPeriLPSVisco::ghost_renumbering = true;
+
 PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
 {
   for (int i = 0; i < 6; i++) virial[i] = 0.0;
@@ -66,6 +68,7 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   dt_reported = -1.0;
   contact_skin = 0.0;
   bond_cache_generation = contact_generation = lists_reneighbouring = -1;
+  ghost_cache_generation = contact_ghost_generation = -1;
   bonds_broken_in_lists = 0;
   broken_bonds_unhanded = false;
   pair_history_unstored = false;
@@ -90,6 +93,7 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   tally_dissipation = steps_untallied = false;
   generic_kernel = false;
   lattice_kernel = lattice_step = false;
+  plane_cuts = false;
   pair_list_end = nullptr;
   surface = SURFACE_NONE;
   surface_pressure = nullptr;
@@ -184,12 +188,14 @@ void PairPeriLPSVisco::allocate()
 void PairPeriLPSVisco::settings(int narg, char **arg)
 {
   // pair_style peri/lps-visco [horizon delta] [kernel fast|generic|lattice]
-  // [surface none|pals-theta] [dissipation auto|yes|no]: the horizon of materials that do not
-  // give one; the loop elastic bonds take (generic: the general one, for checking; lattice: the
-  // pair list's elastic bonds in lattice order, PeriVisco::LatticeBonds); the surface
-  // correction; whether the dashpots' work is tallied (compute pair, [4])
+  // [surface none|pals-theta] [dissipation auto|yes|no] [cuts lammps|planes]: the horizon of
+  // materials that do not give one; the loop elastic bonds take (generic: the general one, for
+  // checking; lattice: the pair list's elastic bonds in lattice order, PeriVisco::LatticeBonds);
+  // the surface correction; whether the dashpots' work is tallied (compute pair, [4]); the
+  // processors' cuts as LAMMPS makes them or between planes of particles (peri_plane_cuts.h)
   default_horizon = 0.0;
   generic_kernel = lattice_kernel = false;
+  plane_cuts = false;
   surface = SURFACE_NONE;
   dissipation_setting = DISSIPATION_AUTO;
   // a keyword that takes one of two words: true for 'second'
@@ -226,6 +232,9 @@ void PairPeriLPSVisco::settings(int narg, char **arg)
       iarg += 2;
     } else if (strcmp(arg[iarg], "surface") == 0) {
       surface = one_of(iarg, "none", "pals-theta") ? SURFACE_PALS_THETA : SURFACE_NONE;
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "cuts") == 0) {
+      plane_cuts = one_of(iarg, "lammps", "planes");
       iarg += 2;
     } else if (strcmp(arg[iarg], "dissipation") == 0) {
       if (!viscoelastic_allowed)
@@ -399,6 +408,14 @@ void PairPeriLPSVisco::init_style()
                  "spacing {}: no bonds would form", force->pair_style, m.horizon, i, lc);
   }
 
+  // cuts planes: LAMMPS's brick decomposition's cuts along the box's axes (comm->style 0 is
+  // Comm::BRICK, which 29 Sep 2021 does not name)
+  if (plane_cuts && (comm->style != 0 || domain->triclinic))
+    error->all(FLERR, "Pair style {} cuts planes needs comm_style brick and an orthogonal box, "
+               "got comm_style {} and a {} box", force->pair_style,
+               comm->style != 0 ? "tiled" : "brick",
+               domain->triclinic ? "triclinic" : "orthogonal");
+
   // kernel lattice: the sites of the particles' reference positions, which a periodic image
   // (a ghost's x0 is its original's) would not give
   if (lattice_kernel && (domain->xperiodic || domain->yperiodic || domain->zperiodic))
@@ -540,6 +557,11 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   if (fix_family->atom_index_generation != bond_cache_generation ||
       (reneighboured && 32 * bonds_broken_in_lists > listed)) {
     refresh_bond_cache();
+    lists_rebuilt = true;
+  } else if (fix_family->ghost_index_generation != ghost_cache_generation) {
+    // the same local particles, other ghosts: the lists as they are, their ghost partners
+    // renumbered (the contact pairs searched again: they hold ghosts too)
+    if (!ghost_renumbering || !renumber_ghost_partners()) refresh_bond_cache();
     lists_rebuilt = true;
   }
   if (lists_rebuilt || !contact_pairs_current()) refresh_contact_pairs(true);
@@ -717,6 +739,7 @@ void PairPeriLPSVisco::write_restart(FILE *fp)
   const char *setting[] = {"auto", "yes", "no"};
   out << "dissipation " << setting[dissipation_setting] << "\n";
   out << "surface " << (surface == SURFACE_PALS_THETA ? "pals-theta" : "none") << "\n";
+  out << "cuts " << (plane_cuts ? "planes" : "lammps") << "\n";
   const std::string text = out.str();
   const int length = (int) text.size();
   fwrite(&length, sizeof(int), 1, fp);
@@ -772,6 +795,8 @@ void PairPeriLPSVisco::read_restart(FILE *fp)
   std::string correction;
   if (in >> word >> correction && word == "surface")
     surface = correction == "pals-theta" ? SURFACE_PALS_THETA : SURFACE_NONE;
+  std::string cuts;
+  if (in >> word >> cuts && word == "cuts") plane_cuts = cuts == "planes";
 }
 
 /* ---------------------------------------------------------------------- */

@@ -74,6 +74,7 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
     return dt_stable_silling < dt_stable_wave ? dt_stable_silling : dt_stable_wave;
   }
   int surface_correction() const override { return surface; }
+  double plane_cut_spacing() const override { return plane_cuts ? lattice_spacing : 0.0; }
   void restart_totals(double *totals) const override;
   void set_restart_totals(const double *totals) override;
   // smallest stable time step over the particles (Silling & Askari 2005) and over the
@@ -165,6 +166,9 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   // pair_style ... kernel lattice: the pair list's elastic bonds in lattice order on the steps
   // that allow it (lattice_step), PeriVisco::LatticeBonds
   bool lattice_kernel;
+  // pair_style ... cuts planes: the processors' cuts between planes of particles
+  // (PeriVisco::place_cuts_between_planes, called by the family at each reneighbouring)
+  bool plane_cuts;
   PeriVisco::LatticeBonds lattice_bonds;
   bool lattice_step;
   // per local particle: where its elastic bonds begin in the pair list (after those with a
@@ -181,9 +185,20 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   int surface;
   // the family's counts that the bond lists and the contact pairs follow
   bigint bond_cache_generation, contact_generation, lists_reneighbouring;
+  // the family's ghost_index_generation the lists' ghost partners follow
+  bigint ghost_cache_generation, contact_ghost_generation;
   size_t bonds_broken_in_lists;    // entries broken since the lists were built
   bool broken_bonds_unhanded;      // some not yet handed to the contact list
   void refresh_bond_cache();
+  // the lists' ghost partners at the indices of the family's last check (ghost_renumbering);
+  // false where that cannot be done (a listed partner gone, or checks missed): then rebuild
+  bool renumber_ghost_partners();
+
+ public:
+  // the tests' switch: false rebuilds the lists where the ghosts alone changed (the same lists)
+  static bool ghost_renumbering;
+
+ protected:
   void break_bond(int i, int b, int kind, double partner_volume);
   void break_pair_bond(int i, int b, int kind);
   void hand_broken_bonds_to_contact();

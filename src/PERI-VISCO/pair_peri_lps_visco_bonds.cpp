@@ -64,6 +64,7 @@ void PairPeriLPSVisco::refresh_bond_cache()
   store_bond_history();
   weight_r0_sq_current = false;
   bond_cache_generation = fix_family->atom_index_generation;
+  ghost_cache_generation = fix_family->ghost_index_generation;
   bonds_broken_in_lists = 0;
   broken_bonds_unhanded = false;
   const int nlocal = atom->nlocal;
@@ -166,6 +167,33 @@ void PairPeriLPSVisco::refresh_bond_cache()
   load_bond_history();
   // (the surface correction's steps take the whole pair list: no lattice for them)
   if (lattice_kernel && surface == SURFACE_NONE) build_lattice_bonds();
+}
+
+/* ----------------------------------------------------------------------
+   the same local particles as at the lists' last build or renumbering, other ghosts
+   (FixPeriNeighVisco::check_partners): the lists' ghost partners take their new indices, which
+   leaves the lists as a rebuild would make them (the same bonds in the same order, each local
+   particle's family walked in the same order), in one pass over the partner indices. The
+   lattice renumbers its ghost sites (LatticeBonds::renumber_ghosts). A listed partner gone
+   (a broken bond's: an intact bond's partner gone is a lost bond, which rebuilds) or a check
+   between two of these calls missed: false, and the caller rebuilds
+------------------------------------------------------------------------- */
+
+bool PairPeriLPSVisco::renumber_ghost_partners()
+{
+  if (fix_family->ghost_index_generation != ghost_cache_generation + 1) return false;
+  const int nlocal = atom->nlocal;
+  const std::vector<int> &renumbering = fix_family->ghost_renumbering;
+  for (BondList *l : {&pair_bonds, &directed_bonds})
+    for (int j : l->partner)
+      if (j >= nlocal && renumbering[j - nlocal] < 0) return false;
+  for (BondList *l : {&pair_bonds, &directed_bonds})
+    for (int &j : l->partner)
+      if (j >= nlocal) j = renumbering[j - nlocal];
+  if (lattice_kernel && surface == SURFACE_NONE)
+    lattice_bonds.renumber_ghosts(nlocal, renumbering, nlocal + atom->nghost);
+  ghost_cache_generation = fix_family->ghost_index_generation;
+  return true;
 }
 
 /* ----------------------------------------------------------------------

@@ -49,6 +49,7 @@ PERI_VISCO_SIMD_CLONES void PairPeriLPSVisco::refresh_contact_pairs(bool exclude
   // pairs; of 0.5, 1 and 1.5 lc, 1 was the fastest on the LAMMPS cylinder
   contact_skin = MIN(neighbor->skin, lattice_spacing);
   contact_generation = fix_family->atom_index_generation;
+  contact_ghost_generation = fix_family->ghost_index_generation;
 
   const int bad = contact_search.bin(xp, nall, 1.35 * lattice_spacing + contact_skin);
   if (bad >= 0)
@@ -147,7 +148,9 @@ PERI_VISCO_SIMD_CLONES void PairPeriLPSVisco::refresh_contact_pairs(bool exclude
 bool PairPeriLPSVisco::contact_pairs_current() const
 {
   const int nall = atom->nlocal + atom->nghost;
-  if (fix_family->atom_index_generation != contact_generation) return false;
+  if (fix_family->atom_index_generation != contact_generation ||
+      fix_family->ghost_index_generation != contact_ghost_generation)
+    return false;
   if ((int) contact_reference_x.size() != 3 * nall) return false;
   const double *xp = atom->x[0];
   const double *x_ref = contact_reference_x.data();

@@ -34,6 +34,10 @@ namespace PeriVisco {
     // the surface correction (PeriVisco::SurfaceCorrection, peri_surface_correction.h): with
     // one, the family keeps each bond's dilatation factors from its reference family
     virtual int surface_correction() const = 0;
+    // pair_style ... cuts planes: the particles' spacing, over which the family moves the
+    // processors' cuts between planes of particles at each reneighbouring
+    // (PeriVisco::place_cuts_between_planes); 0: LAMMPS's cuts as they are
+    virtual double plane_cut_spacing() const = 0;
     // the smallest stable time step of the bonds at the last report, 0 before the first
     virtual double stable_timestep_bound() const = 0;
     // the running totals of this process that a restart file keeps (RESTART_TOTALS doubles:

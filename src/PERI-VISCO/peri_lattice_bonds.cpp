@@ -175,10 +175,37 @@ void LatticeBonds::finish_bonds(int nlocal, const double *v, const double *st, c
   for (int b = 0; b < blocks; b++) bonded_blocks += block_bonded[b];
 }
 
+// the same local particles, other ghosts (PairPeriLPSVisco::renumber_ghost_partners): each ghost
+// site's particle at its new index, or none where it is gone (its bits are clear: a bond to it
+// would have been lost); a ghost new here takes no site (it has no bond with a local particle)
+void LatticeBonds::renumber_ghosts(int nlocal, const std::vector<int> &renumbering, int n)
+{
+  std::vector<int> site(n, -1);
+  std::vector<std::int64_t> cx(n, 0), cy(n, 0), cz(n, 0);
+  auto move = [&](int from, int to) {
+    site[to] = atom_site[from];
+    cx[to] = site_cx[from];
+    cy[to] = site_cy[from];
+    cz[to] = site_cz[from];
+  };
+  for (int a = 0; a < nlocal; a++) move(a, a);
+  for (int g = nlocal; g < nall; g++) {
+    const int s = atom_site[g], a = renumbering[g - nlocal];
+    if (s >= 0) site_atom[s] = a;
+    if (a >= 0) move(g, a);
+  }
+  atom_site.swap(site);
+  site_cx.swap(cx);
+  site_cy.swap(cy);
+  site_cz.swap(cz);
+  nall = n;
+}
+
 void LatticeBonds::gather_positions(double **x)
 {
   for (int a = 0; a < nall; a++) {
     const int s = atom_site[a];
+    if (s < 0) continue;
     xs[s] = x[a][0];
     ys[s] = x[a][1];
     zs[s] = x[a][2];
@@ -517,6 +544,7 @@ void LatticeBonds::forces(int nlocal, const double *end_coef, int stride, int su
 {
   for (int i = 0; i < nall; i++) {
     const int s = atom_site[i];
+    if (s < 0) continue;
     sum_term[s] = end_coef[(size_t) stride * i + sum];
     shear_term[s] = end_coef[(size_t) stride * i + shear];
   }

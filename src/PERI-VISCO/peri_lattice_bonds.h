@@ -74,6 +74,9 @@ namespace PeriVisco {
     // by the pair style after begin_bonds
     std::vector<double> length0, omega_beta;
 
+    // the same local particles, other ghosts: renumbering[g - nlocal] the new index of ghost g
+    // (-1: gone), n the particles now (PairPeriLPSVisco::renumber_ghost_partners)
+    void renumber_ghosts(int nlocal, const std::vector<int> &renumbering, int n);
     // a bond of the pair list that breaks leaves the lattice's bonds (nothing if it is not one)
     void clear_bond(int i, int j) { (void) set_bond(i, j, false); }
     int atom_at(int site) const { return site_atom[site]; }
