@@ -482,20 +482,23 @@ def full_plate_section():
                  f"{f['max_rss_gb_per_rank']:.2f} GB per rank, "
                  f"{f['max_rss_gb_per_rank'] * 1e9 * f['np'] / f['bonds']:.0f} bytes per bond in "
                  "all |\n")
-    if any(r.get("kernel", "fast") == "lattice" for r in rows):
-        text += ("\nkernel lattice (pair_style ... kernel lattice, measure_full.py --kernel "
-                 "lattice): the elastic bonds (the glass's and the rubber supports') in lattice "
-                 "order (PeriVisco::LatticeBonds), the PVB's viscoelastic ones in the pair list; "
-                 "the same scene to round-off, which its impactor's contact amplifies "
-                 "(doc/pair_peri_lps_tc.rst). The rows were measured on different days, in "
-                 "this machine's states of those days.\n")
-    if any(r.get("cuts", "lammps") == "planes" for r in rows):
-        text += ("\ncuts planes (pair_style ... cuts planes, measure_full.py --cuts planes): the "
-                 "two ranks' cut moved from the plane of particles at x = 49.95 mm, where "
-                 "LAMMPS's uniform cut of the shrink-wrapped box puts it, to between two planes "
-                 "(peri_plane_cuts.h): without it round-off moves that plane's particles from "
-                 "rank to rank at every reneighbouring and the bond lists are built again each "
-                 "time.\n")
+    # a note for each setting other than the default that a row has
+    notes = [
+        ("kernel", "fast", "lattice",
+         "the elastic bonds (the glass's and the rubber supports') in lattice order "
+         "(PeriVisco::LatticeBonds), the PVB's viscoelastic ones in the pair list; the same "
+         "scene to round-off, which its impactor's contact amplifies (doc/pair_peri_lps_tc.rst). "
+         "The rows were measured on different days, in this machine's states of those days."),
+        ("cuts", "lammps", "planes",
+         "the two ranks' cut moved from the plane of particles at x = 49.95 mm, where LAMMPS's "
+         "uniform cut of the shrink-wrapped box puts it, to between two planes "
+         "(peri_plane_cuts.h): without it round-off moves that plane's particles from rank to "
+         "rank at every reneighbouring and the bond lists are built again each time."),
+    ]
+    for key, default, value, note in notes:
+        if any(r.get(key, default) == value for r in rows):
+            text += (f"\n{key} {value} (pair_style ... {key} {value}, measure_full.py --{key} "
+                     f"{value}): {note}\n")
     family = f.get("family_bytes_per_bond", 0)
     text += (f"\nThe bond family's arrays take {family:.0f} bytes per bond of these: per "
              "particle, maxpartner entries of the partner's tag and of a two-byte code of its "

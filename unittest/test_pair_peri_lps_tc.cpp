@@ -656,7 +656,7 @@ TEST(PairPeriLPSTC, GhostRenumberingEqualsRebuild)
     std::vector<double> x[2], damage[2];
     long renumberings = 0;
     for (const bool renumber : {true, false}) {
-      LAMMPS_NS::PairPeriLPSVisco::ghost_renumbering = renumber;
+      LAMMPS_NS::PairPeriLPSVisco::renumbering_enabled = renumber;
       Instance lmp(MPI_COMM_WORLD);
       lmp.commands(deck(kernel));
       auto *modify = lmp.lmp->modify;
@@ -666,7 +666,7 @@ TEST(PairPeriLPSTC, GhostRenumberingEqualsRebuild)
       x[renumber] = lmp.gather_by_position("x", 3);
       damage[renumber] = lmp.gather_by_position("c_d", 1);
     }
-    LAMMPS_NS::PairPeriLPSVisco::ghost_renumbering = true;
+    LAMMPS_NS::PairPeriLPSVisco::renumbering_enabled = true;
     MPI_Allreduce(MPI_IN_PLACE, &renumberings, 1, MPI_LONG, MPI_MAX, MPI_COMM_WORLD);
     // the premise: some process saw its ghosts alone change
     if (world_size() > 1) EXPECT_GT(renumberings, 0) << kernel << ", " << world_size() << " ranks";

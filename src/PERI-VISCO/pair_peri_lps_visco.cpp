@@ -43,7 +43,7 @@ static const char FAMILY_FIX_ID[] = "PERI_NEIGH_VISCO";
 
 /* ---------------------------------------------------------------------- */
 
-bool PairPeriLPSVisco::ghost_renumbering = true;
+bool PairPeriLPSVisco::renumbering_enabled = true;
 
 PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
 {
@@ -561,7 +561,7 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   } else if (fix_family->ghost_index_generation != ghost_cache_generation) {
     // the same local particles, other ghosts: the lists as they are, their ghost partners
     // renumbered (the contact pairs searched again: they hold ghosts too)
-    if (!ghost_renumbering || !renumber_ghost_partners()) refresh_bond_cache();
+    if (!renumbering_enabled || !renumber_ghost_partners()) refresh_bond_cache();
     lists_rebuilt = true;
   }
   if (lists_rebuilt || !contact_pairs_current()) refresh_contact_pairs(true);

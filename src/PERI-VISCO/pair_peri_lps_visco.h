@@ -196,7 +196,7 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
 
  public:
   // the tests' switch: false rebuilds the lists where the ghosts alone changed (the same lists)
-  static bool ghost_renumbering;
+  static bool renumbering_enabled;
 
  protected:
   void break_bond(int i, int b, int kind, double partner_volume);

@@ -173,10 +173,12 @@ void PairPeriLPSVisco::refresh_bond_cache()
    the same local particles as at the lists' last build or renumbering, other ghosts
    (FixPeriNeighVisco::check_partners): the lists' ghost partners take their new indices, which
    leaves the lists as a rebuild would make them (the same bonds in the same order, each local
-   particle's family walked in the same order), in one pass over the partner indices. The
-   lattice renumbers its ghost sites (LatticeBonds::renumber_ghosts). A listed partner gone
-   (a broken bond's: an intact bond's partner gone is a lost bond, which rebuilds) or a check
-   between two of these calls missed: false, and the caller rebuilds
+   particle's family walked in the same order), going through the rows of the particles with a
+   ghost partner only (BondList::ghost_partner: on the plate's two ranks a few per cent of
+   them). The lattice renumbers its ghost sites (LatticeBonds::renumber_ghosts). A listed
+   partner gone (a broken bond's: an intact bond's partner gone is a lost bond, which rebuilds)
+   or a check between two of these calls missed: false, the lists untouched (the rebuild's
+   store_bond_history reads the partners' types), and the caller rebuilds
 ------------------------------------------------------------------------- */
 
 bool PairPeriLPSVisco::renumber_ghost_partners()
@@ -184,12 +186,22 @@ bool PairPeriLPSVisco::renumber_ghost_partners()
   if (fix_family->ghost_index_generation != ghost_cache_generation + 1) return false;
   const int nlocal = atom->nlocal;
   const std::vector<int> &renumbering = fix_family->ghost_renumbering;
+  // the ghost partners of list l, first checked (false), then renumbered (true)
+  auto ghost_partners = [&](BondList &l, bool renumber) {
+    for (int i = 0; i < nlocal && !l.start.empty(); i++) {
+      if (!l.ghost_partner[i]) continue;
+      for (int b = l.start[i]; b < l.start[i + 1]; b++) {
+        int &j = l.partner[b];
+        if (j < nlocal) continue;
+        if (!renumber && renumbering[j - nlocal] < 0) return false;
+        if (renumber) j = renumbering[j - nlocal];
+      }
+    }
+    return true;
+  };
   for (BondList *l : {&pair_bonds, &directed_bonds})
-    for (int j : l->partner)
-      if (j >= nlocal && renumbering[j - nlocal] < 0) return false;
-  for (BondList *l : {&pair_bonds, &directed_bonds})
-    for (int &j : l->partner)
-      if (j >= nlocal) j = renumbering[j - nlocal];
+    if (!ghost_partners(*l, false)) return false;
+  for (BondList *l : {&pair_bonds, &directed_bonds}) ghost_partners(*l, true);
   if (lattice_kernel && surface == SURFACE_NONE)
     lattice_bonds.renumber_ghosts(nlocal, renumbering, nlocal + atom->nghost);
   ghost_cache_generation = fix_family->ghost_index_generation;

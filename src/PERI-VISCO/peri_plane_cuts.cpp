@@ -18,7 +18,7 @@
 namespace LAMMPS_NS {
 namespace PeriVisco {
 
-  bool place_cuts_between_planes(LAMMPS *lmp, double spacing)
+  void place_cuts_between_planes(LAMMPS *lmp, double spacing)
   {
     Domain *domain = lmp->domain;
     Comm *comm = lmp->comm;
@@ -88,15 +88,13 @@ namespace PeriVisco {
         moved = true;
       }
     }
-    if (moved) {
-      // the new sub-domains, their ghost exchange and bins (Verlet does the last two again
-      // where the box changes; with fixed boundaries it would not)
-      comm->layout = Comm::LAYOUT_NONUNIFORM;
-      domain->set_local_box();
-      comm->setup();
-      if (neighbor->style) neighbor->setup_bins();
-    }
-    return moved;
+    if (!moved) return;
+    // the new sub-domains, their ghost exchange and bins (Verlet does the last two again where
+    // the box changes; with fixed boundaries it would not)
+    comm->layout = Comm::LAYOUT_NONUNIFORM;
+    domain->set_local_box();
+    comm->setup();
+    if (neighbor->style) neighbor->setup_bins();
   }
 
 }    // namespace PeriVisco

@@ -30,8 +30,8 @@ namespace LAMMPS_NS {
 class LAMMPS;
 namespace PeriVisco {
 
-  // moves the cuts as above for particles 'spacing' apart; true if some cut moved
-  bool place_cuts_between_planes(LAMMPS *lmp, double spacing);
+  // moves the cuts as above for particles 'spacing' apart
+  void place_cuts_between_planes(LAMMPS *lmp, double spacing);
 
 }    // namespace PeriVisco
 }    // namespace LAMMPS_NS
