@@ -626,6 +626,58 @@ TEST(PairPeriLPSTC, PlaneCutsKeepParticlesOnTheirProcesses)
   if (world_rank() == 0) remove(file);
 }
 
+// cuts planes moves a cut with the particles that cross it, as long as no particle of the other
+// side is passed: the particles keep their process (no exchange, no rebuilt bond lists). A
+// plane of particles next to the bar's first cut is carried three quarters of a spacing across
+// it (fix move, reneighbouring at each step), a quarter of a spacing short of the next plane;
+// LAMMPS's fixed cut would hand the plane's particles to the process beyond it
+TEST(PairPeriLPSTC, PlaneCutsFollowParticlesAcrossThem)
+{
+  Instance lmp(MPI_COMM_WORLD);
+  const double dt = 1.0e-8;
+  const int steps = 200;
+  lmp.commands(block_deck(40, 4, 4, LC) + "pair_style peri/lps-tc cuts planes\n" +
+               fmt::format("pair_coeff * * bulk {} shear {} horizon {}\n", K_GLASS, G_GLASS,
+                           HORIZON) +
+               fmt::format("timestep {}\n", dt) +
+               "neighbor 1.0e-4 bin\n"
+               "neigh_modify every 1 delay 0 check no\n"
+               "thermo 0\n"
+               "compute owner all property/atom proc\n"
+               "run 0\n");
+  auto *domain = lmp.lmp->domain;
+  auto *comm = lmp.lmp->comm;
+  if (comm->procgrid[0] < 2) GTEST_SKIP() << "no cut along x on " << world_size() << " rank(s)";
+  auto first_cut = [&]() { return domain->boxlo[0] + comm->xsplit[1] * domain->prd[0]; };
+  const double cut = first_cut();
+  auto x = lmp.gather("x", 3);
+  double plane = -HUGE_VAL;
+  for (size_t i = 0; i < x.size(); i += 3)
+    if (x[i] < cut) plane = std::max(plane, x[i]);
+  // the premise: the cut between planes
+  ASSERT_GT(cut - plane, 0.25 * LC);
+  ASSERT_LT(cut - plane, 0.75 * LC);
+  const double carried = 0.75 * LC;
+  lmp.commands(fmt::format("region plane block {} {} INF INF INF INF units box\n",
+                           plane - 0.25 * LC, plane + 0.25 * LC) +
+               "group plane region plane\n" +
+               fmt::format("fix carry plane move linear {} NULL NULL units box\n",
+                           carried / (steps * dt)));
+  const auto owners = lmp.gather("c_owner", 1);
+  lmp.command(fmt::format("run {}", steps));
+  // the plane beyond the cut it started from, its particles where they were
+  x = lmp.gather("x", 3);
+  double carried_least = HUGE_VAL;
+  for (size_t i = 0; i < x.size(); i += 3)
+    if (x[i] > plane + 0.25 * LC && x[i] < plane + 0.9 * LC)
+      carried_least = std::min(carried_least, x[i]);
+  ASSERT_GT(carried_least, cut + 0.2 * LC) << world_size() << " ranks";
+  EXPECT_EQ(max_abs_diff(lmp.gather("c_owner", 1), owners), 0.0) << world_size() << " ranks";
+  // the cut between the carried plane and the next
+  EXPECT_GT(first_cut(), carried_least) << world_size() << " ranks";
+  EXPECT_LT(first_cut(), plane + LC) << world_size() << " ranks";
+}
+
 // Where only the ghosts change (particles crossing a ghost cutoff's edge; FixPeriNeighVisco::
 // check_partners), the bond lists renumber their ghost partners instead of being built again:
 // the same lists, so kernel fast's run is the rebuilt one's bit for bit, and kernel lattice's

@@ -14,13 +14,22 @@
    it has moved a good part of a spacing.
 
    What it does: at every reneighbouring (and at a run's setup) each interior cut of
-   comm->xsplit, ysplit, zsplit moves to the point within half a spacing of where it is that
-   keeps the largest distance to the particles' current coordinates along that axis, at the
-   cut and at both its edges (the particles' coordinates near them marked to 1/256 of a spacing
-   on all processes). Where none is clearly better (by more than a mark's width) the cut stays:
-   it follows the particles' planes as they move, and a particle-free stretch leaves it where
-   it is. The layout becomes LAMMPS's non-uniform brick (as after `balance`); comm_style tiled
-   and triclinic boxes are refused by the pair style.
+   comm->xsplit, ysplit, zsplit moves to a point near where it is, chosen from the particles'
+   current coordinates along its axis near the cut and near both its edges (marked to 1/256 of a
+   spacing on all processes):
+   - during a run, where some point within a spacing of the cut leaves every particle on its
+     process, the cut goes to such a point (it stays if it is one): a particle that crosses the
+     cut without passing a particle of the other side carries the cut with it, and no exchange
+     changes the local indices (the crushed glass under the plate's impactor crosses the cut
+     that way: the rebuilds of the coarse plate's run 101 -> 31);
+   - among those points, or within half a spacing of the cut where particles change process
+     anyway (one beyond the window on the other side, none of the points, or a run's setup,
+     where the lists are built anyway), the one that keeps the largest distance to the particles
+     at the cut and at both its edges; a point farther from the cut must be clearly better (by
+     more than a mark's width), so the cut follows the planes and a particle-free stretch
+     leaves it where it is.
+   The layout becomes LAMMPS's non-uniform brick (as after `balance`); comm_style tiled and
+   triclinic boxes are refused by the pair style.
 ------------------------------------------------------------------------- */
 
 #ifndef LMP_PERI_PLANE_CUTS_H
