@@ -190,6 +190,7 @@ TEST(FixPeriDamage, CountsWhatThePairStyleBreaks)
                fmt::format("pair_coeff * * bulk 41.1e9 shear 30.8e9 horizon {} s0t 2e-3 s0c 5e-2\n",
                            HORIZON) +
                "timestep 1.0e-8\nfix 1 all nve\ncompute p all pair peri/lps-tc\n"
+               "compute d all damage/atom\n"
                "fix dmg all peri/damage 50\n"
                "thermo_style custom step c_p[1] c_p[2] f_dmg[1] f_dmg[3]\nthermo 50\n"
                "run 2\n"
@@ -202,6 +203,15 @@ TEST(FixPeriDamage, CountsWhatThePairStyleBreaks)
   EXPECT_LT(lmp.equal("f_dmg[3]"), 300.0e-8);
   auto mine = lmp.gather("f_dmg", 4);
   for (size_t i = 0; i < mine.size() / 4; i++) EXPECT_EQ(mine[4 * i + 2], 0.0);
+  // the damage the fix keeps per particle between its measurements (the family's sums, which a
+  // broken bond clears) is that of compute damage/atom at the run's last step, which measured
+  auto d = lmp.gather("c_d", 1);
+  int damaged = 0;
+  for (size_t i = 0; i < d.size(); i++) {
+    EXPECT_DOUBLE_EQ(mine[4 * i], d[i]);
+    damaged += d[i] > 0.0;
+  }
+  EXPECT_GT(damaged, 0);
 }
 
 TEST(FixPeriDamage, BadArgumentsAreNamed)

@@ -364,7 +364,8 @@ void FixPeriAdhesion::apply(int vflag)
                              "Fix peri/adhesion: the partner {} of particle {} is not on this "
                              "process any more",
                              tie[i][t], atom->tag[i]);
-      j = domain->closest_image(i, j);
+      // images only in a periodic box (as FixPeriNeighVisco::local_partner)
+      if (periodic) j = domain->closest_image(i, j);
       const int a = i_is_a ? i : j, b = i_is_a ? j : i;
       double ref[3] = {x0[b][0] - x0[a][0], x0[b][1] - x0[a][1], x0[b][2] - x0[a][2]};
       if (periodic) PeriVisco::minimum_image(domain, FLERR, ref[0], ref[1], ref[2]);
@@ -381,10 +382,9 @@ void FixPeriAdhesion::apply(int vflag)
       for (int k = 0; k < 3; k++)
         force[k] = h * (stiffness_normal * dun * n[k] + stiffness_tangential * (du[k] - dun * n[k]));
 
-      const double sep = sqrt(du[0] * du[0] + du[1] * du[1] + du[2] * du[2]);
-      const double fmag = sqrt(force[0] * force[0] + force[1] * force[1] + force[2] * force[2]);
-      if ((break_separation > 0.0 && sep > break_separation) ||
-          (break_force > 0.0 && fmag > break_force)) {
+      auto norm = [](const double *v) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); };
+      if ((break_separation > 0.0 && norm(du) > break_separation) ||
+          (break_force > 0.0 && norm(force) > break_force)) {
         // debonded for good, from this step on
         tie[i][t] = 0;
         counts_current = false;

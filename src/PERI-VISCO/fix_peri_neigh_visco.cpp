@@ -37,7 +37,7 @@ FixPeriNeighVisco::FixPeriNeighVisco(LAMMPS *lmp, int narg, char **arg) :
     dilatation_factor(nullptr), breaks(nullptr), history_step(-1),
     partners_checked(false),
     neighbor_refreshes(0), atom_index_generation(0), ghost_index_generation(0),
-    local_count(-1), owner(nullptr),
+    intact_volume_generation(-1), local_count(-1), owner(nullptr),
     length_code(nullptr), lengths_as_doubles(false), unstable_step_distance(0.0),
     dilatation_shape(nullptr), restart_mismatch(MAXTAGINT)
 {
@@ -356,6 +356,7 @@ void FixPeriNeighVisco::build_family()
 void FixPeriNeighVisco::break_bond(int i, int jj, int kind, double partner_volume)
 {
   partner[i][jj] = 0;
+  if (i < (int) intact_volume_known.size()) intact_volume_known[i] = -1.0;
   double *rec = breaks[i];
   rec[BROKEN_COUNT] += 1.0;
   rec[kind == 2 ? BROKEN_VOLUME_COMPRESSION : BROKEN_VOLUME_TENSION] += partner_volume;
@@ -828,6 +829,15 @@ void FixPeriNeighVisco::unpack_forward_comm(int n, int first, double *buf)
 
 double FixPeriNeighVisco::intact_partner_volume(int i) const
 {
+  // the sums kept while the local indices are those check_partners saw
+  const bool keep = partners_checked;
+  if (keep && (intact_volume_generation != atom_index_generation ||
+               (int) intact_volume_known.size() != atom->nlocal)) {
+    intact_volume_known.assign(atom->nlocal, -1.0);
+    intact_volume_generation = atom_index_generation;
+  }
+  if (keep && i < (int) intact_volume_known.size() && intact_volume_known[i] >= 0.0)
+    return intact_volume_known[i];
   const int *map_array =
       (atom->map_style == Atom::MAP_ARRAY && !atomKK) ? atom->get_map_array() : nullptr;
   const double *vfrac = atom->vfrac;
@@ -838,5 +848,6 @@ double FixPeriNeighVisco::intact_partner_volume(int i) const
     const int j = tag == 0 ? -1 : map_array ? map_array[tag] : atom->map(tag);
     intact += j >= 0 ? vfrac[j] : 0.0;
   }
+  if (keep && i < (int) intact_volume_known.size()) intact_volume_known[i] = intact;
   return intact;
 }

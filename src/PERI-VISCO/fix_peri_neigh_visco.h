@@ -94,7 +94,8 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   }
   // the volume of particle i's intact partners present on this process, sum V_j in the
   // family's order (initial_volume(i) is the same sum over the family as built): the damage
-  // D_i = 1 - intact_partner_volume(i) / initial_volume(i) of fix peri/damage
+  // D_i = 1 - intact_partner_volume(i) / initial_volume(i) of fix peri/damage; kept per
+  // particle once the partners are checked, until a bond of i breaks or the local indices change
   double intact_partner_volume(int i) const;
   double lattice_spacing() const;
 
@@ -142,6 +143,12 @@ class FixPeriNeighVisco : public FixPeriNeigh {
   // the ghosts of the check before at their new indices in ghost_renumbering (-1: gone), for
   // the bond lists to renumber their partners (check_partners)
   bigint neighbor_refreshes, atom_index_generation, ghost_index_generation;
+  // intact_partner_volume's sums by local index (-1: not known) and the atom_index_generation
+  // they follow: the plate's three damage fixes measure every 25 steps, each of its particles'
+  // partners looked up again each time (2.5 % of its run), where a sum moves only when a bond
+  // breaks (break_bond; a partner gone is a bond lost, check_partners)
+  mutable std::vector<double> intact_volume_known;
+  mutable bigint intact_volume_generation;
   std::vector<int> ghost_renumbering;
   // the atom at each local and ghost index when last checked, the number of local ones
   std::vector<tagint> index_tag;
