@@ -9,6 +9,7 @@
 #include "fix_peri_neigh_visco.h"
 #include "force.h"
 #include "modify.h"
+#include "neighbor.h"
 #include "pair_peri_lps_visco.h"
 
 #include <algorithm>
@@ -676,6 +677,63 @@ TEST(PairPeriLPSTC, PlaneCutsFollowParticlesAcrossThem)
   // the cut between the carried plane and the next
   EXPECT_GT(first_cut(), carried_least) << world_size() << " ranks";
   EXPECT_LT(first_cut(), plane + LC) << world_size() << " ranks";
+}
+
+// A bond whose partner leaves the ghost cutoff is lost (FixPeriNeighVisco::check_partners): the
+// process that no longer sees the partner breaks its end in tension and counts half a bond
+// lost (compute pair's third value). A bar of 40 planes, cut along x by LAMMPS between two of
+// them (cuts lammps: a cut that stays), no failure rule (no bond breaks by its stretch); the
+// plane next to the first cut on its upper side is carried 3.75 spacings away from it (fix
+// move, reneighbouring at each step), beyond the ghost cutoff of the process below: every bond
+// between that process's particles and the plane is lost there, and at the upper end kept (its
+// partners, within a horizon of the cut, stay ghosts there)
+TEST(PairPeriLPSTC, BondsToPartnersBeyondTheGhostCutoffAreLost)
+{
+  Instance lmp(MPI_COMM_WORLD);
+  const double dt = 1.0e-8;
+  const int steps = 400;
+  lmp.commands(block_deck(39, 4, 4, LC) + "pair_style peri/lps-tc\n" +
+               fmt::format("pair_coeff * * bulk {} shear {} horizon {}\n", K_GLASS, G_GLASS,
+                           HORIZON) +
+               fmt::format("timestep {}\n", dt) +
+               "neighbor 1.0e-4 bin\n"
+               "neigh_modify every 1 delay 0 check no\n"
+               "thermo 0\n"
+               "compute p all pair peri/lps-tc\n"
+               "run 0\n");
+  auto *domain = lmp.lmp->domain;
+  auto *comm = lmp.lmp->comm;
+  if (comm->procgrid[0] < 2) GTEST_SKIP() << "no cut along x on " << world_size() << " rank(s)";
+  const double cut = domain->boxlo[0] + comm->xsplit[1] * domain->prd[0];
+  // the first plane above the cut, and the bonds of the particles below the cut to it (the
+  // family's: reference distances within the horizon)
+  auto x0 = lmp.gather("x0", 3);
+  double plane = HUGE_VAL;
+  for (size_t i = 0; i < x0.size(); i += 3)
+    if (x0[i] > cut) plane = std::min(plane, x0[i]);
+  ASSERT_GT(plane - cut, 0.2 * LC);
+  ASSERT_LT(plane - cut, LC);
+  long bonds_to_plane = 0;
+  for (size_t a = 0; a < x0.size(); a += 3) {
+    if (x0[a] > cut) continue;
+    for (size_t b = 0; b < x0.size(); b += 3) {
+      if (std::fabs(x0[b] - plane) > 0.25 * LC) continue;
+      double r2 = 0.0;
+      for (int k = 0; k < 3; k++) r2 += (x0[a + k] - x0[b + k]) * (x0[a + k] - x0[b + k]);
+      if (r2 <= HORIZON * HORIZON) bonds_to_plane++;
+    }
+  }
+  ASSERT_GT(bonds_to_plane, 0);
+  const double carried = 3.75 * LC;
+  ASSERT_GT(plane + carried - cut, lmp.lmp->neighbor->cutneighmax);
+  lmp.commands(fmt::format("region plane block {} {} INF INF INF INF units box\n",
+                           plane - 0.25 * LC, plane + 0.25 * LC) +
+               "group plane region plane\n" +
+               fmt::format("fix carry plane move linear {} NULL NULL units box\n",
+                           carried / (steps * dt)) +
+               fmt::format("run {}\n", steps));
+  EXPECT_EQ(lmp.equal("c_p[1]") + lmp.equal("c_p[2]"), 0.0) << world_size() << " ranks";
+  EXPECT_DOUBLE_EQ(lmp.equal("c_p[3]"), 0.5 * bonds_to_plane) << world_size() << " ranks";
 }
 
 // Where only the ghosts change (particles crossing a ghost cutoff's edge; FixPeriNeighVisco::
