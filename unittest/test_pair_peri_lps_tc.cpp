@@ -700,6 +700,8 @@ TEST(PairPeriLPSTC, BondsToPartnersBeyondTheGhostCutoffAreLost)
                "neigh_modify every 1 delay 0 check no\n"
                "thermo 0\n"
                "compute p all pair peri/lps-tc\n"
+               // (in the thermo output, so that it is current at a run's end: LAMMPS 2021)
+               "thermo_style custom step c_p[1] c_p[2] c_p[3]\n"
                "run 0\n");
   auto *domain = lmp.lmp->domain;
   auto *comm = lmp.lmp->comm;
