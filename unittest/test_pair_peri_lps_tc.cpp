@@ -627,6 +627,20 @@ TEST(PairPeriLPSTC, PlaneCutsKeepParticlesOnTheirProcesses)
   if (world_rank() == 0) remove(file);
 }
 
+// a glass bar of nx spacings along x, reneighboured at every step, its lines 'extra' and a run
+// of no steps after it (the tests that carry a plane of particles across or away from a cut)
+static std::string bar_reneighboured_each_step(int nx, const std::string &pair_options, double dt,
+                                               const std::string &extra)
+{
+  return block_deck(nx, 4, 4, LC) + "pair_style peri/lps-tc" + pair_options + "\n" +
+      fmt::format("pair_coeff * * bulk {} shear {} horizon {}\n", K_GLASS, G_GLASS, HORIZON) +
+      fmt::format("timestep {}\n", dt) +
+      "neighbor 1.0e-4 bin\n"
+      "neigh_modify every 1 delay 0 check no\n"
+      "thermo 0\n" +
+      extra + "run 0\n";
+}
+
 // cuts planes moves a cut with the particles that cross it, as long as no particle of the other
 // side is passed: the particles keep their process (no exchange, no rebuilt bond lists). A
 // plane of particles next to the bar's first cut is carried three quarters of a spacing across
@@ -637,15 +651,8 @@ TEST(PairPeriLPSTC, PlaneCutsFollowParticlesAcrossThem)
   Instance lmp(MPI_COMM_WORLD);
   const double dt = 1.0e-8;
   const int steps = 200;
-  lmp.commands(block_deck(40, 4, 4, LC) + "pair_style peri/lps-tc cuts planes\n" +
-               fmt::format("pair_coeff * * bulk {} shear {} horizon {}\n", K_GLASS, G_GLASS,
-                           HORIZON) +
-               fmt::format("timestep {}\n", dt) +
-               "neighbor 1.0e-4 bin\n"
-               "neigh_modify every 1 delay 0 check no\n"
-               "thermo 0\n"
-               "compute owner all property/atom proc\n"
-               "run 0\n");
+  lmp.commands(bar_reneighboured_each_step(40, " cuts planes", dt,
+                                           "compute owner all property/atom proc\n"));
   auto *domain = lmp.lmp->domain;
   auto *comm = lmp.lmp->comm;
   if (comm->procgrid[0] < 2) GTEST_SKIP() << "no cut along x on " << world_size() << " rank(s)";
@@ -692,17 +699,10 @@ TEST(PairPeriLPSTC, BondsToPartnersBeyondTheGhostCutoffAreLost)
   Instance lmp(MPI_COMM_WORLD);
   const double dt = 1.0e-8;
   const int steps = 400;
-  lmp.commands(block_deck(39, 4, 4, LC) + "pair_style peri/lps-tc\n" +
-               fmt::format("pair_coeff * * bulk {} shear {} horizon {}\n", K_GLASS, G_GLASS,
-                           HORIZON) +
-               fmt::format("timestep {}\n", dt) +
-               "neighbor 1.0e-4 bin\n"
-               "neigh_modify every 1 delay 0 check no\n"
-               "thermo 0\n"
-               "compute p all pair peri/lps-tc\n"
-               // (in the thermo output, so that it is current at a run's end: LAMMPS 2021)
-               "thermo_style custom step c_p[1] c_p[2] c_p[3]\n"
-               "run 0\n");
+  // compute pair in the thermo output, so that it is current at a run's end (LAMMPS 2021)
+  lmp.commands(bar_reneighboured_each_step(39, "", dt,
+                                           "compute p all pair peri/lps-tc\n"
+                                           "thermo_style custom step c_p[1] c_p[2] c_p[3]\n"));
   auto *domain = lmp.lmp->domain;
   auto *comm = lmp.lmp->comm;
   if (comm->procgrid[0] < 2) GTEST_SKIP() << "no cut along x on " << world_size() << " rank(s)";
