@@ -493,7 +493,9 @@ def full_plate_section():
          "the two ranks' cut moved from the plane of particles at x = 49.95 mm, where LAMMPS's "
          "uniform cut of the shrink-wrapped box puts it, to between two planes "
          "(peri_plane_cuts.h): without it round-off moves that plane's particles from rank to "
-         "rank at every reneighbouring and the bond lists are built again each time."),
+         "rank at every reneighbouring and the bond lists are built again each time; and moved "
+         "with the particles that cross it where none of the other side is passed (the crushed "
+         "glass under the impactor), which then keep their rank."),
     ]
     for key, default, value, note in notes:
         if any(r.get(key, default) == value for r in rows):

@@ -35,18 +35,27 @@ import pdcases  # noqa: E402
 DT = 8.0e-8
 
 
+# in.lg-plate's variables of the pair style's settings: name, choices (the default first), what
+PAIR_SETTINGS = (("surface", ("none", "pals-theta"), "the pair style's surface correction"),
+                 ("kernel", ("fast", "lattice"), "the pair style's kernel"),
+                 ("cuts", ("lammps", "planes"), "the processors' cuts"))
+
+
+def pair_settings(args):
+    """the settings of args other than the defaults, in PAIR_SETTINGS' order"""
+    return {name: getattr(args, name) for name, choices, _ in PAIR_SETTINGS
+            if getattr(args, name) != choices[0]}
+
+
 def add_run_arguments(parser, ranks):
     """the options of a run of the full plate (also profile_full.py's)"""
     parser.add_argument("--np", type=int, default=ranks)
     parser.add_argument("--steps", type=int, default=250)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--dx", type=float, default=0.3e-3)
-    parser.add_argument("--surface", choices=("none", "pals-theta"), default="none",
-                        help="the pair style's surface correction (in.lg-plate's surface)")
-    parser.add_argument("--kernel", choices=("fast", "lattice"), default="fast",
-                        help="the pair style's kernel (in.lg-plate's kernel)")
-    parser.add_argument("--cuts", choices=("lammps", "planes"), default="lammps",
-                        help="the processors' cuts (in.lg-plate's cuts)")
+    for name, choices, what in PAIR_SETTINGS:
+        parser.add_argument(f"--{name}", choices=choices, default=choices[0],
+                            help=f"{what} (in.lg-plate's {name})")
     parser.add_argument("--runs", default=os.path.join(HERE, "runs"), help="folder of the runs")
 
 
@@ -56,12 +65,8 @@ def plate_command(args, out):
            ["-in", "in.lg-plate", "-log", os.path.join(out, "log.lammps"), "-var", "out", out,
             "-var", "dx", str(args.dx), "-var", "dt", str(DT), "-var", "tend",
             str(args.steps * DT)])
-    if args.surface != "none":
-        cmd += ["-var", "surface", args.surface]
-    if args.kernel != "fast":
-        cmd += ["-var", "kernel", args.kernel]
-    if args.cuts != "lammps":
-        cmd += ["-var", "cuts", args.cuts]
+    for name, value in pair_settings(args).items():
+        cmd += ["-var", name, value]
     if args.threads > 1:
         cmd += ["-sf", "omp", "-pk", "omp", str(args.threads)]
     return cmd
@@ -87,9 +92,7 @@ def main():
     args = parser.parse_args()
     out = os.path.join(args.runs, f"full-dx{args.dx * 1e3:g}mm" +
                        ("" if args.threads == 1 else f"-threads{args.threads}") +
-                       ("" if args.surface == "none" else f"-{args.surface}") +
-                       ("" if args.kernel == "fast" else f"-{args.kernel}") +
-                       ("" if args.cuts == "lammps" else f"-{args.cuts}"))
+                       "".join(f"-{value}" for value in pair_settings(args).values()))
     if args.out is None:
         args.out = os.path.join(out, "full-resolution.json")
     os.makedirs(out, exist_ok=True)
@@ -99,7 +102,7 @@ def main():
     rss = re.search(r"Maximum resident set size \(kbytes\): (\d+)", result.stderr)
     facts.update({
         "np": args.np, "threads": args.threads, "dx": args.dx, "steps_run": args.steps,
-        "surface": args.surface, "kernel": args.kernel, "cuts": args.cuts,
+        **{name: getattr(args, name) for name, _, _ in PAIR_SETTINGS},
         "wall_s": wall, "date": time.strftime("%Y-%m-%d"),
         "setup_s": wall - facts["loop_s"],
         "seconds_per_step": facts["loop_s"] / args.steps,
@@ -107,13 +110,7 @@ def main():
         "max_rss_gb_per_rank": int(rss.group(1)) / 1e6 if rss else None,
     })
     facts["estimated_run_s"] = facts["setup_s"] + 6250 * facts["seconds_per_step"]
-    variables = {"dx": args.dx, "dt": DT, "tend": args.steps * DT}
-    if args.surface != "none":
-        variables["surface"] = args.surface
-    if args.kernel != "fast":
-        variables["kernel"] = args.kernel
-    if args.cuts != "lammps":
-        variables["cuts"] = args.cuts
+    variables = {"dx": args.dx, "dt": DT, "tend": args.steps * DT, **pair_settings(args)}
     log = os.path.join(out, "log.lammps")
     pdcases.save_run(out, HERE, "in.lg-plate", variables, args.np, cmd, log)
     facts["provenance"] = pdcases.provenance([out], "examples/lg-plate/measure_full.py " +
