@@ -454,14 +454,27 @@ int FixPeriNeighVisco::check_partners()
   local_count = nlocal;
   index_tag.assign(tag, tag + nall);
   int lost = 0;
-  for (int i = 0; ghost_gone && i < nlocal; i++)
-    for (int jj = 0; jj < npartner[i]; jj++)
-      // a bond broken since (by the pair style, which marked it in its lists) changes nothing
-      if (partner[i][jj] != 0 && atom->map(partner[i][jj]) < 0) {
+  // the map array read directly where there is one (Atom::map is virtual in current LAMMPS;
+  // local_partners)
+  const int *map_array = atom->map_style == 1 ? atom->get_map_array() : nullptr;
+  for (int i = 0; ghost_gone && i < nlocal; i++) {
+    const tagint *partners = partner[i];
+    // a bond broken since (by the pair style, which marked it in its lists) changes nothing
+    // (its tag 0 reads map_array[0], which no atom sets); first whether any partner is gone, in
+    // a loop without branches
+    bool gone = false;
+    if (map_array)
+      for (int jj = 0; jj < npartner[i]; jj++)
+        gone |= (partners[jj] != 0) & (map_array[partners[jj]] < 0);
+    else
+      gone = true;
+    for (int jj = 0; gone && jj < npartner[i]; jj++)
+      if (partners[jj] != 0 && atom->map(partners[jj]) < 0) {
         // moved beyond the ghost cutoff: broken in tension (its volume is not known here)
         break_bond(i, jj, 1, 0.0);
         lost++;
       }
+  }
   if (same_locals && lost == 0) {
     ghost_index_generation++;
     return 0;

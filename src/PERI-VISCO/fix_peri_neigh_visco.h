@@ -76,6 +76,11 @@ class FixPeriNeighVisco : public FixPeriNeigh {
     return lengths_as_doubles ? r0[i][jj] : reference_lengths.value(length_code[i][jj]);
   }
   bool bond_lengths_coded() const { return !lengths_as_doubles; }
+  // with coded lengths: bond jj's code, and the codes' count and values (bond_length0 is
+  // reference_length(bond_length_code(i, jj)))
+  int bond_length_code(int i, int jj) const { return length_code[i][jj]; }
+  int reference_length_count() const { return (int) reference_lengths.size(); }
+  double reference_length(int code) const { return reference_lengths.value(code); }
   double weighted_volume(int i) const { return wvolume[i]; }
   int history_values_per_bond() const { return history_per_bond; }
   bool family_built() const { return first == 0; }
@@ -91,6 +96,20 @@ class FixPeriNeighVisco : public FixPeriNeigh {
     // lists' rebuild) is skipped
     if (j < 0 || !(domain->xperiodic || domain->yperiodic || domain->zperiodic)) return j;
     return atom->sametag[j] >= 0 ? domain->closest_image(i, j) : j;
+  }
+  // local_partner() of each of particle i's bonds, into local[0 .. npartner[i] - 1]: with
+  // atom_modify map array and no periodic images a read of the map array per bond, where
+  // Atom::map (virtual in current LAMMPS) and the tests above took most of a bond's time in the
+  // bond lists' rebuild (the passes over every bond that a rebuild makes)
+  void local_partners(int i, int *local) const
+  {
+    const int n = npartner[i];
+    const tagint *tags = partner[i];
+    if (atom->map_style == 1 && !(domain->xperiodic || domain->yperiodic || domain->zperiodic)) {
+      const int *map = atom->get_map_array();
+      for (int jj = 0; jj < n; jj++) local[jj] = tags[jj] != 0 ? map[tags[jj]] : -1;
+    } else
+      for (int jj = 0; jj < n; jj++) local[jj] = local_partner(i, jj);
   }
   // the volume of particle i's intact partners present on this process, sum V_j in the
   // family's order (initial_volume(i) is the same sum over the family as built): the damage

@@ -177,7 +177,11 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   std::vector<int> pair_elastic_first;
   const int *pair_list_end;
   std::vector<PeriVisco::LatticeBonds::Flagged> lattice_flagged;
-  void build_lattice_bonds();
+  // the lattice's bonds, made with the pair list's (refresh_bond_cache)
+  void begin_lattice_bonds();
+  void add_lattice_bonds(int i, int first, int end, int *scratch);
+  void finish_lattice_bonds();
+  void lattice_failure(const std::string &why) const;
   void test_lattice_flagged(double *tally);
   int pair_bond_index(int i, int j, int &owner) const;
   // pair_style ... surface none|pals-theta (PeriVisco::SurfaceCorrection,

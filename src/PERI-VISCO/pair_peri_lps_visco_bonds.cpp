@@ -28,7 +28,6 @@ using namespace PeriVisco;
 
 template <class T> static void size_for_rebuild(std::vector<T> &v, size_t count)
 {
-  if (count > v.capacity()) std::vector<T>().swap(v);
   v.resize(count);
 }
 
@@ -74,17 +73,24 @@ void PairPeriLPSVisco::refresh_bond_cache()
   const int *npartner = fix_family->npartner;
 
   // the partners' local indices of particle i (looked up by the family, not stored there)
-  std::vector<int> local(fix_family->max_bond_count());
-  auto look_up_partners = [&](int i) {
-    for (int jj = 0; jj < npartner[i]; jj++) local[jj] = fix_family->local_partner(i, jj);
+  const int family_size = fix_family->max_bond_count();
+  std::vector<int> local(family_size);
+  auto look_up_partners = [&](int i) { fix_family->local_partners(i, local.data()); };
+  // 1: listed once per pair; 0: from both ends (kernel generic); -1: not listed here. Formed
+  // without a branch: half of a particle's local partners are listed by the partner, in no
+  // order a branch predictor finds (a misprediction per bond and pass was the most of a
+  // rebuild's time)
+  auto kind = [&](int i, int j) {
+    const int listed = generic_kernel ? 0 : 1;
+    const bool here = j >= 0 && (generic_kernel || j >= nlocal || i < j);
+    return here ? listed : -1;
   };
-  // 1: listed once per pair; 0: from both ends (kernel generic); -1: not listed here
-  auto kind = [&](int i, int jj) {
-    const int j = local[jj];
-    if (j < 0) return -1;
-    if (generic_kernel) return 0;
-    return (j >= nlocal || i < j) ? 1 : -1;
-  };
+  // per pair of types: its bonds are elastic, the pair list's second part
+  const int ntypes = atom->ntypes;
+  std::vector<unsigned char> elastic_pair((size_t) (ntypes + 1) * (ntypes + 1));
+  for (int it = 1; it <= ntypes; it++)
+    for (int jt = 1; jt <= ntypes; jt++)
+      elastic_pair[it * (ntypes + 1) + jt] = deviatoric_half_empty(it, jt) ? 1 : 0;
 
   // a pair list whose bonds all join particles of the same volume has the same weight at both
   // ends, omega beta V_j = omega beta V_i: it keeps one (8 bytes per bond less to stream in
@@ -93,11 +99,17 @@ void PairPeriLPSVisco::refresh_bond_cache()
   bool same_volumes = true;
   for (int i = 0; i < nlocal; i++) {
     look_up_partners(i);
+    size_t here[2] = {0, 0};
+    bool same = true;
     for (int jj = 0; jj < npartner[i]; jj++) {
-      const int k = kind(i, jj);
-      if (k >= 0) count[k]++;
-      if (k == 1 && vfrac[local[jj]] != vfrac[i]) same_volumes = false;
+      const int j = local[jj], k = kind(i, j);
+      here[0] += k == 0;
+      here[1] += k == 1;
+      same &= vfrac[k == 1 ? j : i] == vfrac[i];
     }
+    count[0] += here[0];
+    count[1] += here[1];
+    same_volumes = same_volumes && same;
   }
   directed_bonds.resize(nlocal, count[0], false, false);
   pair_bonds.resize(nlocal, count[1], true, !same_volumes);
@@ -110,42 +122,96 @@ void PairPeriLPSVisco::refresh_bond_cache()
   }
   double **dilatation_factor = fix_family->dilatation_factor;
 
+  // omega beta of a bond of coded reference length r0 between types it and jt, formed once per
+  // code and pair of types (the same function of the same numbers: the same bits)
+  const int codes = fix_family->bond_lengths_coded() ? fix_family->reference_length_count() : 0;
+  std::vector<double> coded_omega_beta;
+  if (codes > 0) {
+    coded_omega_beta.assign((size_t) (ntypes + 1) * (ntypes + 1) * codes, 0.0);
+    for (int it = 1; it <= ntypes; it++)
+      for (int jt = 1; jt <= ntypes; jt++) {
+        double *row = &coded_omega_beta[((size_t) it * (ntypes + 1) + jt) * codes];
+        for (int c = 0; c < codes; c++) {
+          const double bond0 = fix_family->reference_length(c);
+          row[c] = influence(bond0) * partial_volume_factor(bond0, horizon_pair[it][jt], half_lc);
+        }
+      }
+  }
+
+  // kernel lattice: the elastic bonds in lattice order too, each particle's as soon as listed
+  // (the surface correction's steps take the whole pair list: no lattice for them)
+  const bool lattice = lattice_kernel && surface == SURFACE_NONE;
+  std::vector<int> lattice_scratch(lattice ? 3 * (size_t) family_size : 0);
+  if (lattice) begin_lattice_bonds();
+
   size_t next[2] = {0, 0};
   BondList *lists[2] = {&directed_bonds, &pair_bonds};
   pair_elastic_first.assign(nlocal, 0);
+  // the family slots of particle i's listed bonds in the order they are listed: the list from
+  // both ends in the family's order; the pair list's bonds with a viscoelastic half first, the
+  // elastic ones after them, so that the force pass's SIMD loop finds the history bonds of a
+  // particle together (and their history in the same order)
+  std::vector<int> directed_slots(family_size), pair_slots(family_size),
+      elastic_slots(family_size);
+  // the arrays a list's bonds are written to (null: not kept)
+  struct ListWriter {
+    int *partner;
+    BondList::Slot *slot;
+    double *length0, *weight, *weight_partner, *factor, *factor_partner;
+  };
+  auto writer = [&](BondList &l, bool partner_weights) {
+    return ListWriter{l.partner.data(), l.slot.data(), l.length0.data(), l.weight.data(),
+                      partner_weights ? l.weight_partner.data() : nullptr,
+                      factors ? l.factor.data() : nullptr,
+                      factors ? l.factor_partner.data() : nullptr};
+  };
+  ListWriter directed = writer(directed_bonds, false), pairs = writer(pair_bonds, !same_volumes);
   for (int i = 0; i < nlocal; i++) {
     for (int k = 0; k < 2; k++) lists[k]->start[i] = (int) next[k];
     look_up_partners(i);
-    // the pair list takes i's bonds with a viscoelastic half first, the elastic ones after
-    // them, so that the force pass's SIMD loop finds the history bonds of a particle together
-    // (and their history in the same order); the list from both ends keeps the family's order
-    for (int pass = 0; pass < 2; pass++) {
-      if (pass == 1) pair_elastic_first[i] = (int) next[1];
-      for (int jj = 0; jj < npartner[i]; jj++) {
-        const int k = kind(i, jj);
-        if (k < 0) continue;
-        // pass 0: the list from both ends, the pair list's bonds with a viscoelastic half;
-        // pass 1: the pair list's elastic bonds
-        const bool second = k == 1 && deviatoric_half_empty(type[i], type[local[jj]]);
-        if (second != (pass == 1)) continue;
-        BondList &l = *lists[k];
-        const size_t b = next[k]++;
-        const int j = local[jj];
-        const double bond0 = fix_family->bond_length0(i, jj);
-        const double omega_beta = influence(bond0) *
-            partial_volume_factor(bond0, horizon_pair[type[i]][type[j]], half_lc);
-        l.partner[b] = j;
-        if (j >= nlocal) l.ghost_partner[i] = 1;
-        l.slot[b] = (BondList::Slot) jj;
-        l.length0[b] = bond0;
-        l.weight[b] = omega_beta * vfrac[j];
-        if (k == 1 && !same_volumes) l.weight_partner[b] = omega_beta * vfrac[i];
-        if (factors) {
-          l.factor[b] = dilatation_factor[i][2 * jj];
-          l.factor_partner[b] = dilatation_factor[i][2 * jj + 1];
-        }
-      }
+    const int itype = type[i];
+    const unsigned char *elastic_with = &elastic_pair[itype * (ntypes + 1)];
+    int ndirected = 0, npair = 0, nelastic = 0;
+    for (int jj = 0; jj < npartner[i]; jj++) {
+      const int j = local[jj], k = kind(i, j);
+      const bool elastic = elastic_with[type[j < 0 ? i : j]];
+      directed_slots[ndirected] = jj;
+      pair_slots[npair] = jj;
+      elastic_slots[nelastic] = jj;
+      ndirected += k == 0;
+      npair += k == 1 && !elastic;
+      nelastic += k == 1 && elastic;
     }
+    const double *coded = codes > 0 ? &coded_omega_beta[(size_t) itype * (ntypes + 1) * codes]
+                                    : nullptr;
+    const double vfrac_i = vfrac[i];
+    auto list_bond = [&](ListWriter &w, size_t &b, int jj) {
+      const int j = local[jj];
+      const double bond0 = fix_family->bond_length0(i, jj);
+      const double omega_beta = coded
+          ? coded[(size_t) type[j] * codes + fix_family->bond_length_code(i, jj)]
+          : influence(bond0) * partial_volume_factor(bond0, horizon_pair[itype][type[j]], half_lc);
+      w.partner[b] = j;
+      w.slot[b] = (BondList::Slot) jj;
+      w.length0[b] = bond0;
+      w.weight[b] = omega_beta * vfrac[j];
+      if (w.weight_partner) w.weight_partner[b] = omega_beta * vfrac_i;
+      if (w.factor) {
+        w.factor[b] = dilatation_factor[i][2 * jj];
+        w.factor_partner[b] = dilatation_factor[i][2 * jj + 1];
+      }
+      b++;
+      return j >= nlocal;
+    };
+    bool ghost = false;
+    for (int n = 0; n < ndirected; n++) ghost |= list_bond(directed, next[0], directed_slots[n]);
+    if (ghost) directed_bonds.ghost_partner[i] = 1;
+    ghost = false;
+    for (int n = 0; n < npair; n++) ghost |= list_bond(pairs, next[1], pair_slots[n]);
+    pair_elastic_first[i] = (int) next[1];
+    for (int n = 0; n < nelastic; n++) ghost |= list_bond(pairs, next[1], elastic_slots[n]);
+    if (ghost) pair_bonds.ghost_partner[i] = 1;
+    if (lattice) add_lattice_bonds(i, pair_elastic_first[i], (int) next[1], lattice_scratch.data());
   }
   for (int k = 0; k < 2; k++) lists[k]->start[nlocal] = (int) next[k];
   // the correction's sum of w r0^2 over each particle's intact bonds (a pair bond's to both
@@ -165,8 +231,7 @@ void PairPeriLPSVisco::refresh_bond_cache()
     }
   }
   load_bond_history();
-  // (the surface correction's steps take the whole pair list: no lattice for them)
-  if (lattice_kernel && surface == SURFACE_NONE) build_lattice_bonds();
+  if (lattice) finish_lattice_bonds();
 }
 
 /* ----------------------------------------------------------------------
@@ -288,22 +353,23 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
 
 /* ----------------------------------------------------------------------
    kernel lattice: the pair list's intact elastic bonds as PeriVisco::LatticeBonds, with the
-   sites of all local and ghost particles. Each offset's omega beta is the list's for a bond of
-   that length (one horizon for all of them: partial_volume_factor), and each bond's weights
-   must be its offset's times the partner's volume, which the check below asks of every bond.
+   sites of all local and ghost particles, built with the lists (refresh_bond_cache: begin, each
+   particle's bonds once listed, while they are in cache, finish). Each offset's omega beta is
+   the list's for a bond of that length (one horizon for all of them: partial_volume_factor),
+   and each bond's weights must be its offset's times the partner's volume, which
+   add_lattice_bonds asks of every bond.
 ------------------------------------------------------------------------- */
 
-void PairPeriLPSVisco::build_lattice_bonds()
+void PairPeriLPSVisco::lattice_failure(const std::string &why) const
 {
-  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
-  const int *type = atom->type;
-  const double *vfrac = atom->vfrac;
-  const BondList &l = pair_bonds;
+  error->one(FLERR, "Pair style {} kernel lattice: {} (kernel fast takes any particles)",
+             force->pair_style, why);
+}
+
+void PairPeriLPSVisco::begin_lattice_bonds()
+{
+  const int nall = atom->nlocal + atom->nghost;
   const double lc = lattice_spacing;
-  auto fail = [&](const std::string &why) {
-    error->one(FLERR, "Pair style {} kernel lattice: {} (kernel fast takes any particles)",
-               force->pair_style, why);
-  };
   // the elastic bonds' one horizon, from the pairs of types whose bonds are elastic (no
   // deviatoric Prony term at either end); a scene without elastic bonds takes the stencil of
   // the largest horizon and holds none of its bits
@@ -315,13 +381,14 @@ void PairPeriLPSVisco::build_lattice_bonds()
       if (h <= 0.0 || !deviatoric_half_empty(it, jt)) continue;
       if (horizon == 0.0) horizon = h;
       else if (h != horizon)
-        fail(fmt::format("its elastic bonds have more than one horizon ({} and {})", horizon, h));
+        lattice_failure(
+            fmt::format("its elastic bonds have more than one horizon ({} and {})", horizon, h));
     }
   if (horizon == 0.0) horizon = largest;
   std::string why = lattice_bonds.place_sites(nall, atom->x0, lc);
   if (why.empty()) why = lattice_bonds.begin_bonds(MAX(horizon, lc) / lc);
-  if (!why.empty()) fail(why);
-  // the offsets' r0 and omega beta, then each bond with the check of its weights
+  if (!why.empty()) lattice_failure(why);
+  // the offsets' r0 and omega beta
   const double half_lc = lattice_half_spacing();
   for (int k = 0; k < lattice_bonds.offsets(); k++) {
     int di, dj, dk;
@@ -330,27 +397,50 @@ void PairPeriLPSVisco::build_lattice_bonds()
     lattice_bonds.length0[k] = r0;
     lattice_bonds.omega_beta[k] = influence(r0) * partial_volume_factor(r0, horizon, half_lc);
   }
+}
+
+// the pair list's bonds first .. end - 1 of particle i, its elastic ones: those with a weight
+// (all, as just listed, unless a partner has no volume) into the lattice, each checked against
+// its offset; scratch holds 3 ints per bond
+void PairPeriLPSVisco::add_lattice_bonds(int i, int first, int end, int *scratch)
+{
+  const BondList &l = pair_bonds;
+  const double *vfrac = atom->vfrac;
   const double *weight_partner = l.partner_weight();
-  for (int i = 0; i < nlocal; i++)
-    for (int b = pair_elastic_first[i]; b < l.start[i + 1]; b++) {
-      if (!(l.weight[b] > 0.0)) continue;
-      const int j = l.partner[b], k = lattice_bonds.add_bond(i, j);
-      if (k < 0)
-        fail(fmt::format("the bond of particles {} and {} is not a stencil offset of the "
-                         "lattice", atom->tag[i], atom->tag[j]));
-      const double omega_beta = lattice_bonds.omega_beta[k];
-      if (std::fabs(l.length0[b] - lattice_bonds.length0[k]) > 1.0e-12 * l.length0[b] ||
-          std::fabs(omega_beta * vfrac[j] - l.weight[b]) > 1.0e-12 * l.weight[b] ||
-          std::fabs(omega_beta * vfrac[i] - weight_partner[b]) > 1.0e-12 * weight_partner[b])
-        fail(fmt::format("the bond of particles {} and {} has a reference length or weight other "
-                         "than its lattice offset's", atom->tag[i], atom->tag[j]));
-    }
+  int *bonds = scratch, *partners = scratch + (end - first), *offsets = partners + (end - first);
+  int n = 0;
+  for (int b = first; b < end; b++) {
+    bonds[n] = b;
+    partners[n] = l.partner[b];
+    n += l.weight[b] > 0.0;
+  }
+  lattice_bonds.add_bonds(i, partners, n, offsets);
+  for (int m = 0; m < n; m++) {
+    const int b = bonds[m], j = partners[m], k = offsets[m];
+    if (k < 0)
+      lattice_failure(fmt::format("the bond of particles {} and {} is not a stencil offset of "
+                                  "the lattice", atom->tag[i], atom->tag[j]));
+    const double omega_beta = lattice_bonds.omega_beta[k];
+    if (std::fabs(l.length0[b] - lattice_bonds.length0[k]) > 1.0e-12 * l.length0[b] ||
+        std::fabs(omega_beta * vfrac[j] - l.weight[b]) > 1.0e-12 * l.weight[b] ||
+        std::fabs(omega_beta * vfrac[i] - weight_partner[b]) > 1.0e-12 * weight_partner[b])
+      lattice_failure(fmt::format("the bond of particles {} and {} has a reference length or "
+                                  "weight other than its lattice offset's",
+                                  atom->tag[i], atom->tag[j]));
+  }
+}
+
+void PairPeriLPSVisco::finish_lattice_bonds()
+{
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  const int *type = atom->type;
   std::vector<double> screen_tension(nall), screen_compression(nall);
   for (int a = 0; a < nall; a++) {
     screen_tension[a] = failure_screen_tension[type[a]];
     screen_compression[a] = failure_screen_compression[type[a]];
   }
-  lattice_bonds.finish_bonds(nlocal, vfrac, screen_tension.data(), screen_compression.data());
+  lattice_bonds.finish_bonds(nlocal, atom->vfrac, screen_tension.data(),
+                             screen_compression.data());
 }
 
 /* ----------------------------------------------------------------------

@@ -201,10 +201,12 @@ void PairPeriLPSVisco::find_partner_slots()
     place[fill[j]++] = n;
   });
   std::vector<int> slot_of(nlocal, -1), marked_by(nlocal, -1);
+  std::vector<int> local(fix_family->max_bond_count());
   for (int j = 0; j < nlocal; j++) {
     if (fill[j] == first[j]) continue;
+    fix_family->local_partners(j, local.data());
     for (int kk = 0; kk < npartner[j]; kk++) {
-      const int i = fix_family->local_partner(j, kk);
+      const int i = local[kk];
       if (i >= 0 && i < nlocal) {
         slot_of[i] = kk;
         marked_by[i] = j;

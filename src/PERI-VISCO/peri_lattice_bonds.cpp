@@ -31,9 +31,7 @@ std::string LatticeBonds::place_sites(int n, double **x0, double lc)
 {
   nall = n;
   atom_site.assign(n, -1);
-  site_cx.assign(n, 0);
-  site_cy.assign(n, 0);
-  site_cz.assign(n, 0);
+  site_coordinates.assign(3 * (size_t) n, 0);
   if (!(lc > 0.0)) return "the lattice spacing is not known (no lattice command)";
   double lo[3] = {0.0, 0.0, 0.0};
   for (int d = 0; d < 3; d++) {
@@ -41,15 +39,15 @@ std::string LatticeBonds::place_sites(int n, double **x0, double lc)
     for (int a = 0; a < n; a++) lo[d] = std::min(lo[d], x0[a][d]);
   }
   std::int64_t extent[3] = {1, 1, 1};
-  std::vector<std::int64_t> *coordinate[3] = {&site_cx, &site_cy, &site_cz};
   for (int a = 0; a < n; a++)
     for (int d = 0; d < 3; d++) {
       std::int64_t c;
       if (!on_lattice(x0[a][d], lo[d], lc, c))
         return "a particle's reference position is not a site of a simple cubic lattice of "
                "the lattice command's spacing";
-      (*coordinate[d])[a] = c;
       extent[d] = std::max(extent[d], c + 1);
+      // (a box of more than 2^30 sites is refused below, before these are read)
+      site_coordinates[3 * (size_t) a + d] = (int) std::min(c, (std::int64_t) (1 << 30));
     }
   const std::int64_t sites = extent[0] * extent[1] * extent[2];
   // a box mostly empty would cost more than the bonds it holds (and a huge one memory)
@@ -61,7 +59,8 @@ std::string LatticeBonds::place_sites(int n, double **x0, double lc)
   nsites = (int) sites;
   site_atom.assign(nsites, -1);
   for (int a = 0; a < n; a++) {
-    const std::int64_t s = site_cx[a] + extent[0] * (site_cy[a] + extent[1] * site_cz[a]);
+    const int *c = &site_coordinates[3 * (size_t) a];
+    const std::int64_t s = c[0] + extent[0] * (c[1] + extent[1] * c[2]);
     if (site_atom[s] >= 0) return "two particles have the same reference position";
     site_atom[s] = a;
     atom_site[a] = (int) s;
@@ -125,26 +124,19 @@ std::string LatticeBonds::begin_bonds(double reach)
 
 // the bond's offset from its end with the smaller site number p; -1 where it is not one of the
 // stencil's
-int LatticeBonds::vector_of(int i, int j, int &p, int &di, int &dj, int &dk) const
+int LatticeBonds::vector_of(int i, int j, int &p) const
 {
   const int a = atom_site[i] < atom_site[j] ? i : j, b = a == i ? j : i;
   p = atom_site[a];
-  const std::int64_t vx = site_cx[b] - site_cx[a], vy = site_cy[b] - site_cy[a],
-                     vz = site_cz[b] - site_cz[a];
-  if (std::llabs(vx) > stencil || std::llabs(vy) > stencil || std::llabs(vz) > stencil)
-    return -1;
-  di = (int) vx;
-  dj = (int) vy;
-  dk = (int) vz;
-  const int side = 2 * stencil + 1;
-  return offset_index[((size_t) (dk + stencil) * side + (dj + stencil)) * side + (di + stencil)];
+  const int *ca = &site_coordinates[3 * (size_t) a], *cb = &site_coordinates[3 * (size_t) b];
+  return offset_of(cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]);
 }
 
 int LatticeBonds::set_bond(int i, int j, bool bonded)
 {
   if (intact.empty()) return -1;
-  int p, di, dj, dk;
-  const int k = vector_of(i, j, p, di, dj, dk);
+  int p;
+  const int k = vector_of(i, j, p);
   if (k < 0) return -1;
   unsigned char &lanes = intact[(size_t) (p / LANES) * offset_site.size() + k];
   const unsigned char bit = (unsigned char) (1u << (p % LANES));
@@ -155,6 +147,29 @@ int LatticeBonds::set_bond(int i, int j, bool bonded)
 int LatticeBonds::add_bond(int i, int j)
 {
   return set_bond(i, j, true);
+}
+
+// add_bond of each, without the call and the test of which end has the smaller site number
+// per bond (half of a particle's partners have a smaller one, in no order a branch predictor
+// finds): the vector from i, turned round where the partner's site is the smaller
+void LatticeBonds::add_bonds(int i, const int *partner, int n, int *offset)
+{
+  if (intact.empty()) {
+    for (int m = 0; m < n; m++) offset[m] = -1;
+    return;
+  }
+  const size_t count = offset_site.size();
+  const int site_i = atom_site[i];
+  const int *ci = &site_coordinates[3 * (size_t) i];
+  for (int m = 0; m < n; m++) {
+    const int j = partner[m], site_j = atom_site[j];
+    const int *cj = &site_coordinates[3 * (size_t) j];
+    const bool from_i = site_i < site_j;
+    const int sign = from_i ? 1 : -1, p = from_i ? site_i : site_j;
+    const int k = offset_of(sign * (cj[0] - ci[0]), sign * (cj[1] - ci[1]), sign * (cj[2] - ci[2]));
+    offset[m] = k;
+    if (k >= 0) intact[(size_t) (p / LANES) * count + k] |= (unsigned char) (1u << (p % LANES));
+  }
 }
 
 void LatticeBonds::finish_bonds(int nlocal, const double *v, const double *st, const double *sc)
@@ -180,13 +195,11 @@ void LatticeBonds::finish_bonds(int nlocal, const double *v, const double *st, c
 // would have been lost); a ghost new here takes no site (it has no bond with a local particle)
 void LatticeBonds::renumber_ghosts(int nlocal, const std::vector<int> &renumbering, int n)
 {
-  std::vector<int> site(n, -1);
-  std::vector<std::int64_t> cx(n, 0), cy(n, 0), cz(n, 0);
+  std::vector<int> site(n, -1), coordinates(3 * (size_t) n, 0);
   auto move = [&](int from, int to) {
     site[to] = atom_site[from];
-    cx[to] = site_cx[from];
-    cy[to] = site_cy[from];
-    cz[to] = site_cz[from];
+    for (int d = 0; d < 3; d++)
+      coordinates[3 * (size_t) to + d] = site_coordinates[3 * (size_t) from + d];
   };
   for (int a = 0; a < nlocal; a++) move(a, a);
   for (int g = nlocal; g < nall; g++) {
@@ -195,9 +208,7 @@ void LatticeBonds::renumber_ghosts(int nlocal, const std::vector<int> &renumberi
     if (a >= 0) move(g, a);
   }
   atom_site.swap(site);
-  site_cx.swap(cx);
-  site_cy.swap(cy);
-  site_cz.swap(cz);
+  site_coordinates.swap(coordinates);
   nall = n;
 }
 
@@ -598,8 +609,7 @@ void LatticeBonds::forces(int nlocal, const double *end_coef, int stride, int su
 double LatticeBonds::memory_usage() const
 {
   double bytes = (double) (atom_site.capacity() + site_atom.capacity()) * sizeof(int);
-  bytes += (double) (site_cx.capacity() + site_cy.capacity() + site_cz.capacity()) *
-      sizeof(std::int64_t);
+  bytes += (double) site_coordinates.capacity() * sizeof(int);
   bytes += (double) intact.capacity() + block_bonded.capacity();
   bytes += 14.0 * xs.capacity() * sizeof(double);
   return bytes;

@@ -26,6 +26,7 @@
 #define LMP_PERI_LATTICE_BONDS_H
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -57,6 +58,9 @@ namespace PeriVisco {
     std::string begin_bonds(double reach);
     // bond (i, j) (particles): its bit set; its offset, or -1 where it is not a stencil offset
     int add_bond(int i, int j);
+    // the bonds of particle i with particles partner[0 .. n - 1]: add_bond of each, its offset
+    // (or -1) into offset[m]; one call per particle, i's site read once (the lists' rebuild)
+    void add_bonds(int i, const int *partner, int n, int *offset);
     // after the bonds, per site: volume, and the smallest failure thresholds of its type (the
     // screen of PeriVisco::TensionCompressionFailure, e > s_t r0 or e < -s_c r0)
     void finish_bonds(int nlocal, const double *volume, const double *screen_tension,
@@ -120,7 +124,9 @@ namespace PeriVisco {
     std::vector<int> atom_site, site_atom;
     std::vector<int> offset_site, offset_di, offset_dj, offset_dk;
     std::vector<int> offset_index;    // by lattice vector, -1 for none
-    std::vector<std::int64_t> site_cx, site_cy, site_cz;    // the atoms' lattice coordinates
+    // the atoms' lattice coordinates, x y z of atom a at 3 a .. 3 a + 2 (in spacings from the
+    // box's corner: less than 2^30)
+    std::vector<int> site_coordinates;
     // per block of eight sites and offset: the lanes with a bond
     std::vector<unsigned char> intact;
     std::vector<unsigned char> block_bonded;
@@ -132,7 +138,15 @@ namespace PeriVisco {
     int bonded_blocks = 0;
 
     int set_bond(int i, int j, bool bonded);
-    int vector_of(int i, int j, int &p, int &di, int &dj, int &dk) const;
+    int vector_of(int i, int j, int &p) const;
+    // the offset of lattice vector (vx, vy, vz) (in spacings), -1 for none of the stencil's
+    int offset_of(int vx, int vy, int vz) const
+    {
+      if (std::abs(vx) > stencil || std::abs(vy) > stencil || std::abs(vz) > stencil) return -1;
+      const int side = 2 * stencil + 1;
+      return offset_index[((size_t) (vz + stencil) * side + (vy + stencil)) * side +
+                          (vx + stencil)];
+    }
     void gather_positions(double **x);
     Arrays arrays();
   };
