@@ -85,6 +85,18 @@ std::vector<BadCase> cases()
        "set group all density 2500\nset group all volume 1.0e-9\n",
        "pair_style peri/lps-tc kernel lattice\npair_coeff * * " + GLASS + "\n",
        "is not a site of a simple cubic lattice of spacing 0.001"},
+      // the family's reference lengths from the positions at its build, moved off the
+      // lattice's sites (which are the reference positions x0): every process's first bond
+      {"LatticeKernelBondsOffTheirOffsets",
+       block() + "displace_atoms all random 2e-5 2e-5 2e-5 4821 units box\n",
+       "pair_style peri/lps-tc kernel lattice\npair_coeff * * " + GLASS + "\n",
+       "has a reference length or weight other than its lattice offset's"},
+      {"LatticeKernelTwoElasticHorizons",
+       block_deck(6, 4, 4, 1.0e-3, 2) + "region half block 0 3 INF INF INF INF\n" +
+           "set region half type 2\n",
+       "pair_style peri/lps-tc kernel lattice\npair_coeff 1 1 " + GLASS +
+       "\npair_coeff 2 2 bulk 41.1e9 shear 30.8e9 horizon 0.002015\npair_coeff 1 2 bonded\n",
+       "its elastic bonds have more than one horizon"},
       {"BadCuts", "", "pair_style peri/lps-tc cuts middle\n",
        "cuts must be lammps or planes, got 'middle'"},
       {"CutsWithoutValue", "", "pair_style peri/lps-tc cuts\n", "'cuts' needs lammps or planes"},

@@ -70,7 +70,6 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   bond_cache_generation = contact_generation = lists_reneighbouring = -1;
   ghost_cache_generation = contact_ghost_generation = -1;
   bonds_broken_in_lists = 0;
-  broken_bonds_unhanded = false;
   pair_history_unstored = false;
   pair_history_split = false;
   threads_wanted = 1;

@@ -182,6 +182,9 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   void add_lattice_bonds(int i, int first, int end, int *scratch);
   void finish_lattice_bonds();
   void lattice_failure(const std::string &why) const;
+  // during the lattice's build: each offset's length class (the first offset of its length), and
+  // per reference-length code and pair of types the class a bond of them was checked against
+  std::vector<int> lattice_length_class, lattice_checked;
   void test_lattice_flagged(double *tally);
   int pair_bond_index(int i, int j, int &owner) const;
   // pair_style ... surface none|pals-theta (PeriVisco::SurfaceCorrection,
@@ -192,7 +195,9 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   // the family's ghost_index_generation the lists' ghost partners follow
   bigint ghost_cache_generation, contact_ghost_generation;
   size_t bonds_broken_in_lists;    // entries broken since the lists were built
-  bool broken_bonds_unhanded;      // some not yet handed to the contact list
+  // the entries of each list broken since the contact list took them (the pair list's, the
+  // list from both ends'), handed to it by hand_broken_bonds_to_contact
+  std::vector<size_t> broken_pair_entries, broken_directed_entries;
   void refresh_bond_cache();
   // the lists' ghost partners at the indices of the family's last check (ghost_renumbering);
   // false where that cannot be done (a listed partner gone, or checks missed): then rebuild

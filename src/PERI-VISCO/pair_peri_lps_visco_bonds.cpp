@@ -23,11 +23,19 @@ using namespace PeriVisco;
 /* ----------------------------------------------------------------------
    an array of a list being rebuilt, which writes all of it: one that grows is freed first and
    made at its new size. std::vector::resize would copy the old contents into an array of up
-   to twice the size, both held at once: an array of the plate's pair list is 170-340 MB
+   to twice the size, both held at once: an array of the plate's pair list is 170-340 MB.
+   It is made 1/64 larger than asked: late in the plate particles cross between the ranks at
+   nearly every reneighbouring, and a list that grew by a few hundred bonds was freed, made
+   again and filled with zeros each time (the pages' faults and clearing, 1-2 % of the run);
+   the spare capacity is never written, so that it takes no memory until a list grows into it
 ------------------------------------------------------------------------- */
 
 template <class T> static void size_for_rebuild(std::vector<T> &v, size_t count)
 {
+  if (count > v.capacity()) {
+    std::vector<T>().swap(v);
+    v.reserve(count + count / 64);
+  }
   v.resize(count);
 }
 
@@ -65,7 +73,8 @@ void PairPeriLPSVisco::refresh_bond_cache()
   bond_cache_generation = fix_family->atom_index_generation;
   ghost_cache_generation = fix_family->ghost_index_generation;
   bonds_broken_in_lists = 0;
-  broken_bonds_unhanded = false;
+  broken_pair_entries.clear();
+  broken_directed_entries.clear();
   const int nlocal = atom->nlocal;
   const int *type = atom->type;
   const double *vfrac = atom->vfrac;
@@ -283,11 +292,12 @@ bool PairPeriLPSVisco::renumber_ghost_partners()
 
 void PairPeriLPSVisco::hand_broken_bonds_to_contact()
 {
-  if (!broken_bonds_unhanded) return;
-  broken_bonds_unhanded = false;
-  for (BondList *l : {&pair_bonds, &directed_bonds})
-    for (size_t b = 0; b < l->slot.size(); b++)
-      if (l->slot[b] < 0) l->length0[b] = 0.0;
+  // those broken since the last call, not every entry of the lists (late in the plate, a bond
+  // breaks between nearly every two contact refreshes)
+  for (size_t b : broken_pair_entries) pair_bonds.length0[b] = 0.0;
+  for (size_t b : broken_directed_entries) directed_bonds.length0[b] = 0.0;
+  broken_pair_entries.clear();
+  broken_directed_entries.clear();
 }
 
 /* ----------------------------------------------------------------------
@@ -305,7 +315,7 @@ void PairPeriLPSVisco::break_bond(int i, int b, int kind, double partner_volume)
   directed_bonds.slot[b] = (BondList::Slot) (-1 - directed_bonds.slot[b]);
   directed_bonds.weight[b] = 0.0;
   bonds_broken_in_lists++;
-  broken_bonds_unhanded = true;
+  broken_directed_entries.push_back(b);
   if (kind == 1) bonds_broken_tension += 0.5;
   else bonds_broken_compression += 0.5;
 }
@@ -346,7 +356,7 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
   l.weight[b] = 0.0;
   if (!l.weight_partner.empty()) l.weight_partner[b] = 0.0;
   bonds_broken_in_lists++;
-  broken_bonds_unhanded = true;
+  broken_pair_entries.push_back(b);
   if (kind == 1) bonds_broken_tension += halves;
   else bonds_broken_compression += halves;
 }
@@ -388,24 +398,41 @@ void PairPeriLPSVisco::begin_lattice_bonds()
   std::string why = lattice_bonds.place_sites(nall, atom->x0, lc);
   if (why.empty()) why = lattice_bonds.begin_bonds(MAX(horizon, lc) / lc);
   if (!why.empty()) lattice_failure(why);
-  // the offsets' r0 and omega beta
+  // the offsets' r0 and omega beta, and each one's length class: the first offset of its length
+  // (the same r0 and omega beta)
   const double half_lc = lattice_half_spacing();
-  for (int k = 0; k < lattice_bonds.offsets(); k++) {
+  const int offsets = lattice_bonds.offsets();
+  lattice_length_class.assign(offsets, 0);
+  for (int k = 0; k < offsets; k++) {
     int di, dj, dk;
     lattice_bonds.offset_vector(k, di, dj, dk);
     const double r0 = lc * std::sqrt((double) (di * di + dj * dj + dk * dk));
     lattice_bonds.length0[k] = r0;
     lattice_bonds.omega_beta[k] = influence(r0) * partial_volume_factor(r0, horizon, half_lc);
+    lattice_length_class[k] = k;
+    for (int c = 0; c < k && lattice_length_class[k] == k; c++)
+      if (lattice_bonds.length0[c] == r0) lattice_length_class[k] = c;
   }
+  // with coded reference lengths: per code and pair of types, the length class that a bond of
+  // them was checked against (-1: none yet)
+  const int ntypes = atom->ntypes;
+  const int codes = fix_family->bond_lengths_coded() ? fix_family->reference_length_count() : 0;
+  lattice_checked.assign((size_t) codes * (ntypes + 1) * (ntypes + 1), -1);
 }
 
 // the pair list's bonds first .. end - 1 of particle i, its elastic ones: those with a weight
 // (all, as just listed, unless a partner has no volume) into the lattice, each checked against
-// its offset; scratch holds 3 ints per bond
+// its offset; scratch holds 3 ints per bond. With coded reference lengths a bond's r0 and
+// omega beta are its code's and pair of types' (refresh_bond_cache), its weights those times
+// the volumes: the check of one bond of a code, pair of types and length class holds for the
+// others (to the round-off of the products with the volumes), which are not checked again
 void PairPeriLPSVisco::add_lattice_bonds(int i, int first, int end, int *scratch)
 {
   const BondList &l = pair_bonds;
   const double *vfrac = atom->vfrac;
+  const int *type = atom->type;
+  const int ntypes = atom->ntypes;
+  const size_t codes = lattice_checked.size() / ((size_t) (ntypes + 1) * (ntypes + 1));
   const double *weight_partner = l.partner_weight();
   int *bonds = scratch, *partners = scratch + (end - first), *offsets = partners + (end - first);
   int n = 0;
@@ -420,6 +447,12 @@ void PairPeriLPSVisco::add_lattice_bonds(int i, int first, int end, int *scratch
     if (k < 0)
       lattice_failure(fmt::format("the bond of particles {} and {} is not a stencil offset of "
                                   "the lattice", atom->tag[i], atom->tag[j]));
+    int *checked = nullptr;
+    if (codes > 0) {
+      checked = &lattice_checked[((size_t) type[i] * (ntypes + 1) + type[j]) * codes +
+                                 fix_family->bond_length_code(i, l.slot[b])];
+      if (*checked == lattice_length_class[k]) continue;
+    }
     const double omega_beta = lattice_bonds.omega_beta[k];
     if (std::fabs(l.length0[b] - lattice_bonds.length0[k]) > 1.0e-12 * l.length0[b] ||
         std::fabs(omega_beta * vfrac[j] - l.weight[b]) > 1.0e-12 * l.weight[b] ||
@@ -427,6 +460,7 @@ void PairPeriLPSVisco::add_lattice_bonds(int i, int first, int end, int *scratch
       lattice_failure(fmt::format("the bond of particles {} and {} has a reference length or "
                                   "weight other than its lattice offset's",
                                   atom->tag[i], atom->tag[j]));
+    if (checked) *checked = lattice_length_class[k];
   }
 }
 

@@ -14,6 +14,7 @@
 #include "force.h"
 #include "update.h"
 
+#include <cfloat>
 #include <cmath>
 
 using namespace LAMMPS_NS;
@@ -186,7 +187,16 @@ void PairPeriLPSVisco::check_finite()
   const int nlocal = atom->nlocal;
   // a bad position is where it started; its partners' forces go bad in the same step
   tagint bad[2] = {MAXTAGINT, MAXTAGINT};
+  // first whether any is bad, in a loop without branches (|s| <= DBL_MAX is false for an
+  // infinity and a NaN), which the compiler makes a SIMD loop; the particles only then
+  const double *xp = nlocal > 0 ? x[0] : nullptr, *fp = nlocal > 0 ? f[0] : nullptr;
+  bool any_bad = false;
   for (int i = 0; i < nlocal; i++) {
+    const double sx = xp[3 * i] + xp[3 * i + 1] + xp[3 * i + 2];
+    const double sf = fp[3 * i] + fp[3 * i + 1] + fp[3 * i + 2];
+    any_bad |= !(std::fabs(sx) <= DBL_MAX) | !(std::fabs(sf) <= DBL_MAX);
+  }
+  for (int i = 0; any_bad && i < nlocal; i++) {
     if (!std::isfinite(x[i][0] + x[i][1] + x[i][2])) bad[0] = MIN(bad[0], atom->tag[i]);
     if (!std::isfinite(f[i][0] + f[i][1] + f[i][2])) bad[1] = MIN(bad[1], atom->tag[i]);
   }
