@@ -353,12 +353,13 @@ void FixPeriAdhesion::apply(int vflag)
   const int nlocal = atom->nlocal;
   const int periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
   const double h = spacing();
+  const int *map_array = FixPeriNeighVisco::direct_map(lmp);
 
   for (int i = 0; i < nlocal; i++) {
     const bool i_is_a = (mask[i] & groupbit) != 0;
     for (int t = 0; t < ntie[i]; t++) {
       if (tie[i][t] == 0) continue;
-      int j = atom->map(tie[i][t]);
+      int j = map_array ? map_array[tie[i][t]] : atom->map(tie[i][t]);
       if (j < 0)
         PeriVisco::error_one(lmp, FLERR,
                              "Fix peri/adhesion: the partner {} of particle {} is not on this "

@@ -454,9 +454,7 @@ int FixPeriNeighVisco::check_partners()
   local_count = nlocal;
   index_tag.assign(tag, tag + nall);
   int lost = 0;
-  // the map array read directly where there is one (Atom::map is virtual in current LAMMPS;
-  // local_partners)
-  const int *map_array = atom->map_style == 1 ? atom->get_map_array() : nullptr;
+  const int *map_array = direct_map(lmp);
   for (int i = 0; ghost_gone && i < nlocal; i++) {
     const tagint *partners = partner[i];
     // a bond broken since (by the pair style, which marked it in its lists) changes nothing
@@ -851,8 +849,7 @@ double FixPeriNeighVisco::intact_partner_volume(int i) const
   }
   if (keep && i < (int) intact_volume_known.size() && intact_volume_known[i] >= 0.0)
     return intact_volume_known[i];
-  const int *map_array =
-      (atom->map_style == Atom::MAP_ARRAY && !atomKK) ? atom->get_map_array() : nullptr;
+  const int *map_array = direct_map(lmp);
   const double *vfrac = atom->vfrac;
   const tagint *partner_tag = partner[i];
   double intact = 0.0;

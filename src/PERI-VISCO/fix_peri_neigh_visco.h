@@ -97,16 +97,23 @@ class FixPeriNeighVisco : public FixPeriNeigh {
     if (j < 0 || !(domain->xperiodic || domain->yperiodic || domain->zperiodic)) return j;
     return atom->sametag[j] >= 0 ? domain->closest_image(i, j) : j;
   }
+  // atom->map(tag) is direct_map()[tag] where this is not null: atom_modify map array (and not
+  // Kokkos's Atom), the array read without the call (Atom::map is virtual in current LAMMPS)
+  static const int *direct_map(LAMMPS *lmp)
+  {
+    Atom *atom = lmp->atom;
+    return (atom->map_style == Atom::MAP_ARRAY && !lmp->atomKK) ? atom->get_map_array() : nullptr;
+  }
   // local_partner() of each of particle i's bonds, into local[0 .. npartner[i] - 1]: with
-  // atom_modify map array and no periodic images a read of the map array per bond, where
-  // Atom::map (virtual in current LAMMPS) and the tests above took most of a bond's time in the
-  // bond lists' rebuild (the passes over every bond that a rebuild makes)
+  // atom_modify map array and no periodic images a read of the map array per bond, where the
+  // call of Atom::map and the tests above took more than half of the time of a pass over the
+  // family in the bond lists' rebuild (doc/performance-experiments.md)
   void local_partners(int i, int *local) const
   {
     const int n = npartner[i];
     const tagint *tags = partner[i];
-    if (atom->map_style == 1 && !(domain->xperiodic || domain->yperiodic || domain->zperiodic)) {
-      const int *map = atom->get_map_array();
+    const int *map = direct_map(lmp);
+    if (map && !(domain->xperiodic || domain->yperiodic || domain->zperiodic)) {
       for (int jj = 0; jj < n; jj++) local[jj] = tags[jj] != 0 ? map[tags[jj]] : -1;
     } else
       for (int jj = 0; jj < n; jj++) local[jj] = local_partner(i, jj);

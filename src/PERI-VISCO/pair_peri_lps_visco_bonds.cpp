@@ -25,9 +25,9 @@ using namespace PeriVisco;
    made at its new size. std::vector::resize would copy the old contents into an array of up
    to twice the size, both held at once: an array of the plate's pair list is 170-340 MB.
    It is made 1/64 larger than asked: late in the plate particles cross between the ranks at
-   nearly every reneighbouring, and a list that grew by a few hundred bonds was freed, made
-   again and filled with zeros each time (the pages' faults and clearing, 1-2 % of the run);
-   the spare capacity is never written, so that it takes no memory until a list grows into it
+   nearly every reneighbouring, and a list that grows by a few hundred bonds would be freed,
+   made again and filled with zeros each time; the spare capacity is not written, so that it
+   takes no memory until a list grows into it
 ------------------------------------------------------------------------- */
 
 template <class T> static void size_for_rebuild(std::vector<T> &v, size_t count)
@@ -86,9 +86,8 @@ void PairPeriLPSVisco::refresh_bond_cache()
   std::vector<int> local(family_size);
   auto look_up_partners = [&](int i) { fix_family->local_partners(i, local.data()); };
   // 1: listed once per pair; 0: from both ends (kernel generic); -1: not listed here. Formed
-  // without a branch: half of a particle's local partners are listed by the partner, in no
-  // order a branch predictor finds (a misprediction per bond and pass was the most of a
-  // rebuild's time)
+  // with selects, not branches: half of a particle's local partners are listed by the
+  // partner, in no order a branch predictor finds
   auto kind = [&](int i, int j) {
     const int listed = generic_kernel ? 0 : 1;
     const bool here = j >= 0 && (generic_kernel || j >= nlocal || i < j);
@@ -366,8 +365,8 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
    sites of all local and ghost particles, built with the lists (refresh_bond_cache: begin, each
    particle's bonds once listed, while they are in cache, finish). Each offset's omega beta is
    the list's for a bond of that length (one horizon for all of them: partial_volume_factor),
-   and each bond's weights must be its offset's times the partner's volume, which
-   add_lattice_bonds asks of every bond.
+   and each bond's r0 and weights must be its offset's (the weights times the volumes), which
+   add_lattice_bonds checks (once per reference-length code, pair of types and length class).
 ------------------------------------------------------------------------- */
 
 void PairPeriLPSVisco::lattice_failure(const std::string &why) const

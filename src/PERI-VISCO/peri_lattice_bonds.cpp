@@ -144,13 +144,8 @@ int LatticeBonds::set_bond(int i, int j, bool bonded)
   return k;
 }
 
-int LatticeBonds::add_bond(int i, int j)
-{
-  return set_bond(i, j, true);
-}
-
-// add_bond of each, without the call and the test of which end has the smaller site number
-// per bond (half of a particle's partners have a smaller one, in no order a branch predictor
+// set_bond's bits, without a call and a branch on which end has the smaller site number per
+// bond (half of a particle's partners have a smaller one, in no order a branch predictor
 // finds): the vector from i, turned round where the partner's site is the smaller
 void LatticeBonds::add_bonds(int i, const int *partner, int n, int *offset)
 {

@@ -56,10 +56,8 @@ namespace PeriVisco {
     // the stencil: every lattice vector within 'reach' spacings (the horizon's), the bits of
     // none; an empty string, or why there is none
     std::string begin_bonds(double reach);
-    // bond (i, j) (particles): its bit set; its offset, or -1 where it is not a stencil offset
-    int add_bond(int i, int j);
-    // the bonds of particle i with particles partner[0 .. n - 1]: add_bond of each, its offset
-    // (or -1) into offset[m]; one call per particle, i's site read once (the lists' rebuild)
+    // the bonds of particle i with particles partner[0 .. n - 1]: each one's bit set, its
+    // offset into offset[m], or -1 where it is not a stencil offset (its bit not set)
     void add_bonds(int i, const int *partner, int n, int *offset);
     // after the bonds, per site: volume, and the smallest failure thresholds of its type (the
     // screen of PeriVisco::TensionCompressionFailure, e > s_t r0 or e < -s_c r0)
