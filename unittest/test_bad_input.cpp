@@ -85,12 +85,12 @@ std::vector<BadCase> cases()
        "set group all density 2500\nset group all volume 1.0e-9\n",
        "pair_style peri/lps-tc kernel lattice\npair_coeff * * " + GLASS + "\n",
        "is not a site of a simple cubic lattice of spacing 0.001"},
-      // the family's reference lengths from the positions at its build, moved off the
-      // lattice's sites (which are the reference positions x0): every process's first bond
-      {"LatticeKernelBondsOffTheirOffsets",
+      // particles moved off the lattice's sites before the first run: the reference positions
+      // x0 are those at the family's build
+      {"LatticeKernelDisplacedOffTheSites",
        block() + "displace_atoms all random 2e-5 2e-5 2e-5 4821 units box\n",
        "pair_style peri/lps-tc kernel lattice\npair_coeff * * " + GLASS + "\n",
-       "has a reference length or weight other than its lattice offset's"},
+       "reference position is not a site of a simple cubic lattice"},
       {"LatticeKernelTwoElasticHorizons",
        block_deck(6, 4, 4, 1.0e-3, 2) + "region half block 0 3 INF INF INF INF\n" +
            "set region half type 2\n",

@@ -71,6 +71,48 @@ TEST(BinnedPairSearch, FindsEveryPairOnce)
   }
 }
 
+// The binned particles near a point, inside the binned box, on its edges and outside it: the
+// same as by brute force (within the radius, its bound included), each once; with bins
+// coarsened by a far particle too
+TEST(BinnedPairSearch, FindsTheParticlesNearAPoint)
+{
+  std::mt19937 gen(11);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3), anywhere(-3.0, 12.0);
+  for (const bool far : {false, true}) {
+    std::vector<double> x;
+    for (int i = 0; i < 10; i++)
+      for (int j = 0; j < 7; j++)
+        for (int k = 0; k < 5; k++) x.insert(x.end(), {i + jitter(gen), j + jitter(gen), k + 0.0});
+    if (far) x.insert(x.end(), {1.0e4, 0.0, 0.0});
+    const int n = (int) x.size() / 3;
+    BinnedPairSearch search;
+    ASSERT_EQ(search.bin(x.data(), n, 2.35), -1);
+    std::vector<std::vector<double>> points = {{x[0], x[1], x[2]}, {x[3 * 37], x[3 * 37 + 1], 4.0},
+                                               {-1.5, 3.0, 2.0}, {10.8, 7.2, 5.6},
+                                               {-20.0, 0.0, 0.0}};
+    for (int p = 0; p < 200; p++) points.push_back({anywhere(gen), anywhere(gen), anywhere(gen)});
+    for (const double radius : {0.5, 1.0, 1.8}) {
+      long found_any = 0;
+      for (const auto &p : points) {
+        std::set<int> expected, found;
+        for (int k = 0; k < n; k++) {
+          double rsq = 0.0;
+          for (int d = 0; d < 3; d++) rsq += (x[3 * k + d] - p[d]) * (x[3 * k + d] - p[d]);
+          if (rsq <= radius * radius) expected.insert(k);
+        }
+        const double before = search.looked_at();
+        search.for_each_near(p.data(), radius,
+                             [&](int k) { EXPECT_TRUE(found.insert(k).second) << k; });
+        EXPECT_EQ(found, expected) << "radius " << radius << " at " << p[0] << " " << p[1] << " "
+                                   << p[2];
+        EXPECT_GE(search.looked_at() - before, (double) found.size());
+        found_any += (long) found.size();
+      }
+      EXPECT_GE(found_any, 10) << "radius " << radius;
+    }
+  }
+}
+
 // A particle flying far away coarsens the bins instead of making billions of them: the pairs
 // stay the same
 TEST(BinnedPairSearch, FarParticleCoarsensTheBins)

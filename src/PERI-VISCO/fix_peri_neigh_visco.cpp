@@ -240,6 +240,13 @@ void FixPeriNeighVisco::build_family()
   neighbor->build_one(list);
 
   double **x = atom->x;
+  // the reference configuration is the one the bonds are made in (their r0, below): the
+  // short-range contact's distance of a pair without a bond, one broken among them, comes from
+  // the reference positions x0 (LAMMPS's peri/lps), which create_atoms and read_data set but
+  // displace_atoms does not move, so that a bond broken there would take another contact
+  // distance in the contact loop than the bond loop gave it (0.9 r0)
+  for (int k = 0; k < atom->nlocal + atom->nghost; k++)
+    for (int d = 0; d < 3; d++) atom->x0[k][d] = x[k][d];
   double *vfrac = atom->vfrac;
   int *type = atom->type;
   tagint *tag = atom->tag;

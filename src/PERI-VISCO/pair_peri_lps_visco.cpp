@@ -44,6 +44,7 @@ static const char FAMILY_FIX_ID[] = "PERI_NEIGH_VISCO";
 /* ---------------------------------------------------------------------- */
 
 bool PairPeriLPSVisco::renumbering_enabled = true;
+bool PairPeriLPSVisco::contact_refresh_every_step = false;
 
 PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
 {
@@ -67,6 +68,8 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   dt_stable_silling = dt_stable_wave = 0.0;
   dt_reported = -1.0;
   contact_skin = 0.0;
+  contact_refreshes = 0;
+  contact_search_work = contact_test_work = 0.0;
   bond_cache_generation = contact_generation = lists_reneighbouring = -1;
   ghost_cache_generation = contact_ghost_generation = -1;
   bonds_broken_in_lists = 0;
@@ -563,7 +566,14 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
     if (!renumbering_enabled || !renumber_ghost_partners()) refresh_bond_cache();
     lists_rebuilt = true;
   }
-  if (lists_rebuilt || !contact_pairs_current()) refresh_contact_pairs(true);
+  // every process searches on the same steps: a bond with a ghost end that broke since the
+  // last search takes its contact in the bond loop of the process that lists it until the
+  // search hands it to the contact pairs, whose search may give the pair to the other process
+  // (refresh_contact_pairs, hand_broken_bonds_to_contact); so it is counted once only where
+  // both search together
+  int search = lists_rebuilt || contact_refresh_every_step || !contact_pairs_current();
+  MPI_Allreduce(MPI_IN_PLACE, &search, 1, MPI_INT, MPI_LOR, world);
+  if (search) refresh_contact_pairs(true);
   if (update->setupflag) check_densities();
   const bool ev = eflag || vflag_either;
   const bool visco = fix_family->history_per_bond > 0 || fix_family->history_per_atom > 0;
@@ -820,7 +830,9 @@ double PairPeriLPSVisco::memory_usage()
       (history_first.capacity() + history_partner_slot.capacity() + contact_start.capacity() +
        contact_partner.capacity() + contact_mark.capacity()) * sizeof(int) +
       contact_reference_x.capacity() * sizeof(double) +
-      contact_found.capacity() * sizeof(std::pair<int, int>) + contact_search.memory_usage();
+      contact_found.capacity() * sizeof(std::pair<int, int>) + contact_search.memory_usage() +
+      contact_fast.capacity() * sizeof(int) + contact_fast_x.capacity() * sizeof(double) +
+      contact_fast_search.memory_usage();
   for (const BondList *l : {&pair_bonds, &directed_bonds})
     bytes += (l->start.capacity() + l->partner.capacity() + l->slot.capacity()) * sizeof(int) +
         (l->length0.capacity() + l->weight.capacity() + l->weight_partner.capacity() +

@@ -367,8 +367,23 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   std::vector<std::pair<int, int>> contact_found;
   std::vector<double> contact_reference_x;
   double contact_skin;
+  // the particles that have moved half the skin or more since the search, binned where they
+  // are now, and the positions the search and the tests since looked at (contact_pairs_current)
+  std::vector<int> contact_fast;
+  double contact_search_work, contact_test_work;
+  std::vector<double> contact_fast_x;
+  PeriVisco::BinnedPairSearch contact_fast_search;
   void refresh_contact_pairs(bool exclude_bonded);
-  bool contact_pairs_current() const;
+  bool contact_pairs_current();
+
+ public:
+  // the tests' switch: true searches the contact pairs again on every step (the same forces:
+  // the contact loop sums each particle's pairs in the order of their partners' indices)
+  static bool contact_refresh_every_step;
+  // searches of the contact pairs on this process (since the pair style was made)
+  bigint contact_refreshes;
+
+ protected:
   void compute_contact_unbonded(int ilo, int ihi, int jlo, int jhi, double *f_other, int eflag,
                                 ThreadTallies *tallies = nullptr);
   // the contact force coefficient c of two particles at distance r whose reference distance

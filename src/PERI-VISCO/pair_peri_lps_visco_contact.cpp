@@ -26,8 +26,10 @@ using namespace PeriVisco;
    the contact loop's pairs: those closer than the contact distance plus contact_skin without an
    intact bond between them (all of them when there are no bonds yet: exclude_bonded false),
    found by the package's own binned search, with the positions they were found at. They stay
-   complete until two particles (local or ghost: the loop sees both) have moved contact_skin
-   together from there (contact_pairs_current), or other atoms sit at the indices. In intact
+   complete until two particles (local or ghost: the loop sees both) that were farther apart
+   than that come within the contact distance (contact_pairs_current), or other atoms sit at the
+   indices. Each particle's partners in the order of their indices, so that the contact forces'
+   sums do not depend on when the pairs were searched. In intact
    material every pair that near is an intact bond, which takes its contact in the bond loops,
    where its deformed length is known: the contact loop goes through the few pairs at cracks
    and surfaces. Each pair once: a
@@ -48,6 +50,7 @@ PERI_VISCO_SIMD_CLONES void PairPeriLPSVisco::refresh_contact_pairs(bool exclude
   // contact distance). A wider skin refreshes less often but searches and loops over more
   // pairs; of 0.5, 1 and 1.5 lc, 1 was the fastest on the LAMMPS cylinder
   contact_skin = MIN(neighbor->skin, lattice_spacing);
+  contact_refreshes++;
   contact_generation = fix_family->atom_index_generation;
   contact_ghost_generation = fix_family->ghost_index_generation;
 
@@ -133,19 +136,35 @@ PERI_VISCO_SIMD_CLONES void PairPeriLPSVisco::refresh_contact_pairs(bool exclude
     }
     for (int k = first; k < last; k++)
       if (mark[found[k]] != i) found[kept++] = found[k];
+    // in the order of the partners' indices, which the search's order (its bins, made from
+    // the positions of the moment) is not: the forces' sums the same whenever it was searched
+    std::sort(found + contact_start[i], found + kept);
   }
   contact_start[nlocal] = kept;
   contact_partner.resize(kept);
   contact_reference_x.assign(xp, xp + 3 * nall);
+  // the search's work, the tests' bound (contact_pairs_current)
+  contact_search_work = contact_search.looked_at();
+  contact_test_work = 0.0;
   // the bonds broken since the lists were built are contact pairs now
   hand_broken_bonds_to_contact();
 }
 
-// false once the two particles that moved most since refresh_contact_pairs() have moved
-// contact_skin or more together: a pair left out was at least the contact distance plus the
-// skin apart then, so it cannot have come nearer than the contact distance before. One fast
-// particle alone (a fragment flying off) refreshes them after the whole skin, not half of it
-bool PairPeriLPSVisco::contact_pairs_current() const
+// The contact pairs hold every pair that was nearer than the search's reach (the contact
+// distance 1.35 lc plus contact_skin) at the search and not an intact bond (a bond that breaks
+// since takes its contact in the bond loops until the next search). They are current while no
+// two particles nearer than the contact distance now were the reach apart or more then. Such a
+// pair's displacements since differ by more than the skin: while the two largest displacements
+// add up to less, no pair can be such a one; else one of its two has moved more than half the
+// skin, and the test looks at the pairs of those particles alone, with the others (at their
+// positions then, in the search's bins: nearer than the contact distance plus half the skin to
+// where the particle is now) and among each other (binned where they are now). So a fragment
+// that flies off, or material that moves with an impactor, does not search again; fragments
+// that meet do. The tests since the search may together look at half as many positions as
+// the search did; past that, searching again costs less (the LAMMPS cylinder of bench/, 1000
+// steps: 83 searches with the two largest displacements alone, 13 with this test, 12 of them
+// after the bond lists' rebuilds)
+bool PairPeriLPSVisco::contact_pairs_current()
 {
   const int nall = atom->nlocal + atom->nghost;
   if (fix_family->atom_index_generation != contact_generation ||
@@ -154,19 +173,82 @@ bool PairPeriLPSVisco::contact_pairs_current() const
   if ((int) contact_reference_x.size() != 3 * nall) return false;
   const double *xp = atom->x[0];
   const double *x_ref = contact_reference_x.data();
-  // the two largest squared displacements
-  double first_sq = 0.0, second_sq = 0.0;
-  for (int k = 0; k < nall; k++) {
+  const double contact_max = 1.35 * lattice_spacing;
+  // kernel lattice: a bond of the lattice that broke since the search takes its contact in no
+  // bond loop (the lattice drops it, and the pair list's passes leave the elastic bonds to the
+  // lattice), so such a pair within its contact distance needs the search (its ends may have
+  // moved less than half the skin)
+  if (lattice_kernel) {
+    const std::vector<int> &start = pair_bonds.start;
+    for (const size_t b : broken_pair_entries) {
+      const int i =
+          (int) (std::upper_bound(start.begin(), start.end(), (int) b) - start.begin()) - 1;
+      const int j = pair_bonds.partner[b];
+      const double dx = xp[3 * i] - xp[3 * j], dy = xp[3 * i + 1] - xp[3 * j + 1],
+                   dz = xp[3 * i + 2] - xp[3 * j + 2];
+      const double r = sqrt(dx * dx + dy * dy + dz * dz);
+      if (r < contact_max && r < 0.9 * pair_bonds.length0[b]) return false;
+    }
+  }
+  // moved half the skin or more (less a margin: two that moved less are nearer at the search
+  // than the reach by more than the distances' rounding)
+  const double half_skin = 0.5 * contact_skin * (1.0 - 1.0e-9);
+  const double half_skin_sq = half_skin * half_skin;
+  auto moved_sq = [xp, x_ref](int k) {
     const double dx = xp[3 * k] - x_ref[3 * k];
     const double dy = xp[3 * k + 1] - x_ref[3 * k + 1];
     const double dz = xp[3 * k + 2] - x_ref[3 * k + 2];
-    const double moved_sq = dx * dx + dy * dy + dz * dz;
-    if (moved_sq > second_sq) {
-      second_sq = MIN(moved_sq, first_sq);
-      first_sq = MAX(moved_sq, first_sq);
+    return dx * dx + dy * dy + dz * dz;
+  };
+  double first_sq = 0.0, second_sq = 0.0;
+  contact_fast.clear();
+  for (int k = 0; k < nall; k++) {
+    const double m = moved_sq(k);
+    if (m > second_sq) {
+      second_sq = MIN(m, first_sq);
+      first_sq = MAX(m, first_sq);
     }
+    if (m >= half_skin_sq) contact_fast.push_back(k);
   }
-  return sqrt(first_sq) + sqrt(second_sq) < contact_skin;
+  if (sqrt(first_sq) + sqrt(second_sq) < contact_skin) return true;
+
+  // a pair nearer than the contact distance now (as the contact loop compares) that the search
+  // did not take then (the reach's square as the search compares, less a margin)
+  const double contact_max_sq = contact_max * contact_max * (1.0 + 1.0e-12);
+  const double reach = contact_max + contact_skin;
+  const double searched_sq = reach * reach * (1.0 - 1.0e-12);
+  auto distance_sq = [](const double *p, const double *q) {
+    const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+    return dx * dx + dy * dy + dz * dz;
+  };
+  bool current = true;
+  auto check = [&](int a, int b) {
+    if (distance_sq(xp + 3 * a, xp + 3 * b) < contact_max_sq &&
+        distance_sq(x_ref + 3 * a, x_ref + 3 * b) >= searched_sq)
+      current = false;
+  };
+  const double budget = 0.5 * contact_search_work;
+  const double before = contact_search.looked_at();
+  const double near_then = (contact_max + 0.5 * contact_skin) * (1.0 + 1.0e-12);
+  const int fast = (int) contact_fast.size();
+  for (int m = 0; m < fast && current; m++) {
+    const int a = contact_fast[m];
+    contact_search.for_each_near(xp + 3 * a, near_then, [&](int b) {
+      if (moved_sq(b) < half_skin_sq) check(a, b);
+    });
+    if (contact_test_work + contact_search.looked_at() - before > budget) return false;
+  }
+  contact_test_work += contact_search.looked_at() - before;
+  if (!current) return false;
+  contact_fast_x.resize(3 * (size_t) fast);
+  for (int m = 0; m < fast; m++)
+    for (int d = 0; d < 3; d++) contact_fast_x[3 * m + d] = xp[3 * contact_fast[m] + d];
+  if (contact_fast_search.bin(contact_fast_x.data(), fast, contact_max * (1.0 + 1.0e-12)) >= 0)
+    return false;    // a position that is not finite: the search reports it
+  contact_fast_search.for_each_pair(
+      [&](int s, int t) { check(contact_fast[s], contact_fast[t]); });
+  contact_test_work += fast + contact_fast_search.looked_at();
+  return current;
 }
 
 /* ----------------------------------------------------------------------

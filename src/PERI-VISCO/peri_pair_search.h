@@ -89,6 +89,7 @@ namespace PeriVisco {
       }
       hits.resize(n);
       run_distance_sq.resize(n + 8);
+      positions_looked_at = 0.0;
       return -1;
     }
 
@@ -123,6 +124,41 @@ namespace PeriVisco {
         }
     }
 
+    // visit(k) for every binned particle k whose binned position lies within 'radius' of point
+    // p (any point, inside the binned box or not), in the bins' order; the positions looked at
+    // count to looked_at()
+    template <typename Visit>
+    inline __attribute__((always_inline)) void for_each_near(const double *p, double radius,
+                                                             Visit visit)
+    {
+      int lo[3], hi[3];
+      for (int d = 0; d < 3; d++) {
+        // the bins the cube p +- radius overlaps (every binned particle lies within the bins'
+        // extent: nbins[d] bins of 1 / inverse_size[d] cover the box)
+        const double first = std::floor((p[d] - radius - origin[d]) * inverse_size[d]);
+        const double last = std::floor((p[d] + radius - origin[d]) * inverse_size[d]);
+        if (last < 0.0 || first > nbins[d] - 1) return;
+        lo[d] = (int) std::max(first, 0.0);
+        hi[d] = (int) std::min(last, (double) (nbins[d] - 1));
+      }
+      const double radius_sq = radius * radius;
+      const double *sx = sorted_x[0].data(), *sy = sorted_x[1].data(), *sz = sorted_x[2].data();
+      const int *start = bin_start.data();
+      for (int bz = lo[2]; bz <= hi[2]; bz++)
+        for (int by = lo[1]; by <= hi[1]; by++) {
+          const int row = (bz * nbins[1] + by) * nbins[0];
+          const int first = start[row + lo[0]], last = start[row + hi[0] + 1];
+          positions_looked_at += last - first;
+          for (int s = first; s < last; s++) {
+            const double dx = sx[s] - p[0], dy = sy[s] - p[1], dz = sz[s] - p[2];
+            if (dx * dx + dy * dy + dz * dz <= radius_sq) visit(order[s]);
+          }
+        }
+    }
+
+    // the distances computed since bin(): the work of the searches
+    double looked_at() const { return positions_looked_at; }
+
     size_t memory_usage() const
     {
       return (particle_bin.capacity() + bin_start.capacity() + order.capacity() +
@@ -133,6 +169,7 @@ namespace PeriVisco {
    private:
     double reach_sq = 0.0, origin[3] = {0.0, 0.0, 0.0}, inverse_size[3] = {1.0, 1.0, 1.0};
     int nbins[3] = {1, 1, 1}, span = 1;
+    double positions_looked_at = 0.0;
     std::vector<int> particle_bin, bin_start, order, hits;
     std::vector<double> run_distance_sq;
     std::vector<double> sorted_x[3];
@@ -154,6 +191,7 @@ namespace PeriVisco {
       const double xs = sx[s], ys = sy[s], zs = sz[s], limit = reach_sq;
       double *distance_sq = run_distance_sq.data();
       const int n = last - first;
+      positions_looked_at += n;
       sx += first, sy += first, sz += first;
       for (int t = 0; t < n; t++) {
         const double dx = sx[t] - xs, dy = sy[t] - ys, dz = sz[t] - zs;
