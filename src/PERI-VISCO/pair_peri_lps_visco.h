@@ -377,8 +377,9 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   bool contact_pairs_current();
 
  public:
-  // the tests' switch: true searches the contact pairs again on every step (the same forces:
-  // the contact loop sums each particle's pairs in the order of their partners' indices)
+  // the tests' switch: true searches the contact pairs again on every step (the same forces
+  // where no bond breaks: the contact loop sums each particle's pairs in the order of their
+  // partners' indices)
   static bool contact_refresh_every_step;
   // searches of the contact pairs on this process (since the pair style was made)
   bigint contact_refreshes;
