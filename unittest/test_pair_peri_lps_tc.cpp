@@ -410,6 +410,17 @@ TEST(PairPeriLPSTC, ContactListFollowsMotionBetweenNeighborLists)
   EXPECT_NEAR(wide.second, narrow.second, 1.0e-9 * 200.0);
 }
 
+// the contact searches of a run, the most of any process; the tests' switch to a search on
+// every step turned off again
+static long contact_searches(Instance &lmp)
+{
+  auto *pair = dynamic_cast<LAMMPS_NS::PairPeriLPSVisco *>(lmp.lmp->force->pair);
+  long searches = pair ? (long) pair->contact_refreshes : -1;
+  MPI_Allreduce(MPI_IN_PLACE, &searches, 1, MPI_LONG, MPI_MAX, MPI_COMM_WORLD);
+  LAMMPS_NS::PairPeriLPSVisco::contact_refresh_every_step = false;
+  return searches;
+}
+
 // The contact pairs are searched again when two particles that were farther apart than the
 // search's reach come within the contact distance, which only particles that moved half the
 // contact skin can do (contact_pairs_current). Three small fragments fly: one at a block (a
@@ -461,10 +472,7 @@ TEST(PairPeriLPSTC, ContactSearchedWhenFragmentsMeet)
                  "variable vb equal vcm(b,x)\n"
                  "variable vc equal vcm(c,x)\n"
                  "run 700 pre no post no\n");
-    auto *pair = dynamic_cast<LAMMPS_NS::PairPeriLPSVisco *>(lmp.lmp->force->pair);
-    searches = pair ? (long) pair->contact_refreshes : -1;
-    MPI_Allreduce(MPI_IN_PLACE, &searches, 1, MPI_LONG, MPI_MAX, MPI_COMM_WORLD);
-    LAMMPS_NS::PairPeriLPSVisco::contact_refresh_every_step = false;
+    searches = contact_searches(lmp);
     return std::make_pair(lmp.gather_by_position("x", 3),
                           std::vector<double>{lmp.equal("v_va"), lmp.equal("v_vb"),
                                               lmp.equal("v_vc"), lmp.equal("c_dsum")});
@@ -517,10 +525,7 @@ TEST(PairPeriLPSTC, IndentedCylinderSearchesContactWhenDue)
                  "timestep 1.0e-7\n"
                  "thermo 0\n"
                  "run 1000 pre no post no\n");
-    auto *pair = dynamic_cast<LAMMPS_NS::PairPeriLPSVisco *>(lmp.lmp->force->pair);
-    searches = pair ? (long) pair->contact_refreshes : -1;
-    MPI_Allreduce(MPI_IN_PLACE, &searches, 1, MPI_LONG, MPI_MAX, MPI_COMM_WORLD);
-    LAMMPS_NS::PairPeriLPSVisco::contact_refresh_every_step = false;
+    searches = contact_searches(lmp);
     return lmp.gather_by_position("x", 3);
   };
   for (const std::string kernel : {"lattice"}) {
