@@ -463,7 +463,6 @@ TEST(PairPeriLPSTC, ContactSearchedWhenFragmentsMeet)
                  "timestep 2.0e-8\n"
                  "fix 1 all nve\n"
                  "compute d all damage/atom\n"
-                 "compute dsum all reduce sum c_d\n"
                  "thermo 0\n"
                  "velocity a set -500 0 0 units box\n"
                  "velocity b set 500 0 0 units box\n"
@@ -473,9 +472,11 @@ TEST(PairPeriLPSTC, ContactSearchedWhenFragmentsMeet)
                  "variable vc equal vcm(c,x)\n"
                  "run 700 pre no post no\n");
     searches = contact_searches(lmp);
+    double damage = 0.0;
+    for (const double d : lmp.gather_by_position("c_d", 1)) damage += d;
     return std::make_pair(lmp.gather_by_position("x", 3),
                           std::vector<double>{lmp.equal("v_va"), lmp.equal("v_vb"),
-                                              lmp.equal("v_vc"), lmp.equal("c_dsum")});
+                                              lmp.equal("v_vc"), damage});
   };
   // no option: elastic; the others break bonds
   for (const std::string options : {"", "kernel fast", "kernel lattice"}) {
