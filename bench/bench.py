@@ -159,6 +159,10 @@ cyl_cases = [
     ("peri/ves", f"{K} {G} {DELTA} {S0} 0.0 0.5 0.001", None),
     ("peri/lps-visco", f"bulk {K} shear {G} horizon {DELTA} s0t {S0} lambda 0.5 tau 0.001",
      "peri/ves"),
+    # the bonds with the one-term split history in lattice order too (folded into their
+    # extensions: every bond has the same G_1 / G at both ends)
+    ("peri/lps-visco kernel lattice",
+     f"bulk {K} shear {G} horizon {DELTA} s0t {S0} lambda 0.5 tau 0.001", "peri/ves"),
     # the same dynamics (bit for bit) with the tally of the dashpots' work, which peri/ves does
     # not make (the inputs have no compute pair: the default, dissipation auto, does not tally)
     ("peri/lps-visco dissipation yes",
@@ -299,7 +303,8 @@ block_styles = [
           pvb=f"bulk {KP} shear {GP} horizon {D} lambda 0.5 tau 2e-4 density 1000",
           interface="bonded"), "peri/ves"),
     # the elastic bonds in lattice order (pair_style ... kernel lattice): all of peri/lps-tc's,
-    # the glass's of peri/lps-visco (the PVB's and the glass/PVB bonds stay in the pair list)
+    # the glass's of peri/lps-visco (the PVB's and the glass/PVB bonds stay in the pair list: the
+    # glass/PVB bonds' ends have other G_1 / G, so the PVB's history does not fold)
     ("peri/lps-tc kernel lattice",
      dict(glass=f"bulk {KG} shear {GG} horizon {D} s0t 1e-4 density 2500",
           pvb=f"bulk {KP} shear {GP} horizon {D} density 1000", interface="bonded"), "peri/lps"),
@@ -485,8 +490,9 @@ def full_plate_section():
     # a note for each setting other than the default that a row has
     notes = [
         ("kernel", "fast", "lattice",
-         "the elastic bonds (the glass's and the rubber supports') in lattice order "
-         "(PeriVisco::LatticeBonds), the PVB's viscoelastic ones in the pair list; the same "
+         "the bonds in lattice order (PeriVisco::LatticeBonds): the elastic ones (the glass's "
+         "and the rubber supports') and the PVB's viscoelastic ones, whose one-term history "
+         "folds into their extensions; the same "
          "scene to round-off, which its impactor's contact amplifies (doc/pair_peri_lps_tc.rst). "
          "The rows were measured on different days, in this machine's states of those days."),
         ("cuts", "lammps", "planes",

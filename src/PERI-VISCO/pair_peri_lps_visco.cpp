@@ -69,6 +69,7 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   dt_reported = -1.0;
   contact_skin = 0.0;
   contact_refreshes = 0;
+  lattice_history_copies[0] = lattice_history_copies[1] = 0;
   contact_search_work = contact_test_work = 0.0;
   bond_cache_generation = contact_generation = lists_reneighbouring = -1;
   ghost_cache_generation = contact_ghost_generation = -1;
@@ -95,6 +96,9 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   tally_dissipation = steps_untallied = false;
   generic_kernel = false;
   lattice_kernel = lattice_step = false;
+  lattice_history = lattice_history_step = false;
+  lattice_codes = 0;
+  lattice_history_behind = list_history_behind = false;
   plane_cuts = false;
   pair_list_end = nullptr;
   surface = SURFACE_NONE;
@@ -606,11 +610,23 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   // adds to), on one thread (the lattice's passes on one take less time than the pair list's
   // on two); the others take the whole pair list
   // (a process whose lattice holds no bond, a viscoelastic scene's, takes the list: the same)
-  lattice_step = lattice_kernel && surface == SURFACE_NONE && directed_bonds.partner.empty() &&
-      lattice_bonds.has_bonds() &&
+  // and its bonds with the split history folded into their extensions, but on the steps that
+  // tally the dashpots' work or the energy other than from the force states (the pair list's
+  // sums and tallies take them there)
+  const bool lattice_allowed = lattice_kernel && surface == SURFACE_NONE &&
+      directed_bonds.partner.empty() &&
       (!ev || (!eflag_atom && !vflag_atom && num_tally_compute == 0 &&
                (!eflag_global || energy_from_forces || energy_from_sums)));
-  pair_list_end = lattice_step ? pair_elastic_first.data() : pair_bonds.start.data() + 1;
+  lattice_history_step = lattice_allowed && lattice_history && split_history &&
+      fold_back_extension && !tally_dissipation &&
+      (!eflag_global || energy_from_forces) && lattice_bonds.has_history_bonds();
+  lattice_step = lattice_allowed && (lattice_bonds.has_bonds() || lattice_history_step);
+  // the copy of the history that this step's passes take brought up to date
+  if (lattice_history_step && lattice_history_behind) lattice_history_from_list();
+  if (!lattice_history_step && list_history_behind) lattice_history_to_list();
+  pair_list_end = lattice_history_step ? pair_bonds.start.data()
+      : lattice_step                   ? pair_elastic_first.data()
+                                       : pair_bonds.start.data() + 1;
   const int threads = (threads_wanted > 1 && !generic_kernel && !lattice_step &&
                        (!ev || tallies_threaded)) ? threads_wanted : 1;
   partition_threads(threads);
@@ -641,6 +657,11 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
     }
   }
   compute_pair_forces(threads, eflag);
+  // the other copy of the history is now behind the one the passes moved
+  if (lattice_history) {
+    if (lattice_history_step) list_history_behind = true;
+    else lattice_history_behind = true;
+  }
   // the energy from the forces has no per-particle part there (compute(): the family terms;
   // the list from both ends is empty then)
   directed_bond_steps(visco, eflag && !energy_from_forces);

@@ -171,6 +171,15 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   bool plane_cuts;
   PeriVisco::LatticeBonds lattice_bonds;
   bool lattice_step;
+  // the lattice holds the pair list's bonds with the split history too, where it folds into
+  // their extensions and their horizon is the elastic bonds' (begin_lattice_bonds), and takes
+  // them on the lattice steps that tally nothing (lattice_history_step), the list on the
+  // others; each copy of their history (eb, e - fold eb) is brought up to date from the other
+  // before it is read where the other has moved it (the 'behind' flags)
+  bool lattice_history, lattice_history_step;
+  bool lattice_history_behind, list_history_behind;
+  void lattice_history_from_list();
+  void lattice_history_to_list();
   // per local particle: where its elastic bonds begin in the pair list (after those with a
   // viscoelastic half), and the end of what the pair list's passes take of its bonds this
   // step (start[i + 1]; on a lattice step its viscoelastic bonds alone)
@@ -179,12 +188,13 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   std::vector<PeriVisco::LatticeBonds::Flagged> lattice_flagged;
   // the lattice's bonds, made with the pair list's (refresh_bond_cache)
   void begin_lattice_bonds();
-  void add_lattice_bonds(int i, int first, int end, int *scratch);
+  void add_lattice_bonds(int i, int first, int end, int *scratch, bool history = false);
   void finish_lattice_bonds();
   void lattice_failure(const std::string &why) const;
   // during the lattice's build: each offset's length class (the first offset of its length), and
   // per reference-length code and pair of types the class a bond of them was checked against
   std::vector<int> lattice_length_class, lattice_checked;
+  int lattice_codes;    // the reference-length codes lattice_checked has per pair of types
   void test_lattice_flagged(double *tally);
   int pair_bond_index(int i, int j, int &owner) const;
   // pair_style ... surface none|pals-theta (PeriVisco::SurfaceCorrection,
@@ -198,6 +208,9 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   // the entries of each list broken since the contact list took them (the pair list's, the
   // list from both ends'), handed to it by hand_broken_bonds_to_contact
   std::vector<size_t> broken_pair_entries, broken_directed_entries;
+  // the particle that lists each of broken_pair_entries (kernel lattice's test of their contact,
+  // contact_pairs_current)
+  std::vector<int> broken_pair_owners;
   void refresh_bond_cache();
   // the lists' ghost partners at the indices of the family's last check (ghost_renumbering);
   // false where that cannot be done (a listed partner gone, or checks missed): then rebuild
@@ -383,6 +396,11 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   static bool contact_refresh_every_step;
   // searches of the contact pairs on this process (since the pair style was made)
   bigint contact_refreshes;
+  // kernel lattice: the lattice holds the bonds with the split history (lattice_history), and
+  // the copies of their history on this process, [0] from the pair list into the lattice, [1]
+  // back (lattice_history_from_list, lattice_history_to_list)
+  bool lattice_takes_history() const { return lattice_history; }
+  bigint lattice_history_copies[2];
 
  protected:
   void compute_contact_unbonded(int ilo, int ihi, int jlo, int jhi, double *f_other, int eflag,

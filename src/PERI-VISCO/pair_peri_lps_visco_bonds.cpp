@@ -74,6 +74,7 @@ void PairPeriLPSVisco::refresh_bond_cache()
   ghost_cache_generation = fix_family->ghost_index_generation;
   bonds_broken_in_lists = 0;
   broken_pair_entries.clear();
+  broken_pair_owners.clear();
   broken_directed_entries.clear();
   const int nlocal = atom->nlocal;
   const int *type = atom->type;
@@ -219,7 +220,12 @@ void PairPeriLPSVisco::refresh_bond_cache()
     pair_elastic_first[i] = (int) next[1];
     for (int n = 0; n < nelastic; n++) ghost |= list_bond(pairs, next[1], elastic_slots[n]);
     if (ghost) pair_bonds.ghost_partner[i] = 1;
-    if (lattice) add_lattice_bonds(i, pair_elastic_first[i], (int) next[1], lattice_scratch.data());
+    if (lattice) {
+      add_lattice_bonds(i, pair_elastic_first[i], (int) next[1], lattice_scratch.data());
+      if (lattice_history)
+        add_lattice_bonds(i, lists[1]->start[i], pair_elastic_first[i], lattice_scratch.data(),
+                          true);
+    }
   }
   for (int k = 0; k < 2; k++) lists[k]->start[nlocal] = (int) next[k];
   // the correction's sum of w r0^2 over each particle's intact bonds (a pair bond's to both
@@ -296,6 +302,7 @@ void PairPeriLPSVisco::hand_broken_bonds_to_contact()
   for (size_t b : broken_pair_entries) pair_bonds.length0[b] = 0.0;
   for (size_t b : broken_directed_entries) directed_bonds.length0[b] = 0.0;
   broken_pair_entries.clear();
+  broken_pair_owners.clear();
   broken_directed_entries.clear();
 }
 
@@ -356,6 +363,7 @@ void PairPeriLPSVisco::break_pair_bond(int i, int b, int kind)
   if (!l.weight_partner.empty()) l.weight_partner[b] = 0.0;
   bonds_broken_in_lists++;
   broken_pair_entries.push_back(b);
+  broken_pair_owners.push_back(i);
   if (kind == 1) bonds_broken_tension += halves;
   else bonds_broken_compression += halves;
 }
@@ -394,6 +402,17 @@ void PairPeriLPSVisco::begin_lattice_bonds()
             fmt::format("its elastic bonds have more than one horizon ({} and {})", horizon, h));
     }
   if (horizon == 0.0) horizon = largest;
+  // the bonds with the split history in the lattice too where it folds into their extensions
+  // (one deviatoric term, the same G_1 / G at both ends: their force states those of elastic
+  // bonds, lengths_and_terms_history) and they have the elastic bonds' horizon (the stencil's
+  // r0 and omega beta)
+  lattice_history = split_history && fold_back_extension && fix_family->history_per_bond > 0;
+  for (int it = 1; it <= atom->ntypes; it++)
+    for (int jt = it; jt <= atom->ntypes; jt++) {
+      const double h = horizon_pair[it][jt];
+      if (h > 0.0 && !deviatoric_half_empty(it, jt) && h != horizon) lattice_history = false;
+    }
+  lattice_history_behind = list_history_behind = false;
   std::string why = lattice_bonds.place_sites(nall, atom->x0, lc);
   if (why.empty()) why = lattice_bonds.begin_bonds(MAX(horizon, lc) / lc);
   if (!why.empty()) lattice_failure(why);
@@ -416,6 +435,7 @@ void PairPeriLPSVisco::begin_lattice_bonds()
   // them was checked against (-1: none yet)
   const int ntypes = atom->ntypes;
   const int codes = fix_family->bond_lengths_coded() ? fix_family->reference_length_count() : 0;
+  lattice_codes = codes;
   lattice_checked.assign((size_t) codes * (ntypes + 1) * (ntypes + 1), -1);
 }
 
@@ -425,13 +445,13 @@ void PairPeriLPSVisco::begin_lattice_bonds()
 // omega beta are its code's and pair of types' (refresh_bond_cache), its weights those times
 // the volumes: the check of one bond of a code, pair of types and length class holds for the
 // others (to the round-off of the products with the volumes), which are not checked again
-void PairPeriLPSVisco::add_lattice_bonds(int i, int first, int end, int *scratch)
+void PairPeriLPSVisco::add_lattice_bonds(int i, int first, int end, int *scratch, bool history)
 {
   const BondList &l = pair_bonds;
   const double *vfrac = atom->vfrac;
   const int *type = atom->type;
   const int ntypes = atom->ntypes;
-  const size_t codes = lattice_checked.size() / ((size_t) (ntypes + 1) * (ntypes + 1));
+  const size_t codes = lattice_codes;
   const double *weight_partner = l.partner_weight();
   int *bonds = scratch, *partners = scratch + (end - first), *offsets = partners + (end - first);
   int n = 0;
@@ -440,7 +460,7 @@ void PairPeriLPSVisco::add_lattice_bonds(int i, int first, int end, int *scratch
     partners[n] = l.partner[b];
     n += l.weight[b] > 0.0;
   }
-  lattice_bonds.add_bonds(i, partners, n, offsets);
+  lattice_bonds.add_bonds(i, partners, n, offsets, history);
   for (int m = 0; m < n; m++) {
     const int b = bonds[m], j = partners[m], k = offsets[m];
     if (k < 0)
@@ -472,8 +492,21 @@ void PairPeriLPSVisco::finish_lattice_bonds()
     screen_tension[a] = failure_screen_tension[type[a]];
     screen_compression[a] = failure_screen_compression[type[a]];
   }
+  // the history bonds' fold G_1 / G (the same at both ends), their history from the list's,
+  // just loaded (load_bond_history); every bond with a viscoelastic half has history
+  // (FixPeriNeighVisco::build_family)
+  std::vector<double> fold;
+  if (lattice_history) {
+    fold.resize(nall);
+    for (int a = 0; a < nall; a++) fold[a] = history_fold[type[a]];
+    for (int i = 0; i < nlocal; i++)
+      if (history_first[i + 1] - history_first[i] != pair_elastic_first[i] - pair_bonds.start[i])
+        lattice_failure(fmt::format("particle {} has bonds with a viscoelastic half but no "
+                                    "history", atom->tag[i]));
+  }
   lattice_bonds.finish_bonds(nlocal, atom->vfrac, screen_tension.data(),
-                             screen_compression.data());
+                             screen_compression.data(), lattice_history ? fold.data() : nullptr);
+  if (lattice_history) lattice_history_from_list();
 }
 
 /* ----------------------------------------------------------------------

@@ -179,11 +179,9 @@ bool PairPeriLPSVisco::contact_pairs_current()
   // lattice), so such a pair within its contact distance needs the search (its ends may have
   // moved less than half the skin)
   if (lattice_kernel) {
-    const std::vector<int> &start = pair_bonds.start;
-    for (const size_t b : broken_pair_entries) {
-      const int i =
-          (int) (std::upper_bound(start.begin(), start.end(), (int) b) - start.begin()) - 1;
-      const int j = pair_bonds.partner[b];
+    for (size_t n = 0; n < broken_pair_entries.size(); n++) {
+      const size_t b = broken_pair_entries[n];
+      const int i = broken_pair_owners[n], j = pair_bonds.partner[b];
       const double dx = xp[3 * i] - xp[3 * j], dy = xp[3 * i + 1] - xp[3 * j + 1],
                    dz = xp[3 * i + 2] - xp[3 * j + 2];
       const double r = sqrt(dx * dx + dy * dy + dz * dz);
@@ -201,16 +199,18 @@ bool PairPeriLPSVisco::contact_pairs_current()
     return dx * dx + dy * dy + dz * dz;
   };
   double first_sq = 0.0, second_sq = 0.0;
-  contact_fast.clear();
   for (int k = 0; k < nall; k++) {
     const double m = moved_sq(k);
     if (m > second_sq) {
       second_sq = MIN(m, first_sq);
       first_sq = MAX(m, first_sq);
     }
-    if (m >= half_skin_sq) contact_fast.push_back(k);
   }
   if (sqrt(first_sq) + sqrt(second_sq) < contact_skin) return true;
+  // (a second pass, on the steps the first test fails only)
+  contact_fast.clear();
+  for (int k = 0; k < nall; k++)
+    if (moved_sq(k) >= half_skin_sq) contact_fast.push_back(k);
 
   // a pair nearer than the contact distance now (as the contact loop compares) that the search
   // did not take then (the reach's square as the search compares, less a margin)

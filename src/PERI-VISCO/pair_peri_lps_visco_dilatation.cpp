@@ -519,7 +519,9 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
     // theta's and w e^2 into their rows (DeviatoricEnergySum), theta's copied from there below
     if (lattice_step) {
       const bool sums = energy_from_sums || (energy_from_forces && eflag_global);
-      lattice_bonds.dilatation(nlocal, atom->x, energy_from_sums ? nullptr : theta, sums);
+      const RelaxationStep step = history_advances ? split_step : RelaxationStep();
+      lattice_bonds.dilatation(nlocal, atom->x, energy_from_sums ? nullptr : theta, sums,
+                               lattice_history_step, &step);
       if (energy_from_sums)
         lattice_bonds.add_energy_sums(nlocal, deviatoric_energy_sum[0], DEVIATORIC_ENERGY_SUMS,
                                       ENERGY_R0_E, ENERGY_E_E);

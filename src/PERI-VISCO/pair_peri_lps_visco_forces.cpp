@@ -73,7 +73,7 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
       double tally[7] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
       lattice_bonds.forces(nlocal, bond_end_coef[0], BOND_END_COEFFICIENTS, SUM_TERM, SHEAR_TERM,
                            1.35 * lattice_spacing, atom->f, lattice_flagged,
-                           ev ? tally : nullptr);
+                           ev ? tally : nullptr, lattice_history_step, BACK_ENERGY_TERM);
       test_lattice_flagged(tally);
       // (with energy_from_sums the energy comes from the dilatation pass's sums)
       if (eflag_global && energy_from_forces) eng_vdwl += 0.5 * tally[0];

@@ -146,6 +146,7 @@ void PairPeriLPSVisco::add_dashpot_weight_r0_sq(int i, int b, double sign)
 
 void PairPeriLPSVisco::store_bond_history()
 {
+  if (list_history_behind) lattice_history_to_list();
   if (!pair_history_unstored) return;
   pair_history_unstored = false;
   const BondList &l = pair_bonds;
@@ -215,4 +216,31 @@ void PairPeriLPSVisco::find_partner_slots()
     for (int k = first[j]; k < fill[j]; k++)
       if (marked_by[owner[k]] == j) history_partner_slot[place[k]] = slot_of[owner[k]];
   }
+}
+
+/* ----------------------------------------------------------------------
+   kernel lattice with the history bonds in the lattice (lattice_history): the split history of
+   the pair list's bonds, eb (pair_history) and e - fold eb (the list's extension), copied into
+   the lattice's copy, and back (only the bonds intact in the lattice: a broken bond's history
+   is read by nothing)
+------------------------------------------------------------------------- */
+
+void PairPeriLPSVisco::lattice_history_from_list()
+{
+  const BondList &l = pair_bonds;
+  for_each_history_bond([&](int i, int b, int n) {
+    if (l.weight[b] > 0.0) lattice_bonds.set_history(i, l.partner[b], pair_history[n], l.extension[b]);
+  });
+  lattice_history_behind = false;
+  lattice_history_copies[0]++;
+}
+
+void PairPeriLPSVisco::lattice_history_to_list()
+{
+  BondList &l = pair_bonds;
+  for_each_history_bond([&](int i, int b, int n) {
+    if (l.weight[b] > 0.0) lattice_bonds.get_history(i, l.partner[b], pair_history[n], l.extension[b]);
+  });
+  list_history_behind = false;
+  lattice_history_copies[1]++;
 }

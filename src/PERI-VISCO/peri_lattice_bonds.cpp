@@ -112,12 +112,18 @@ std::string LatticeBonds::begin_bonds(double reach)
 
   blocks = (nsites + LANES - 1) / LANES;
   intact.assign((size_t) blocks * count, 0);
+  history_block.assign(blocks, -1);
+  history_block_list.clear();
+  history_intact.clear();
+  back_extension.clear();
+  folded_extension.clear();
   int farthest = 0;
   for (int s : offset_site) farthest = std::max(farthest, s);
   // a block's partners at the farthest offset, eight sites on
   site_pad = blocks * LANES + farthest + LANES;
   for (auto *v : {&xs, &ys, &zs, &sum_term, &shear_term, &volume, &screen_t, &screen_c, &local,
-                  &theta_site, &weight_e_e, &fx, &fy, &fz})
+                  &theta_site, &weight_e_e, &fx, &fy, &fz, &fold_site, &fold_product,
+                  &back_energy_term, &back_r0})
     v->assign(site_pad, 0.0);
   return "";
 }
@@ -138,16 +144,53 @@ int LatticeBonds::set_bond(int i, int j, bool bonded)
   int p;
   const int k = vector_of(i, j, p);
   if (k < 0) return -1;
-  unsigned char &lanes = intact[(size_t) (p / LANES) * offset_site.size() + k];
   const unsigned char bit = (unsigned char) (1u << (p % LANES));
-  lanes = bonded ? (unsigned char) (lanes | bit) : (unsigned char) (lanes & ~bit);
+  auto set = [&](unsigned char &lanes) {
+    lanes = bonded ? (unsigned char) (lanes | bit) : (unsigned char) (lanes & ~bit);
+  };
+  set(intact[(size_t) (p / LANES) * offset_site.size() + k]);
+  // (a bond is an elastic one or a history one: clearing takes both bits)
+  const int h = history_block[p / LANES];
+  if (!bonded && h >= 0) set(history_intact[(size_t) h * offset_site.size() + k]);
   return k;
+}
+
+long LatticeBonds::history_place(int i, int j) const
+{
+  if (history_block_list.empty() || i < 0 || j < 0 || i >= nall || j >= nall) return -1;
+  if (atom_site[i] < 0 || atom_site[j] < 0) return -1;
+  int p;
+  const int k = vector_of(i, j, p);
+  if (k < 0) return -1;
+  const int h = history_block[p / LANES];
+  if (h < 0) return -1;
+  const size_t lanes = (size_t) h * offset_site.size() + k;
+  if (!(history_intact[lanes] >> (p % LANES) & 1)) return -1;
+  return (long) (lanes * LANES + p % LANES);
+}
+
+bool LatticeBonds::get_history(int i, int j, double &back, double &folded) const
+{
+  const long at = history_place(i, j);
+  if (at < 0) return false;
+  back = back_extension[at];
+  folded = folded_extension[at];
+  return true;
+}
+
+bool LatticeBonds::set_history(int i, int j, double back, double folded)
+{
+  const long at = history_place(i, j);
+  if (at < 0) return false;
+  back_extension[at] = back;
+  folded_extension[at] = folded;
+  return true;
 }
 
 // set_bond's bits, without a call and a branch on which end has the smaller site number per
 // bond (half of a particle's partners have a smaller one, in no order a branch predictor
 // finds): the vector from i, turned round where the partner's site is the smaller
-void LatticeBonds::add_bonds(int i, const int *partner, int n, int *offset)
+void LatticeBonds::add_bonds(int i, const int *partner, int n, int *offset, bool history)
 {
   if (intact.empty()) {
     for (int m = 0; m < n; m++) offset[m] = -1;
@@ -163,11 +206,27 @@ void LatticeBonds::add_bonds(int i, const int *partner, int n, int *offset)
     const int sign = from_i ? 1 : -1, p = from_i ? site_i : site_j;
     const int k = offset_of(sign * (cj[0] - ci[0]), sign * (cj[1] - ci[1]), sign * (cj[2] - ci[2]));
     offset[m] = k;
-    if (k >= 0) intact[(size_t) (p / LANES) * count + k] |= (unsigned char) (1u << (p % LANES));
+    if (k < 0) continue;
+    const unsigned char bit = (unsigned char) (1u << (p % LANES));
+    if (!history) {
+      intact[(size_t) (p / LANES) * count + k] |= bit;
+      continue;
+    }
+    // the block's first history bond gives it its rows of bits, eb and e - fold eb
+    int &h = history_block[p / LANES];
+    if (h < 0) {
+      h = (int) history_block_list.size();
+      history_block_list.push_back(p / LANES);
+      history_intact.resize(history_intact.size() + count, 0);
+      back_extension.resize(back_extension.size() + count * LANES, 0.0);
+      folded_extension.resize(folded_extension.size() + count * LANES, 0.0);
+    }
+    history_intact[(size_t) h * count + k] |= bit;
   }
 }
 
-void LatticeBonds::finish_bonds(int nlocal, const double *v, const double *st, const double *sc)
+void LatticeBonds::finish_bonds(int nlocal, const double *v, const double *st, const double *sc,
+                                const double *fold)
 {
   for (int a = 0; a < nall; a++) {
     const int s = atom_site[a];
@@ -175,6 +234,8 @@ void LatticeBonds::finish_bonds(int nlocal, const double *v, const double *st, c
     volume[s] = v[a];
     screen_t[s] = st[a];
     screen_c[s] = sc[a];
+    fold_site[s] = fold ? fold[a] : 0.0;
+    fold_product[s] = fold_site[s] * (1.0 - fold_site[s]);
   }
   const size_t count = offset_site.size();
   block_bonded.assign(blocks, 0);
@@ -237,6 +298,16 @@ struct LatticeBonds::Arrays {
   const int *offset_site;
   const double *length0, *omega_beta;
   int blocks, offsets;
+  // the history bonds (LatticeBonds::add_bonds with history) and the relaxation step of the
+  // dilatation pass
+  const unsigned char *history_intact;
+  const int *history_block_list;
+  double *back_extension, *folded_extension;
+  const double *fold_site;
+  int history_blocks;
+  double relaxed, beta;
+  const double *fold_product;
+  double *back_r0;
 };
 
 namespace {
@@ -263,53 +334,111 @@ struct GhostEnds {
 };
 }    // namespace
 
-template <bool ENERGY> static void dilatation_lanes(const Arrays &a)
+// the blocks a pass takes: every block with a bond (the elastic bonds), or those with history
+// bonds (HISTORY), and the block of the n-th of them with its rows of bits (and of history)
+template <bool HISTORY> static inline int pass_blocks(const Arrays &a)
 {
-  for (int block = 0; block < a.blocks; block++) {
-    if (!a.block_bonded[block]) continue;
+  return HISTORY ? a.history_blocks : a.blocks;
+}
+template <bool HISTORY>
+static inline bool pass_block(const Arrays &a, int n, int &block, const unsigned char *&lanes)
+{
+  if (HISTORY) {
+    block = a.history_block_list[n];
+    lanes = a.history_intact + (size_t) n * a.offsets;
+    return true;
+  }
+  block = n;
+  lanes = a.intact + (size_t) n * a.offsets;
+  return a.block_bonded[n] != 0;
+}
+// the history of the n-th history block's lanes at offset k: eb, then e - fold eb
+static inline size_t history_row(const Arrays &a, int n, int k)
+{
+  return ((size_t) n * a.offsets + k) * LANES;
+}
+
+/* ----------------------------------------------------------------------
+   HISTORY: the bonds with the split history folded into their extensions, whose arithmetic is
+   the pair list's lengths_and_terms_history (pair_peri_lps_visco_dilatation.cpp) per bond:
+     e_old = E + fold eb_old, eb = eb_old + relaxed (e_old - eb_old) + beta (e - e_old),
+     E = e - fold eb   (RelaxationStep::advance, the fold of the lane's site)
+   kept for the force pass, whose force state is the elastic one of E, r0 (A_p + A_q) +
+   (b_p + b_q) E (the screen from e itself). With ENERGY their sums for the energy from the
+   force states (PeriVisco::folded_bond_energy_from_force): w E^2 to weight_e_e (in place of
+   w e^2), w r0 (E - e), w r0 eb and w eb^2 to three sums of their own (LatticeBonds::forces)
+------------------------------------------------------------------------- */
+
+template <bool ENERGY, bool HISTORY> static void dilatation_lanes(const Arrays &a)
+{
+  for (int n = 0; n < pass_blocks<HISTORY>(a); n++) {
+    int block;
+    const unsigned char *lanes;
+    if (!pass_block<HISTORY>(a, n, block, lanes)) continue;
     const int p = LANES * block;
     double own[LANES] = {}, own_e_e[LANES] = {};
-    const unsigned char *lanes = a.intact + (size_t) block * a.offsets;
+    double own_r0_eb[LANES] = {};
     for (int k = 0; k < a.offsets; k++) {
       if (!lanes[k]) continue;
       const int q = p + a.offset_site[k];
       const double r0 = a.length0[k], omega_beta = a.omega_beta[k];
+      double *back = HISTORY ? a.back_extension + history_row(a, n, k) : nullptr;
+      double *folded = HISTORY ? a.folded_extension + history_row(a, n, k) : nullptr;
       for (int l = 0; l < LANES; l++) {
         if (!(lanes[k] >> l & 1)) continue;
         const double dx = a.xs[p + l] - a.xs[q + l], dy = a.ys[p + l] - a.ys[q + l],
                      dz = a.zs[p + l] - a.zs[q + l];
         const double r = sqrt(dx * dx + dy * dy + dz * dz);
         const double e = bond_extension(r, r0);
+        double e_state = e, eb = 0.0;
+        if (HISTORY) {
+          const double fold = a.fold_site[p + l], eb_old = back[l];
+          const double e_old = folded[l] + fold * eb_old;
+          eb = eb_old + a.relaxed * (e_old - eb_old) + a.beta * (e - e_old);
+          e_state = e - fold * eb;
+          back[l] = eb;
+          folded[l] = e_state;
+        }
         const double term = r0 * e;
         const double w_p = omega_beta * a.volume[q + l], w_q = omega_beta * a.volume[p + l];
         own[l] += w_p * term;
         a.theta[q + l] += w_q * term;
         if (ENERGY) {
-          own_e_e[l] += w_p * (e * e);
-          a.weight_e_e[q + l] += w_q * (e * e);
+          const double e_e =
+              HISTORY ? e_state * e_state + a.fold_product[p + l] * (eb * eb) : e * e;
+          own_e_e[l] += w_p * e_e;
+          a.weight_e_e[q + l] += w_q * e_e;
+          if (HISTORY) {
+            const double r0_eb = r0 * eb;
+            own_r0_eb[l] += w_p * r0_eb;
+            a.back_r0[q + l] += w_q * r0_eb;
+          }
         }
       }
     }
     for (int l = 0; l < LANES; l++) {
       a.theta[p + l] += own[l];
       if (ENERGY) a.weight_e_e[p + l] += own_e_e[l];
+      if (ENERGY && HISTORY) a.back_r0[p + l] += own_r0_eb[l];
     }
   }
 }
 
-template <bool VIRIAL>
+template <bool VIRIAL, bool HISTORY>
 static void force_lanes(const Arrays &a, double contact_max,
                         std::vector<LatticeBonds::Flagged> &flagged, const GhostEnds &ghosts)
 {
-  for (int block = 0; block < a.blocks; block++) {
-    if (!a.block_bonded[block]) continue;
+  for (int n = 0; n < pass_blocks<HISTORY>(a); n++) {
+    int block;
+    const unsigned char *lanes;
+    if (!pass_block<HISTORY>(a, n, block, lanes)) continue;
     const int p = LANES * block;
     double own[3][LANES] = {};
-    const unsigned char *lanes = a.intact + (size_t) block * a.offsets;
     for (int k = 0; k < a.offsets; k++) {
       if (!lanes[k]) continue;
       const int q = p + a.offset_site[k];
       const double r0 = a.length0[k], omega_beta = a.omega_beta[k];
+      const double *folded = HISTORY ? a.folded_extension + history_row(a, n, k) : nullptr;
       for (int l = 0; l < LANES; l++) {
         if (!(lanes[k] >> l & 1)) continue;
         const int i = p + l, j = q + l;
@@ -317,7 +446,7 @@ static void force_lanes(const Arrays &a, double contact_max,
         const double r = sqrt(dx * dx + dy * dy + dz * dz);
         const double e = bond_extension(r, r0);
         const double t = r0 * (a.sum_term[i] + a.sum_term[j]) +
-            (a.shear_term[i] + a.shear_term[j]) * e;
+            (a.shear_term[i] + a.shear_term[j]) * (HISTORY ? folded[l] : e);
         const double s = -t * inverse_or_zero(r);
         const double force_i = s * (omega_beta * a.volume[j]);
         const double force_j = s * (omega_beta * a.volume[i]);
@@ -378,14 +507,27 @@ AVX512 static inline void add_to_ends(__m512d &own, double *at_q, __mmask8 m, __
   _mm512_storeu_pd(at_q, _mm512_mask_add_pd(now, m, now, partner_term));
 }
 
-template <bool ENERGY> AVX512 static void dilatation_avx512(const Arrays &a)
+// a vector's value added to the masked lanes of eight sites in memory
+AVX512 static inline void add_to_sites(double *at, __mmask8 m, __m512d term)
 {
-  for (int block = 0; block < a.blocks; block++) {
-    if (!a.block_bonded[block]) continue;
+  const __m512d now = _mm512_loadu_pd(at);
+  _mm512_storeu_pd(at, _mm512_mask_add_pd(now, m, now, term));
+}
+
+template <bool ENERGY, bool HISTORY> AVX512 static void dilatation_avx512(const Arrays &a)
+{
+  const __m512d relaxed = _mm512_set1_pd(a.relaxed), beta = _mm512_set1_pd(a.beta);
+  for (int n = 0; n < pass_blocks<HISTORY>(a); n++) {
+    int block;
+    const unsigned char *lanes;
+    if (!pass_block<HISTORY>(a, n, block, lanes)) continue;
     const int p = LANES * block;
     const __m512d volume_p = _mm512_loadu_pd(a.volume + p);
+    const __m512d fold = HISTORY ? _mm512_loadu_pd(a.fold_site + p) : _mm512_setzero_pd();
     __m512d own = _mm512_setzero_pd(), own_e_e = _mm512_setzero_pd();
-    const unsigned char *lanes = a.intact + (size_t) block * a.offsets;
+    __m512d own_r0_eb = own;
+    const __m512d fold_product =
+        HISTORY && ENERGY ? _mm512_loadu_pd(a.fold_product + p) : _mm512_setzero_pd();
     for (int k = 0; k < a.offsets; k++) {
       const __mmask8 m = lanes[k];
       if (!m) continue;
@@ -394,32 +536,54 @@ template <bool ENERGY> AVX512 static void dilatation_avx512(const Arrays &a)
       const __m512d omega_beta = _mm512_set1_pd(a.omega_beta[k]);
       __m512d dx, dy, dz, r, e;
       lengths(a, p, q, r0, dx, dy, dz, r, e);
+      __m512d e_state = e, eb = _mm512_setzero_pd();
+      if (HISTORY) {
+        double *back = a.back_extension + history_row(a, n, k);
+        double *folded = a.folded_extension + history_row(a, n, k);
+        const __m512d eb_old = _mm512_loadu_pd(back);
+        const __m512d e_old = _mm512_add_pd(_mm512_loadu_pd(folded), _mm512_mul_pd(fold, eb_old));
+        eb = _mm512_add_pd(
+            _mm512_add_pd(eb_old, _mm512_mul_pd(relaxed, _mm512_sub_pd(e_old, eb_old))),
+            _mm512_mul_pd(beta, _mm512_sub_pd(e, e_old)));
+        e_state = _mm512_sub_pd(e, _mm512_mul_pd(fold, eb));
+        _mm512_mask_storeu_pd(back, m, eb);
+        _mm512_mask_storeu_pd(folded, m, e_state);
+      }
       const __m512d term = _mm512_mul_pd(r0, e);
       const __m512d w_p = _mm512_mul_pd(omega_beta, _mm512_loadu_pd(a.volume + q));
       const __m512d w_q = _mm512_mul_pd(omega_beta, volume_p);
       add_to_ends(own, a.theta + q, m, _mm512_mul_pd(w_p, term), _mm512_mul_pd(w_q, term));
       if (ENERGY) {
-        const __m512d e_e = _mm512_mul_pd(e, e);
+        const __m512d e_e = HISTORY
+            ? _mm512_add_pd(_mm512_mul_pd(e_state, e_state),
+                            _mm512_mul_pd(fold_product, _mm512_mul_pd(eb, eb)))
+            : _mm512_mul_pd(e, e);
         add_to_ends(own_e_e, a.weight_e_e + q, m, _mm512_mul_pd(w_p, e_e),
                     _mm512_mul_pd(w_q, e_e));
+        if (HISTORY) {
+          const __m512d r0_eb = _mm512_mul_pd(r0, eb);
+          add_to_ends(own_r0_eb, a.back_r0 + q, m, _mm512_mul_pd(w_p, r0_eb),
+                      _mm512_mul_pd(w_q, r0_eb));
+        }
       }
     }
     _mm512_storeu_pd(a.theta + p, _mm512_add_pd(_mm512_loadu_pd(a.theta + p), own));
-    if (ENERGY)
-      _mm512_storeu_pd(a.weight_e_e + p,
-                       _mm512_add_pd(_mm512_loadu_pd(a.weight_e_e + p), own_e_e));
+    if (ENERGY) add_to_sites(a.weight_e_e + p, 0xff, own_e_e);
+    if (ENERGY && HISTORY) add_to_sites(a.back_r0 + p, 0xff, own_r0_eb);
   }
 }
 
-template <bool VIRIAL>
+template <bool VIRIAL, bool HISTORY>
 AVX512 static void forces_avx512(const Arrays &a, double contact_max,
                                  std::vector<LatticeBonds::Flagged> &flagged,
                                  const GhostEnds &ghosts)
 {
   const __m512d one = _mm512_set1_pd(1.0), zero = _mm512_setzero_pd();
   const __m512d contact = _mm512_set1_pd(contact_max), pressed = _mm512_set1_pd(0.9);
-  for (int block = 0; block < a.blocks; block++) {
-    if (!a.block_bonded[block]) continue;
+  for (int n = 0; n < pass_blocks<HISTORY>(a); n++) {
+    int block;
+    const unsigned char *lanes;
+    if (!pass_block<HISTORY>(a, n, block, lanes)) continue;
     const int p = LANES * block;
     const __m512d a_p = _mm512_loadu_pd(a.sum_term + p), b_p = _mm512_loadu_pd(a.shear_term + p);
     const __m512d volume_p = _mm512_loadu_pd(a.volume + p);
@@ -428,7 +592,6 @@ AVX512 static void forces_avx512(const Arrays &a, double contact_max,
     const __mmask8 local_p =
         VIRIAL ? _mm512_cmp_pd_mask(_mm512_loadu_pd(a.local + p), zero, _CMP_NEQ_OQ) : 0;
     __m512d own_x = zero, own_y = zero, own_z = zero;
-    const unsigned char *lanes = a.intact + (size_t) block * a.offsets;
     for (int k = 0; k < a.offsets; k++) {
       const __mmask8 m = lanes[k];
       if (!m) continue;
@@ -437,9 +600,11 @@ AVX512 static void forces_avx512(const Arrays &a, double contact_max,
       const __m512d omega_beta = _mm512_set1_pd(a.omega_beta[k]);
       __m512d dx, dy, dz, r, e;
       lengths(a, p, q, r0, dx, dy, dz, r, e);
+      const __m512d e_state =
+          HISTORY ? _mm512_loadu_pd(a.folded_extension + history_row(a, n, k)) : e;
       const __m512d t = _mm512_add_pd(
           _mm512_mul_pd(r0, _mm512_add_pd(a_p, _mm512_loadu_pd(a.sum_term + q))),
-          _mm512_mul_pd(_mm512_add_pd(b_p, _mm512_loadu_pd(a.shear_term + q)), e));
+          _mm512_mul_pd(_mm512_add_pd(b_p, _mm512_loadu_pd(a.shear_term + q)), e_state));
       const __mmask8 positive = _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
       const __m512d inverse = _mm512_maskz_div_pd(positive, one, r);
       const __m512d s = _mm512_mul_pd(negate(t), inverse);
@@ -511,26 +676,40 @@ LatticeBonds::Arrays LatticeBonds::arrays()
           local.data(),      theta_site.data(), weight_e_e.data(),   fx.data(),
           fy.data(),         fz.data(),         intact.data(),       block_bonded.data(),
           offset_site.data(), length0.data(),   omega_beta.data(),   blocks,
-          (int) offset_site.size()};
+          (int) offset_site.size(), history_intact.data(), history_block_list.data(),
+          back_extension.data(), folded_extension.data(), fold_site.data(),
+          (int) history_block_list.size(), 0.0, 0.0, fold_product.data(), back_r0.data()};
 }
 
-void LatticeBonds::dilatation(int nlocal, double **x, double *theta, bool energy_sums)
+void LatticeBonds::dilatation(int nlocal, double **x, double *theta, bool energy_sums,
+                              bool history, const RelaxationStep *step)
 {
   gather_positions(x);
   std::fill(theta_site.begin(), theta_site.end(), 0.0);
   if (energy_sums) std::fill(weight_e_e.begin(), weight_e_e.end(), 0.0);
   energy_summed = energy_sums;
-  const Arrays a = arrays();
+  Arrays a = arrays();
+  if (step) {
+    a.relaxed = step->relaxed;
+    a.beta = step->beta;
+  }
+  history_summed = history && energy_sums;
+  if (history_summed)
+    std::fill(back_r0.begin(), back_r0.end(), 0.0);
   bool done = false;
 #if defined(PERI_LATTICE_AVX512)
   if (vector_kernels()) {
-    if (energy_sums) dilatation_avx512<true>(a);
-    else dilatation_avx512<false>(a);
+    if (energy_sums) dilatation_avx512<true, false>(a);
+    else dilatation_avx512<false, false>(a);
+    if (history && energy_sums) dilatation_avx512<true, true>(a);
+    else if (history) dilatation_avx512<false, true>(a);
     done = true;
   }
 #endif
-  if (!done && energy_sums) dilatation_lanes<true>(a);
-  else if (!done) dilatation_lanes<false>(a);
+  if (!done && energy_sums) dilatation_lanes<true, false>(a);
+  else if (!done) dilatation_lanes<false, false>(a);
+  if (!done && history && energy_sums) dilatation_lanes<true, true>(a);
+  else if (!done && history) dilatation_lanes<false, true>(a);
   if (theta)
     for (int i = 0; i < nlocal; i++) theta[i] += theta_site[atom_site[i]];
 }
@@ -546,13 +725,15 @@ void LatticeBonds::add_energy_sums(int nlocal, double *rows, int stride, int r0_
 
 void LatticeBonds::forces(int nlocal, const double *end_coef, int stride, int sum, int shear,
                           double contact_max, double **f, std::vector<Flagged> &flagged,
-                          double *tally)
+                          double *tally, bool history, int back_energy)
 {
+  const bool history_energy = history && tally && history_summed && back_energy >= 0;
   for (int i = 0; i < nall; i++) {
     const int s = atom_site[i];
     if (s < 0) continue;
     sum_term[s] = end_coef[(size_t) stride * i + sum];
     shear_term[s] = end_coef[(size_t) stride * i + shear];
+    if (history_energy) back_energy_term[s] = end_coef[(size_t) stride * i + back_energy];
   }
   std::fill(fx.begin(), fx.end(), 0.0);
   std::fill(fy.begin(), fy.end(), 0.0);
@@ -574,13 +755,17 @@ void LatticeBonds::forces(int nlocal, const double *end_coef, int stride, int su
   bool done = false;
 #if defined(PERI_LATTICE_AVX512)
   if (vector_kernels()) {
-    if (tally) forces_avx512<true>(a, contact_max, flagged, ghosts);
-    else forces_avx512<false>(a, contact_max, flagged, ghosts);
+    if (tally) forces_avx512<true, false>(a, contact_max, flagged, ghosts);
+    else forces_avx512<false, false>(a, contact_max, flagged, ghosts);
+    if (history && tally) forces_avx512<true, true>(a, contact_max, flagged, ghosts);
+    else if (history) forces_avx512<false, true>(a, contact_max, flagged, ghosts);
     done = true;
   }
 #endif
-  if (!done && tally) force_lanes<true>(a, contact_max, flagged, ghosts);
-  else if (!done) force_lanes<false>(a, contact_max, flagged, ghosts);
+  if (!done && tally) force_lanes<true, false>(a, contact_max, flagged, ghosts);
+  else if (!done) force_lanes<false, false>(a, contact_max, flagged, ghosts);
+  if (!done && history && tally) force_lanes<true, true>(a, contact_max, flagged, ghosts);
+  else if (!done && history) force_lanes<false, true>(a, contact_max, flagged, ghosts);
   for (int i = 0; i < nlocal; i++) {
     const int s = atom_site[i];
     f[i][0] += fx[s];
@@ -594,6 +779,12 @@ void LatticeBonds::forces(int nlocal, const double *end_coef, int stride, int su
   for (int i = 0; i < nlocal; i++) {
     const int s = atom_site[i];
     if (energy_summed) tally[0] += sum_term[s] * theta_site[s] + shear_term[s] * weight_e_e[s];
+    // a history bond's half, PeriVisco::folded_bond_energy_from_force's
+    //   w (E t_p + eb (f (1 - f) b_p eb + r0 C_p)),  t_p = r0 A_p + b_p E,  E = e - f eb:
+    // A sum w r0 E + b sum w (E^2 + f (1 - f) eb^2) + C sum w r0 eb, where sum w r0 E is
+    // theta's sum w r0 e less f sum w r0 eb (to round-off), and sum w E^2 + ... is weight_e_e's
+    if (history_energy)
+      tally[0] += (back_energy_term[s] - sum_term[s] * fold_site[s]) * back_r0[s];
     const double arm[3] = {xs[s] - centre[0], ys[s] - centre[1], zs[s] - centre[2]};
     const double force[3] = {fx[s] * volume[s], fy[s] * volume[s], fz[s] * volume[s]};
     add_force_virial(virial, arm, force);
@@ -606,6 +797,9 @@ double LatticeBonds::memory_usage() const
   double bytes = (double) (atom_site.capacity() + site_atom.capacity()) * sizeof(int);
   bytes += (double) site_coordinates.capacity() * sizeof(int);
   bytes += (double) intact.capacity() + block_bonded.capacity();
-  bytes += 14.0 * xs.capacity() * sizeof(double);
+  bytes += 18.0 * xs.capacity() * sizeof(double);
+  bytes += (double) (history_block.capacity() + history_block_list.capacity()) * sizeof(int);
+  bytes += (double) history_intact.capacity();
+  bytes += (double) (back_extension.capacity() + folded_extension.capacity()) * sizeof(double);
   return bytes;
 }

@@ -14,6 +14,12 @@
    and the processors' own gather and scatter instructions are slower still.
    bench/lattice_order.cpp measures the two layouts side by side.
 
+   The bonds with the split viscoelastic history folded into their extensions
+   (PairPeriLPSVisco: one deviatoric Prony term, the same G_1 / G at both ends) may come too, as
+   bits of their own in the blocks that hold any: per bond its back extension eb and its
+   extension less fold eb, in lattice order beside the bit, which the dilatation pass advances
+   as the pair list's lengths_and_terms_history does (the same arithmetic per bond).
+
    What it keeps: per site its particle's position, the force-state coefficients A and b of
    PeriVisco::bond_force_state, its volume and failure screen, and the sums it forms (theta's,
    the forces); per bond nothing but the bit. r, e and 1 / r are formed again in the force pass,
@@ -33,6 +39,8 @@
 
 namespace LAMMPS_NS {
 namespace PeriVisco {
+
+  struct RelaxationStep;
 
   class LatticeBonds {
    public:
@@ -57,12 +65,15 @@ namespace PeriVisco {
     // none; an empty string, or why there is none
     std::string begin_bonds(double reach);
     // the bonds of particle i with particles partner[0 .. n - 1]: each one's bit set, its
-    // offset into offset[m], or -1 where it is not a stencil offset (its bit not set)
-    void add_bonds(int i, const int *partner, int n, int *offset);
+    // offset into offset[m], or -1 where it is not a stencil offset (its bit not set); with
+    // 'history' as bonds with the folded split history (their eb and e - fold eb 0 until
+    // set_history)
+    void add_bonds(int i, const int *partner, int n, int *offset, bool history = false);
     // after the bonds, per site: volume, and the smallest failure thresholds of its type (the
-    // screen of PeriVisco::TensionCompressionFailure, e > s_t r0 or e < -s_c r0)
+    // screen of PeriVisco::TensionCompressionFailure, e > s_t r0 or e < -s_c r0), and the
+    // fold G_1 / G of the history bonds (null: none)
     void finish_bonds(int nlocal, const double *volume, const double *screen_tension,
-                      const double *screen_compression);
+                      const double *screen_compression, const double *fold = nullptr);
 
     int offsets() const { return (int) offset_site.size(); }
     // the offset's lattice vector (in spacings)
@@ -84,13 +95,25 @@ namespace PeriVisco {
     int atom_at(int site) const { return site_atom[site]; }
     // some site holds a bond (when placed: a bond broken since leaves its block counted)
     bool has_bonds() const { return bonded_blocks > 0; }
+    // some site holds a bond with history (when placed)
+    bool has_history_bonds() const { return !history_block_list.empty(); }
+    // the history bond of particles i and j (local or ghost): its back extension eb and its
+    // extension less fold eb, e - fold eb, of the last dilatation pass; false where it is none
+    // of the lattice's (the pair list's copy, PairPeriLPSVisco::lattice_history_to_list)
+    bool get_history(int i, int j, double &back, double &folded) const;
+    bool set_history(int i, int j, double back, double folded);
     // the offset's other end of a site
     int partner_site(int site, int k) const { return site + offset_site[k]; }
 
     // the dilatation pass: theta_i += sum w r0 e over the lattice's bonds of the local
     // particles 0 .. nlocal - 1 (both ends' terms; theta null: kept for add_energy_sums),
     // positions x of all; with energy_sums also each site's sum w e^2
-    void dilatation(int nlocal, double **x, double *theta, bool energy_sums);
+    // With 'history' the history bonds too, whose eb advance by 'step'
+    // (RelaxationStep::advance(e_old, e, eb), e_old = the kept e - fold eb plus fold eb) and
+    // whose E = e - fold eb is kept for the force pass; with energy_sums their sums of
+    // w (E^2 + f (1 - f) eb^2) (with the elastic bonds' w e^2) and of w r0 eb
+    void dilatation(int nlocal, double **x, double *theta, bool energy_sums,
+                    bool history = false, const RelaxationStep *step = nullptr);
     // the last dilatation pass's sums of the local particles added to rows of 'stride' values
     // (PeriVisco::DeviatoricEnergySum): sum w r0 e at 'r0_e', sum w e^2 at 'e_e'
     void add_energy_sums(int nlocal, double *rows, int stride, int r0_e, int e_e) const;
@@ -102,9 +125,13 @@ namespace PeriVisco {
     // local ends' halves (PeriVisco::bond_energy_from_force, from the dilatation pass's sums:
     // A_i sum w r0 e + b_i sum w e^2; where it took them) added to tally[0], the virial of the
     // bonds (half of a bond with a ghost end, ev_tally's share) to tally[1 .. 6]
+    // With 'history' the history bonds too, their force states those of elastic bonds of the
+    // kept extension E = e - fold eb (the screen from e itself); with tally and the dilatation
+    // pass's sums their halves' energy (PeriVisco::folded_bond_energy_from_force, with the
+    // coefficient C at 'back_energy' of end_coef) and virial
     void forces(int nlocal, const double *end_coef, int stride, int sum, int shear,
                 double contact_max, double **f, std::vector<Flagged> &flagged,
-                double *tally = nullptr);
+                double *tally = nullptr, bool history = false, int back_energy = -1);
 
     // the AVX-512 loops where the processor has them (and lanes_only is false)
     bool vector_kernels() const;
@@ -134,6 +161,18 @@ namespace PeriVisco {
     std::vector<double> theta_site, weight_e_e, fx, fy, fz;
     bool energy_summed = false;    // the last dilatation pass summed w e^2
     int bonded_blocks = 0;
+    // the history bonds: per block its index among the blocks that hold any (-1: none), the
+    // block of each of those, and per such block and offset its lanes' bits, then their eb and
+    // e - fold eb (8 lanes per block and offset); per site the fold G_1 / G
+    std::vector<int> history_block, history_block_list;
+    std::vector<unsigned char> history_intact;
+    std::vector<double> back_extension, folded_extension, fold_site;
+    // per site, the history bonds' energy: f (1 - f), C (BACK_ENERGY_TERM) and the dilatation
+    // pass's sum w r0 eb
+    std::vector<double> fold_product, back_energy_term, back_r0;
+    bool history_summed = false;    // the last dilatation pass summed the history bonds' energy
+    // the place of the bond of i and j in back_extension, -1 where it is not a history bond
+    long history_place(int i, int j) const;
 
     int set_bond(int i, int j, bool bonded);
     int vector_of(int i, int j, int &p) const;
