@@ -674,10 +674,11 @@ TEST(Laminated, GeneralSeriesPairKernelEqualsGenericKernel)
 }
 
 // kernel lattice (PeriVisco::LatticeBonds: the pair list's elastic bonds in lattice order, the
-// viscoelastic ones in the list) computes what the pair kernel computes, to round-off (the sums
-// in another order, the offsets' r0): the glass / PVB / glass bar pulled apart until the glass
-// breaks, with one volume and with smaller PVB particles (both ends' weights), breaks the same
-// bonds. Its thermo steps tally pe/atom (the whole list), the others not (the lattice)
+// viscoelastic ones in the list, as a compute pair tallies their dashpots' work: else they come
+// too, LatticeKernelTakesTheSplitHistory) computes what the pair kernel computes, to round-off
+// (the sums in another order, the offsets' r0): the glass / PVB / glass bar pulled apart until
+// the glass breaks, with one volume and with smaller PVB particles (both ends' weights), breaks
+// the same bonds. Its thermo steps tally pe/atom (the whole list), the others not (the lattice)
 TEST(Laminated, LatticeKernelEqualsPairKernel)
 {
   char smaller[128];
@@ -691,7 +692,7 @@ TEST(Laminated, LatticeKernelEqualsPairKernel)
   }
   // a scene of one viscoelastic material of one Prony term has no elastic bond: the lattice
   // takes its bonds with their split history folded into the extensions, to round-off
-  // (LatticeKernelTakesTheFoldedHistory)
+  // (LatticeKernelTakesTheSplitHistory)
   auto stretched = [](const std::string &kernel) {
     Instance lmp;
     lmp.commands(block_deck(8, 4, 4, LC) + "pair_style peri/lps-visco horizon 0.003015 " +
@@ -710,96 +711,101 @@ TEST(Laminated, LatticeKernelEqualsPairKernel)
   EXPECT_LT(max_abs_diff(x_fast, x_lattice), 1.0e-12 * LC);
 }
 
-// kernel lattice takes the bonds whose split history folds into their extensions (one
-// deviatoric Prony term, the same G_1 / G at both ends: here the PVB of glass / PVB / glass
-// without bonds across the interfaces) in lattice order with their eb and e - fold eb, and
-// gives the pair kernel's run to round-off: the glass breaks while every step tallies the global
-// energy (from the force states, with the history bonds' eb part) and the pressure (their
-// virial); then the steps of a dump of pe/atom take the pair list, whose copy of the history is
-// brought up to date from the lattice's before them, and the lattice's from it after them. The
-// lane-by-lane loops give the AVX-512 loops' bits, a restart continues the run, and one rank
-// gives what several do
-TEST(Laminated, LatticeKernelTakesTheFoldedHistory)
+// kernel lattice takes the bonds with the split history (one deviatoric Prony term) in lattice
+// order with their eb and e - fold eb: folded into the extensions where every such bond has the
+// same G_1 / G at both ends (the PVB of glass / PVB / glass without bonds across the
+// interfaces), with eb in the force state where not (with glass / PVB bonds). Each gives the
+// pair kernel's run to round-off: the glass breaks while every step tallies the global energy
+// (folded: from the force states, with the history bonds' eb part; not folded: from the
+// dilatation pass's sums, with their d = e - eb) and the pressure (their virial); then the steps
+// of a dump of pe/atom take the pair list, whose copy of the history is brought up to date from
+// the lattice's before them, and the lattice's from it after them. The lane-by-lane loops give
+// the AVX-512 loops' bits, a restart continues the run, and one rank gives what several do
+TEST(Laminated, LatticeKernelTakesTheSplitHistory)
 {
-  const std::string deck = block_deck(16, 4, 8, LC, 3) + laminated_layers() +
-      "pair_style peri/lps-visco horizon 0.003015 ";
-  // (no per-atom compute while the fix vector follows variables: LAMMPS 4 Jul 2026 then has
-  // every compute tallied on every step)
-  const std::string tallied =
-      "\npair_coeff * * laminated-glass.materials glass pvb glass\n"
-      "timestep 1.0e-8\n"
-      "neighbor 1.0e-4 bin\n"
-      "neigh_modify every 1 delay 0 check yes\n"
-      "fix 1 all nve\n"
-      "variable pe equal pe\n"
-      "variable press equal press\n"
-      "fix e all vector 1 v_pe v_press\n"
-      "thermo_style custom step pe press\n"
-      "thermo 50\n" +
-      pulled_apart();
-  const std::string per_atom = "compute d all damage/atom\n"
-                               "compute pea all pe/atom\n"
-                               "dump pea all custom 10 /dev/null id c_pea\n"
-                               "run 100\n";
-  struct Run {
-    std::vector<double> x, damage, pe, press;
-    long copies[2];
-  };
-  auto run = [&](const std::string &kernel, const std::string &restart = std::string()) {
-    Instance lmp;
-    lmp.commands(deck + kernel + tallied);
-    Run r;
-    for (int k = 1; k <= 300; k += 13) {
-      r.pe.push_back(lmp.equal(fmt::format("f_e[{}][1]", k)));
-      r.press.push_back(lmp.equal(fmt::format("f_e[{}][2]", k)));
-    }
-    lmp.command("unfix e");
-    if (!restart.empty()) lmp.command("write_restart " + restart);
-    lmp.commands(per_atom);
-    r.x = lmp.gather_by_position("x", 3);
-    r.damage = lmp.gather_by_position("c_d", 1);
-    auto *pair = dynamic_cast<LAMMPS_NS::PairPeriLPSVisco *>(lmp.lmp->force->pair);
-    EXPECT_EQ(pair && pair->lattice_takes_history(), kernel == "kernel lattice");
-    for (int k = 0; k < 2; k++) {
-      r.copies[k] = pair ? (long) pair->lattice_history_copies[k] : -1;
-      MPI_Allreduce(MPI_IN_PLACE, &r.copies[k], 1, MPI_LONG, MPI_MIN, MPI_COMM_WORLD);
-    }
-    return r;
-  };
-  const Run fast = run(""), lattice = run("kernel lattice");
-  double damage = 0.0;
-  for (double d : fast.damage) damage += d;
-  EXPECT_GT(damage, 1.0) << "the glass should have broken";
-  // every process copied the history both ways, on the dump's steps (and at the lists' builds)
-  EXPECT_GE(lattice.copies[0], 10);
-  EXPECT_GE(lattice.copies[1], 10);
-  EXPECT_GT(max_abs_diff(fast.x, lattice.x), 0.0) << "the lattice should take the bonds";
-  EXPECT_LT(max_abs_diff(fast.x, lattice.x), 1.0e-12 * LC);
-  EXPECT_EQ(max_abs_diff(fast.damage, lattice.damage), 0.0);
-  ASSERT_GT(max_abs(fast.pe), 0.0);
-  EXPECT_LT(max_abs_diff(fast.pe, lattice.pe), 1.0e-10 * max_abs(fast.pe));
-  EXPECT_LT(max_abs_diff(fast.press, lattice.press), 1.0e-9 * max_abs(fast.press));
+  for (const std::string interface : {std::string(), std::string("pair_coeff 1 2 bonded\n")}) {
+    SCOPED_TRACE(interface.empty() ? "folded (no glass / PVB bonds)" : "glass / PVB bonds");
+    const std::string deck = block_deck(16, 4, 8, LC, 3) + laminated_layers() +
+        "pair_style peri/lps-visco horizon 0.003015 ";
+    // (no per-atom compute while the fix vector follows variables: LAMMPS 4 Jul 2026 then has
+    // every compute tallied on every step)
+    const std::string tallied =
+        "\npair_coeff * * laminated-glass.materials glass pvb glass\n" + interface +
+        "timestep 1.0e-8\n"
+        "neighbor 1.0e-4 bin\n"
+        "neigh_modify every 1 delay 0 check yes\n"
+        "fix 1 all nve\n"
+        "variable pe equal pe\n"
+        "variable press equal press\n"
+        "fix e all vector 1 v_pe v_press\n"
+        "thermo_style custom step pe press\n"
+        "thermo 50\n" +
+        pulled_apart();
+    const std::string per_atom = "compute d all damage/atom\n"
+                                 "compute pea all pe/atom\n"
+                                 "dump pea all custom 10 /dev/null id c_pea\n"
+                                 "run 100\n";
+    struct Run {
+      std::vector<double> x, damage, pe, press;
+      long copies[2];
+    };
+    auto run = [&](const std::string &kernel, const std::string &restart = std::string()) {
+      Instance lmp;
+      lmp.commands(deck + kernel + tallied);
+      Run r;
+      for (int k = 1; k <= 300; k += 13) {
+        r.pe.push_back(lmp.equal(fmt::format("f_e[{}][1]", k)));
+        r.press.push_back(lmp.equal(fmt::format("f_e[{}][2]", k)));
+      }
+      lmp.command("unfix e");
+      if (!restart.empty()) lmp.command("write_restart " + restart);
+      lmp.commands(per_atom);
+      r.x = lmp.gather_by_position("x", 3);
+      r.damage = lmp.gather_by_position("c_d", 1);
+      auto *pair = dynamic_cast<LAMMPS_NS::PairPeriLPSVisco *>(lmp.lmp->force->pair);
+      EXPECT_EQ(pair && pair->lattice_takes_history(), kernel == "kernel lattice");
+      for (int k = 0; k < 2; k++) {
+        r.copies[k] = pair ? (long) pair->lattice_history_copies[k] : -1;
+        MPI_Allreduce(MPI_IN_PLACE, &r.copies[k], 1, MPI_LONG, MPI_MIN, MPI_COMM_WORLD);
+      }
+      return r;
+    };
+    const Run fast = run(""), lattice = run("kernel lattice");
+    double damage = 0.0;
+    for (double d : fast.damage) damage += d;
+    EXPECT_GT(damage, 1.0) << "the glass should have broken";
+    // every process copied the history both ways, on the dump's steps (and at the lists'
+    // builds)
+    EXPECT_GE(lattice.copies[0], 10);
+    EXPECT_GE(lattice.copies[1], 10);
+    EXPECT_GT(max_abs_diff(fast.x, lattice.x), 0.0) << "the lattice should take the bonds";
+    EXPECT_LT(max_abs_diff(fast.x, lattice.x), 1.0e-12 * LC);
+    EXPECT_EQ(max_abs_diff(fast.damage, lattice.damage), 0.0);
+    ASSERT_GT(max_abs(fast.pe), 0.0);
+    EXPECT_LT(max_abs_diff(fast.pe, lattice.pe), 1.0e-10 * max_abs(fast.pe));
+    EXPECT_LT(max_abs_diff(fast.press, lattice.press), 1.0e-9 * max_abs(fast.press));
 
-  LAMMPS_NS::PeriVisco::LatticeBonds::lanes_only = true;
-  const Run lanes = run("kernel lattice");
-  LAMMPS_NS::PeriVisco::LatticeBonds::lanes_only = false;
-  EXPECT_EQ(max_abs_diff(lanes.x, lattice.x), 0.0);
-  EXPECT_EQ(max_abs_diff(lanes.pe, lattice.pe), 0.0);
-  EXPECT_EQ(max_abs_diff(lanes.press, lattice.press), 0.0);
+    LAMMPS_NS::PeriVisco::LatticeBonds::lanes_only = true;
+    const Run lanes = run("kernel lattice");
+    LAMMPS_NS::PeriVisco::LatticeBonds::lanes_only = false;
+    EXPECT_EQ(max_abs_diff(lanes.x, lattice.x), 0.0);
+    EXPECT_EQ(max_abs_diff(lanes.pe, lattice.pe), 0.0);
+    EXPECT_EQ(max_abs_diff(lanes.press, lattice.press), 0.0);
 
-  // the restart file carries the lattice's history (through the family's copies)
-  const std::string file =
-      "peri_visco_lattice_history_" + std::to_string(world_size()) + ".restart";
-  const Run written = run("kernel lattice", file);
-  Instance again;
-  again.commands("read_restart " + file + "\nfix 1 all nve\n" + per_atom);
-  EXPECT_LT(max_abs_diff(again.gather_by_position("x", 3), written.x), 1.0e-12 * LC);
+    // the restart file carries the lattice's history (through the family's copies)
+    const std::string file =
+        "peri_visco_lattice_history_" + std::to_string(world_size()) + ".restart";
+    const Run written = run("kernel lattice", file);
+    Instance again;
+    again.commands("read_restart " + file + "\nfix 1 all nve\n" + per_atom);
+    EXPECT_LT(max_abs_diff(again.gather_by_position("x", 3), written.x), 1.0e-12 * LC);
 
-  on_serial_instance([&](Instance &serial) {
-    serial.commands(deck + "kernel lattice" + tallied + per_atom);
-    EXPECT_LT(max_abs_diff(serial.gather_by_position("x", 3), lattice.x), 1.0e-12 * LC);
-    remove(file.c_str());
-  });
+    on_serial_instance([&](Instance &serial) {
+      serial.commands(deck + "kernel lattice" + tallied + per_atom);
+      EXPECT_LT(max_abs_diff(serial.gather_by_position("x", 3), lattice.x), 1.0e-12 * LC);
+      remove(file.c_str());
+    });
+  }
 }
 
 // The same where every step tallies the global energy and pressure (thermo 1), bonds breaking

@@ -96,7 +96,7 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   tally_dissipation = steps_untallied = false;
   generic_kernel = false;
   lattice_kernel = lattice_step = false;
-  lattice_history = lattice_history_step = false;
+  lattice_history = lattice_history_step = lattice_history_back = false;
   lattice_codes = 0;
   lattice_history_behind = list_history_behind = false;
   plane_cuts = false;
@@ -610,16 +610,17 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   // adds to), on one thread (the lattice's passes on one take less time than the pair list's
   // on two); the others take the whole pair list
   // (a process whose lattice holds no bond, a viscoelastic scene's, takes the list: the same)
-  // and its bonds with the split history folded into their extensions, but on the steps that
-  // tally the dashpots' work or the energy other than from the force states (the pair list's
-  // sums and tallies take them there)
+  // and its bonds with the split history, but on the steps that tally the dashpots' work (the
+  // pair list's loops take them there); the global energy of the folded ones from the force
+  // states, of the others from the dilatation pass's sums
   const bool lattice_allowed = lattice_kernel && surface == SURFACE_NONE &&
       directed_bonds.partner.empty() &&
       (!ev || (!eflag_atom && !vflag_atom && num_tally_compute == 0 &&
                (!eflag_global || energy_from_forces || energy_from_sums)));
   lattice_history_step = lattice_allowed && lattice_history && split_history &&
-      fold_back_extension && !tally_dissipation &&
-      (!eflag_global || energy_from_forces) && lattice_bonds.has_history_bonds();
+      fold_back_extension == !lattice_history_back && !tally_dissipation &&
+      (!eflag_global || (lattice_history_back ? energy_from_sums : energy_from_forces)) &&
+      lattice_bonds.has_history_bonds();
   lattice_step = lattice_allowed && (lattice_bonds.has_bonds() || lattice_history_step);
   // the copy of the history that this step's passes take brought up to date
   if (lattice_history_step && lattice_history_behind) lattice_history_from_list();
@@ -846,6 +847,7 @@ double PairPeriLPSVisco::memory_usage()
     bytes += (t.force_before.capacity() + t.beyond_before.capacity()) * sizeof(double);
   bytes += force_before.capacity() * sizeof(double);
   bytes += lattice_bonds.memory_usage() + pair_elastic_first.capacity() * sizeof(int);
+  bytes += lattice_history_places.capacity() * sizeof(long);
   bytes += (pair_history.capacity() + dashpot_weight_r0_sq.capacity() + weight_r0_sq.capacity()) *
           sizeof(double) +
       (history_first.capacity() + history_partner_slot.capacity() + contact_start.capacity() +

@@ -177,7 +177,12 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   // others; each copy of their history (eb, e - fold eb) is brought up to date from the other
   // before it is read where the other has moved it (the 'behind' flags)
   bool lattice_history, lattice_history_step;
+  bool lattice_history_back;    // their history not folded: eb in the force state
   bool lattice_history_behind, list_history_behind;
+  // per bond of the pair list with history (its place n in pair_history), its place in the
+  // lattice's history (LatticeBonds::add_bonds), -1 for none: found with the lists' build (a
+  // ghost's renumbering moves no site), so that each copy is a gather or a scatter
+  std::vector<long> lattice_history_places;
   void lattice_history_from_list();
   void lattice_history_to_list();
   // per local particle: where its elastic bonds begin in the pair list (after those with a
@@ -188,7 +193,7 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   std::vector<PeriVisco::LatticeBonds::Flagged> lattice_flagged;
   // the lattice's bonds, made with the pair list's (refresh_bond_cache)
   void begin_lattice_bonds();
-  void add_lattice_bonds(int i, int first, int end, int *scratch, bool history = false);
+  void add_lattice_bonds(int i, int first, int end, int *scratch, long *places = nullptr);
   void finish_lattice_bonds();
   void lattice_failure(const std::string &why) const;
   // during the lattice's build: each offset's length class (the first offset of its length), and

@@ -151,6 +151,8 @@ void PairPeriLPSVisco::refresh_bond_cache()
   // (the surface correction's steps take the whole pair list: no lattice for them)
   const bool lattice = lattice_kernel && surface == SURFACE_NONE;
   std::vector<int> lattice_scratch(lattice ? 3 * (size_t) family_size : 0);
+  std::vector<long> lattice_places(lattice ? family_size : 0);
+  lattice_history_places.clear();
   if (lattice) begin_lattice_bonds();
 
   size_t next[2] = {0, 0};
@@ -224,7 +226,7 @@ void PairPeriLPSVisco::refresh_bond_cache()
       add_lattice_bonds(i, pair_elastic_first[i], (int) next[1], lattice_scratch.data());
       if (lattice_history)
         add_lattice_bonds(i, lists[1]->start[i], pair_elastic_first[i], lattice_scratch.data(),
-                          true);
+                          lattice_places.data());
     }
   }
   for (int k = 0; k < 2; k++) lists[k]->start[nlocal] = (int) next[k];
@@ -402,11 +404,12 @@ void PairPeriLPSVisco::begin_lattice_bonds()
             fmt::format("its elastic bonds have more than one horizon ({} and {})", horizon, h));
     }
   if (horizon == 0.0) horizon = largest;
-  // the bonds with the split history in the lattice too where it folds into their extensions
-  // (one deviatoric term, the same G_1 / G at both ends: their force states those of elastic
-  // bonds, lengths_and_terms_history) and they have the elastic bonds' horizon (the stencil's
-  // r0 and omega beta)
-  lattice_history = split_history && fold_back_extension && fix_family->history_per_bond > 0;
+  // the bonds with the split history (one deviatoric term of one time) in the lattice too where
+  // they have the elastic bonds' horizon (the stencil's r0 and omega beta): folded into their
+  // extensions where every such bond has the same G_1 / G at both ends (their force states
+  // those of elastic bonds, lengths_and_terms_history), else with eb in the force state
+  lattice_history = split_history && fix_family->history_per_bond > 0;
+  lattice_history_back = !fold_back_extension;
   for (int it = 1; it <= atom->ntypes; it++)
     for (int jt = it; jt <= atom->ntypes; jt++) {
       const double h = horizon_pair[it][jt];
@@ -439,13 +442,14 @@ void PairPeriLPSVisco::begin_lattice_bonds()
   lattice_checked.assign((size_t) codes * (ntypes + 1) * (ntypes + 1), -1);
 }
 
-// the pair list's bonds first .. end - 1 of particle i, its elastic ones: those with a weight
-// (all, as just listed, unless a partner has no volume) into the lattice, each checked against
-// its offset; scratch holds 3 ints per bond. With coded reference lengths a bond's r0 and
+// the pair list's bonds first .. end - 1 of particle i, its elastic ones (or, with 'places', its
+// bonds with history, their places appended to lattice_history_places; room for one per bond):
+// those with a weight (all, as just listed, unless a partner has no volume) into the lattice,
+// each checked against its offset; scratch holds 3 ints per bond. With coded reference lengths a bond's r0 and
 // omega beta are its code's and pair of types' (refresh_bond_cache), its weights those times
 // the volumes: the check of one bond of a code, pair of types and length class holds for the
 // others (to the round-off of the products with the volumes), which are not checked again
-void PairPeriLPSVisco::add_lattice_bonds(int i, int first, int end, int *scratch, bool history)
+void PairPeriLPSVisco::add_lattice_bonds(int i, int first, int end, int *scratch, long *places)
 {
   const BondList &l = pair_bonds;
   const double *vfrac = atom->vfrac;
@@ -460,7 +464,12 @@ void PairPeriLPSVisco::add_lattice_bonds(int i, int first, int end, int *scratch
     partners[n] = l.partner[b];
     n += l.weight[b] > 0.0;
   }
-  lattice_bonds.add_bonds(i, partners, n, offsets, history);
+  lattice_bonds.add_bonds(i, partners, n, offsets, places);
+  // the history bonds' places in the lattice, in the order of their history (i's bonds with
+  // history are its first, for_each_history_bond), -1 for a bond without weight
+  if (places)
+    for (int b = first, m = 0; b < end; b++)
+      lattice_history_places.push_back(m < n && bonds[m] == b ? places[m++] : -1);
   for (int m = 0; m < n; m++) {
     const int b = bonds[m], j = partners[m], k = offsets[m];
     if (k < 0)
@@ -492,7 +501,8 @@ void PairPeriLPSVisco::finish_lattice_bonds()
     screen_tension[a] = failure_screen_tension[type[a]];
     screen_compression[a] = failure_screen_compression[type[a]];
   }
-  // the history bonds' fold G_1 / G (the same at both ends), their history from the list's,
+  // the history bonds' fold G_1 / G (the same at both ends; 0 where it does not fold: the list's
+  // history_fold of its build, load_bond_history), their history from the list's,
   // just loaded (load_bond_history); every bond with a viscoelastic half has history
   // (FixPeriNeighVisco::build_family)
   std::vector<double> fold;
@@ -505,7 +515,8 @@ void PairPeriLPSVisco::finish_lattice_bonds()
                                     "history", atom->tag[i]));
   }
   lattice_bonds.finish_bonds(nlocal, atom->vfrac, screen_tension.data(),
-                             screen_compression.data(), lattice_history ? fold.data() : nullptr);
+                             screen_compression.data(), lattice_history ? fold.data() : nullptr,
+                             lattice_history_back);
   if (lattice_history) lattice_history_from_list();
 }
 

@@ -524,7 +524,7 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
                                lattice_history_step, &step);
       if (energy_from_sums)
         lattice_bonds.add_energy_sums(nlocal, deviatoric_energy_sum[0], DEVIATORIC_ENERGY_SUMS,
-                                      ENERGY_R0_E, ENERGY_E_E);
+                                      ENERGY_R0_E, ENERGY_E_E, ENERGY_D_D, ENERGY_R0_D);
     }
   } else {
 #if defined(_OPENMP)

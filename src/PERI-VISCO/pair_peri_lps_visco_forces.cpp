@@ -71,9 +71,11 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
       // the elastic bonds in lattice order, then the tests of those its screen found due; the
       // global energy from the force states (compute(): energy_from_forces), the virial
       double tally[7] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-      lattice_bonds.forces(nlocal, bond_end_coef[0], BOND_END_COEFFICIENTS, SUM_TERM, SHEAR_TERM,
-                           1.35 * lattice_spacing, atom->f, lattice_flagged,
-                           ev ? tally : nullptr, lattice_history_step, BACK_ENERGY_TERM);
+      const LatticeBonds::EndCoefficients coefficients = {
+          bond_end_coef[0], BOND_END_COEFFICIENTS, SUM_TERM, SHEAR_TERM, BACK_TERM,
+          BACK_ENERGY_TERM};
+      lattice_bonds.forces(nlocal, coefficients, 1.35 * lattice_spacing, atom->f,
+                           lattice_flagged, ev ? tally : nullptr, lattice_history_step);
       test_lattice_flagged(tally);
       // (with energy_from_sums the energy comes from the dilatation pass's sums)
       if (eflag_global && energy_from_forces) eng_vdwl += 0.5 * tally[0];

@@ -146,20 +146,25 @@ void PairPeriLPSVisco::add_dashpot_weight_r0_sq(int i, int b, double sign)
 
 void PairPeriLPSVisco::store_bond_history()
 {
-  if (list_history_behind) lattice_history_to_list();
   if (!pair_history_unstored) return;
   pair_history_unstored = false;
   const BondList &l = pair_bonds;
   const int *type = atom->type;
   const int per_bond = fix_family->history_per_bond;
   const int half_size = per_bond / 2;
+  // kernel lattice: the lattice's copy where the pair list's is behind it, read in place (the
+  // list's is brought up to date before a step that takes it, not here)
+  const long *lattice_place = list_history_behind ? lattice_history_places.data() : nullptr;
   for_each_history_bond([&](int i, int b, int n) {
     double split[2];
     const double *h = pair_history.data() + (size_t) n * per_bond;
     if (pair_history_split) {
       // [e_old, eb], the same from both ends
-      split[0] = l.extension[b] + history_fold[type[i]] * pair_history[n];
-      split[1] = pair_history[n];
+      double back = pair_history[n], folded = l.extension[b];
+      if (lattice_place && lattice_place[n] >= 0)
+        lattice_bonds.get_history(lattice_place[n], back, folded);
+      split[0] = folded + history_fold[type[i]] * back;
+      split[1] = back;
       h = split;
     }
     const int slot_i = l.slot[b] >= 0 ? l.slot[b] : -1 - l.slot[b];
@@ -228,8 +233,9 @@ void PairPeriLPSVisco::find_partner_slots()
 void PairPeriLPSVisco::lattice_history_from_list()
 {
   const BondList &l = pair_bonds;
-  for_each_history_bond([&](int i, int b, int n) {
-    if (l.weight[b] > 0.0) lattice_bonds.set_history(i, l.partner[b], pair_history[n], l.extension[b]);
+  for_each_history_bond([&](int, int b, int n) {
+    const long place = lattice_history_places[n];
+    if (place >= 0) lattice_bonds.set_history(place, pair_history[n], l.extension[b]);
   });
   lattice_history_behind = false;
   lattice_history_copies[0]++;
@@ -238,8 +244,10 @@ void PairPeriLPSVisco::lattice_history_from_list()
 void PairPeriLPSVisco::lattice_history_to_list()
 {
   BondList &l = pair_bonds;
-  for_each_history_bond([&](int i, int b, int n) {
-    if (l.weight[b] > 0.0) lattice_bonds.get_history(i, l.partner[b], pair_history[n], l.extension[b]);
+  // (a bond broken since the build keeps its place: its history is read by nothing)
+  for_each_history_bond([&](int, int b, int n) {
+    const long place = lattice_history_places[n];
+    if (place >= 0) lattice_bonds.get_history(place, pair_history[n], l.extension[b]);
   });
   list_history_behind = false;
   lattice_history_copies[1]++;

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define PERI_LATTICE_AVX512 1
@@ -123,7 +124,7 @@ std::string LatticeBonds::begin_bonds(double reach)
   site_pad = blocks * LANES + farthest + LANES;
   for (auto *v : {&xs, &ys, &zs, &sum_term, &shear_term, &volume, &screen_t, &screen_c, &local,
                   &theta_site, &weight_e_e, &fx, &fy, &fz, &fold_site, &fold_product,
-                  &back_energy_term, &back_r0})
+                  &back_energy_term, &back_term, &back_r0, &weight_d_d})
     v->assign(site_pad, 0.0);
   return "";
 }
@@ -155,45 +156,16 @@ int LatticeBonds::set_bond(int i, int j, bool bonded)
   return k;
 }
 
-long LatticeBonds::history_place(int i, int j) const
-{
-  if (history_block_list.empty() || i < 0 || j < 0 || i >= nall || j >= nall) return -1;
-  if (atom_site[i] < 0 || atom_site[j] < 0) return -1;
-  int p;
-  const int k = vector_of(i, j, p);
-  if (k < 0) return -1;
-  const int h = history_block[p / LANES];
-  if (h < 0) return -1;
-  const size_t lanes = (size_t) h * offset_site.size() + k;
-  if (!(history_intact[lanes] >> (p % LANES) & 1)) return -1;
-  return (long) (lanes * LANES + p % LANES);
-}
-
-bool LatticeBonds::get_history(int i, int j, double &back, double &folded) const
-{
-  const long at = history_place(i, j);
-  if (at < 0) return false;
-  back = back_extension[at];
-  folded = folded_extension[at];
-  return true;
-}
-
-bool LatticeBonds::set_history(int i, int j, double back, double folded)
-{
-  const long at = history_place(i, j);
-  if (at < 0) return false;
-  back_extension[at] = back;
-  folded_extension[at] = folded;
-  return true;
-}
-
 // set_bond's bits, without a call and a branch on which end has the smaller site number per
 // bond (half of a particle's partners have a smaller one, in no order a branch predictor
 // finds): the vector from i, turned round where the partner's site is the smaller
-void LatticeBonds::add_bonds(int i, const int *partner, int n, int *offset, bool history)
+void LatticeBonds::add_bonds(int i, const int *partner, int n, int *offset, long *place)
 {
+  const bool history = place != nullptr;
   if (intact.empty()) {
     for (int m = 0; m < n; m++) offset[m] = -1;
+    if (history)
+      for (int m = 0; m < n; m++) place[m] = -1;
     return;
   }
   const size_t count = offset_site.size();
@@ -206,6 +178,7 @@ void LatticeBonds::add_bonds(int i, const int *partner, int n, int *offset, bool
     const int sign = from_i ? 1 : -1, p = from_i ? site_i : site_j;
     const int k = offset_of(sign * (cj[0] - ci[0]), sign * (cj[1] - ci[1]), sign * (cj[2] - ci[2]));
     offset[m] = k;
+    if (history) place[m] = -1;
     if (k < 0) continue;
     const unsigned char bit = (unsigned char) (1u << (p % LANES));
     if (!history) {
@@ -222,12 +195,14 @@ void LatticeBonds::add_bonds(int i, const int *partner, int n, int *offset, bool
       folded_extension.resize(folded_extension.size() + count * LANES, 0.0);
     }
     history_intact[(size_t) h * count + k] |= bit;
+    place[m] = (long) (((size_t) h * count + k) * LANES + p % LANES);
   }
 }
 
 void LatticeBonds::finish_bonds(int nlocal, const double *v, const double *st, const double *sc,
-                                const double *fold)
+                                const double *fold, bool back)
 {
+  history_back = back;
   for (int a = 0; a < nall; a++) {
     const int s = atom_site[a];
     local[s] = a < nlocal ? 1.0 : 0.0;
@@ -306,8 +281,8 @@ struct LatticeBonds::Arrays {
   const double *fold_site;
   int history_blocks;
   double relaxed, beta;
-  const double *fold_product;
-  double *back_r0;
+  const double *fold_product, *back_term;
+  double *back_r0, *weight_d_d;
 };
 
 namespace {
@@ -334,13 +309,17 @@ struct GhostEnds {
 };
 }    // namespace
 
+// which bonds a pass takes: the elastic ones, or the history bonds with their history folded
+// into their extensions, or with their eb in the force state (LatticeBonds::finish_bonds)
+enum { NO_HISTORY = 0, FOLDED_HISTORY, BACK_HISTORY };
+
 // the blocks a pass takes: every block with a bond (the elastic bonds), or those with history
 // bonds (HISTORY), and the block of the n-th of them with its rows of bits (and of history)
-template <bool HISTORY> static inline int pass_blocks(const Arrays &a)
+template <int HISTORY> static inline int pass_blocks(const Arrays &a)
 {
   return HISTORY ? a.history_blocks : a.blocks;
 }
-template <bool HISTORY>
+template <int HISTORY>
 static inline bool pass_block(const Arrays &a, int n, int &block, const unsigned char *&lanes)
 {
   if (HISTORY) {
@@ -359,17 +338,20 @@ static inline size_t history_row(const Arrays &a, int n, int k)
 }
 
 /* ----------------------------------------------------------------------
-   HISTORY: the bonds with the split history folded into their extensions, whose arithmetic is
-   the pair list's lengths_and_terms_history (pair_peri_lps_visco_dilatation.cpp) per bond:
+   HISTORY: the bonds with the split history, whose arithmetic is the pair list's
+   lengths_and_terms_history (pair_peri_lps_visco_dilatation.cpp) per bond:
      e_old = E + fold eb_old, eb = eb_old + relaxed (e_old - eb_old) + beta (e - e_old),
      E = e - fold eb   (RelaxationStep::advance, the fold of the lane's site)
-   kept for the force pass, whose force state is the elastic one of E, r0 (A_p + A_q) +
-   (b_p + b_q) E (the screen from e itself). With ENERGY their sums for the energy from the
-   force states (PeriVisco::folded_bond_energy_from_force): w E^2 to weight_e_e (in place of
-   w e^2), w r0 (E - e), w r0 eb and w eb^2 to three sums of their own (LatticeBonds::forces)
+   kept for the force pass. FOLDED_HISTORY: its force state is the elastic one of E,
+   r0 (A_p + A_q) + (b_p + b_q) E, and with ENERGY its sums for the energy from the force states
+   (PeriVisco::folded_bond_energy_from_force) are w (E^2 + f (1 - f) eb^2) in place of w e^2 and
+   w r0 eb (LatticeBonds::forces). BACK_HISTORY (fold 0, E = e): the force state
+   PeriVisco::bond_force_state(r0, e, eb, ...), the elastic one less (g_p + g_q) eb, and with
+   ENERGY the sums of PeriVisco::DeviatoricEnergySum, w d^2 and w r0 d of d = e - eb, beside
+   w e^2 (LatticeBonds::add_energy_sums). The screen takes e itself
 ------------------------------------------------------------------------- */
 
-template <bool ENERGY, bool HISTORY> static void dilatation_lanes(const Arrays &a)
+template <bool ENERGY, int HISTORY> static void dilatation_lanes(const Arrays &a)
 {
   for (int n = 0; n < pass_blocks<HISTORY>(a); n++) {
     int block;
@@ -377,7 +359,7 @@ template <bool ENERGY, bool HISTORY> static void dilatation_lanes(const Arrays &
     if (!pass_block<HISTORY>(a, n, block, lanes)) continue;
     const int p = LANES * block;
     double own[LANES] = {}, own_e_e[LANES] = {};
-    double own_r0_eb[LANES] = {};
+    double own_r0_eb[LANES] = {}, own_d_d[LANES] = {};
     for (int k = 0; k < a.offsets; k++) {
       if (!lanes[k]) continue;
       const int q = p + a.offset_site[k];
@@ -404,14 +386,20 @@ template <bool ENERGY, bool HISTORY> static void dilatation_lanes(const Arrays &
         own[l] += w_p * term;
         a.theta[q + l] += w_q * term;
         if (ENERGY) {
-          const double e_e =
-              HISTORY ? e_state * e_state + a.fold_product[p + l] * (eb * eb) : e * e;
+          const double e_e = HISTORY == FOLDED_HISTORY
+              ? e_state * e_state + a.fold_product[p + l] * (eb * eb)
+              : e * e;
           own_e_e[l] += w_p * e_e;
           a.weight_e_e[q + l] += w_q * e_e;
+          // w r0 eb (folded), or w r0 d and w d^2 (back)
+          const double d = e - eb, r0_eb = r0 * (HISTORY == BACK_HISTORY ? d : eb);
           if (HISTORY) {
-            const double r0_eb = r0 * eb;
             own_r0_eb[l] += w_p * r0_eb;
             a.back_r0[q + l] += w_q * r0_eb;
+          }
+          if (HISTORY == BACK_HISTORY) {
+            own_d_d[l] += w_p * (d * d);
+            a.weight_d_d[q + l] += w_q * (d * d);
           }
         }
       }
@@ -420,11 +408,12 @@ template <bool ENERGY, bool HISTORY> static void dilatation_lanes(const Arrays &
       a.theta[p + l] += own[l];
       if (ENERGY) a.weight_e_e[p + l] += own_e_e[l];
       if (ENERGY && HISTORY) a.back_r0[p + l] += own_r0_eb[l];
+      if (ENERGY && HISTORY == BACK_HISTORY) a.weight_d_d[p + l] += own_d_d[l];
     }
   }
 }
 
-template <bool VIRIAL, bool HISTORY>
+template <bool VIRIAL, int HISTORY>
 static void force_lanes(const Arrays &a, double contact_max,
                         std::vector<LatticeBonds::Flagged> &flagged, const GhostEnds &ghosts)
 {
@@ -439,14 +428,16 @@ static void force_lanes(const Arrays &a, double contact_max,
       const int q = p + a.offset_site[k];
       const double r0 = a.length0[k], omega_beta = a.omega_beta[k];
       const double *folded = HISTORY ? a.folded_extension + history_row(a, n, k) : nullptr;
+      const double *back = HISTORY ? a.back_extension + history_row(a, n, k) : nullptr;
       for (int l = 0; l < LANES; l++) {
         if (!(lanes[k] >> l & 1)) continue;
         const int i = p + l, j = q + l;
         const double dx = a.xs[i] - a.xs[j], dy = a.ys[i] - a.ys[j], dz = a.zs[i] - a.zs[j];
         const double r = sqrt(dx * dx + dy * dy + dz * dz);
         const double e = bond_extension(r, r0);
-        const double t = r0 * (a.sum_term[i] + a.sum_term[j]) +
+        double t = r0 * (a.sum_term[i] + a.sum_term[j]) +
             (a.shear_term[i] + a.shear_term[j]) * (HISTORY ? folded[l] : e);
+        if (HISTORY == BACK_HISTORY) t = t - (a.back_term[i] + a.back_term[j]) * back[l];
         const double s = -t * inverse_or_zero(r);
         const double force_i = s * (omega_beta * a.volume[j]);
         const double force_j = s * (omega_beta * a.volume[i]);
@@ -514,7 +505,7 @@ AVX512 static inline void add_to_sites(double *at, __mmask8 m, __m512d term)
   _mm512_storeu_pd(at, _mm512_mask_add_pd(now, m, now, term));
 }
 
-template <bool ENERGY, bool HISTORY> AVX512 static void dilatation_avx512(const Arrays &a)
+template <bool ENERGY, int HISTORY> AVX512 static void dilatation_avx512(const Arrays &a)
 {
   const __m512d relaxed = _mm512_set1_pd(a.relaxed), beta = _mm512_set1_pd(a.beta);
   for (int n = 0; n < pass_blocks<HISTORY>(a); n++) {
@@ -525,9 +516,10 @@ template <bool ENERGY, bool HISTORY> AVX512 static void dilatation_avx512(const 
     const __m512d volume_p = _mm512_loadu_pd(a.volume + p);
     const __m512d fold = HISTORY ? _mm512_loadu_pd(a.fold_site + p) : _mm512_setzero_pd();
     __m512d own = _mm512_setzero_pd(), own_e_e = _mm512_setzero_pd();
-    __m512d own_r0_eb = own;
-    const __m512d fold_product =
-        HISTORY && ENERGY ? _mm512_loadu_pd(a.fold_product + p) : _mm512_setzero_pd();
+    __m512d own_r0_eb = own, own_d_d = own;
+    const __m512d fold_product = HISTORY == FOLDED_HISTORY && ENERGY
+        ? _mm512_loadu_pd(a.fold_product + p)
+        : _mm512_setzero_pd();
     for (int k = 0; k < a.offsets; k++) {
       const __mmask8 m = lanes[k];
       if (!m) continue;
@@ -554,26 +546,33 @@ template <bool ENERGY, bool HISTORY> AVX512 static void dilatation_avx512(const 
       const __m512d w_q = _mm512_mul_pd(omega_beta, volume_p);
       add_to_ends(own, a.theta + q, m, _mm512_mul_pd(w_p, term), _mm512_mul_pd(w_q, term));
       if (ENERGY) {
-        const __m512d e_e = HISTORY
+        const __m512d e_e = HISTORY == FOLDED_HISTORY
             ? _mm512_add_pd(_mm512_mul_pd(e_state, e_state),
                             _mm512_mul_pd(fold_product, _mm512_mul_pd(eb, eb)))
             : _mm512_mul_pd(e, e);
         add_to_ends(own_e_e, a.weight_e_e + q, m, _mm512_mul_pd(w_p, e_e),
                     _mm512_mul_pd(w_q, e_e));
+        const __m512d d = _mm512_sub_pd(e, eb);
         if (HISTORY) {
-          const __m512d r0_eb = _mm512_mul_pd(r0, eb);
+          const __m512d r0_eb = _mm512_mul_pd(r0, HISTORY == BACK_HISTORY ? d : eb);
           add_to_ends(own_r0_eb, a.back_r0 + q, m, _mm512_mul_pd(w_p, r0_eb),
                       _mm512_mul_pd(w_q, r0_eb));
+        }
+        if (HISTORY == BACK_HISTORY) {
+          const __m512d d_d = _mm512_mul_pd(d, d);
+          add_to_ends(own_d_d, a.weight_d_d + q, m, _mm512_mul_pd(w_p, d_d),
+                      _mm512_mul_pd(w_q, d_d));
         }
       }
     }
     _mm512_storeu_pd(a.theta + p, _mm512_add_pd(_mm512_loadu_pd(a.theta + p), own));
     if (ENERGY) add_to_sites(a.weight_e_e + p, 0xff, own_e_e);
     if (ENERGY && HISTORY) add_to_sites(a.back_r0 + p, 0xff, own_r0_eb);
+    if (ENERGY && HISTORY == BACK_HISTORY) add_to_sites(a.weight_d_d + p, 0xff, own_d_d);
   }
 }
 
-template <bool VIRIAL, bool HISTORY>
+template <bool VIRIAL, int HISTORY>
 AVX512 static void forces_avx512(const Arrays &a, double contact_max,
                                  std::vector<LatticeBonds::Flagged> &flagged,
                                  const GhostEnds &ghosts)
@@ -586,6 +585,7 @@ AVX512 static void forces_avx512(const Arrays &a, double contact_max,
     if (!pass_block<HISTORY>(a, n, block, lanes)) continue;
     const int p = LANES * block;
     const __m512d a_p = _mm512_loadu_pd(a.sum_term + p), b_p = _mm512_loadu_pd(a.shear_term + p);
+    const __m512d g_p = HISTORY == BACK_HISTORY ? _mm512_loadu_pd(a.back_term + p) : zero;
     const __m512d volume_p = _mm512_loadu_pd(a.volume + p);
     const __m512d screen_t_p = _mm512_loadu_pd(a.screen_t + p);
     const __m512d screen_c_p = _mm512_loadu_pd(a.screen_c + p);
@@ -602,9 +602,13 @@ AVX512 static void forces_avx512(const Arrays &a, double contact_max,
       lengths(a, p, q, r0, dx, dy, dz, r, e);
       const __m512d e_state =
           HISTORY ? _mm512_loadu_pd(a.folded_extension + history_row(a, n, k)) : e;
-      const __m512d t = _mm512_add_pd(
+      __m512d t = _mm512_add_pd(
           _mm512_mul_pd(r0, _mm512_add_pd(a_p, _mm512_loadu_pd(a.sum_term + q))),
           _mm512_mul_pd(_mm512_add_pd(b_p, _mm512_loadu_pd(a.shear_term + q)), e_state));
+      if (HISTORY == BACK_HISTORY)
+        t = _mm512_sub_pd(
+            t, _mm512_mul_pd(_mm512_add_pd(g_p, _mm512_loadu_pd(a.back_term + q)),
+                             _mm512_loadu_pd(a.back_extension + history_row(a, n, k))));
       const __mmask8 positive = _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
       const __m512d inverse = _mm512_maskz_div_pd(positive, one, r);
       const __m512d s = _mm512_mul_pd(negate(t), inverse);
@@ -678,7 +682,8 @@ LatticeBonds::Arrays LatticeBonds::arrays()
           offset_site.data(), length0.data(),   omega_beta.data(),   blocks,
           (int) offset_site.size(), history_intact.data(), history_block_list.data(),
           back_extension.data(), folded_extension.data(), fold_site.data(),
-          (int) history_block_list.size(), 0.0, 0.0, fold_product.data(), back_r0.data()};
+          (int) history_block_list.size(), 0.0, 0.0, fold_product.data(), back_term.data(),
+          back_r0.data(), weight_d_d.data()};
 }
 
 void LatticeBonds::dilatation(int nlocal, double **x, double *theta, bool energy_sums,
@@ -694,46 +699,61 @@ void LatticeBonds::dilatation(int nlocal, double **x, double *theta, bool energy
     a.beta = step->beta;
   }
   history_summed = history && energy_sums;
-  if (history_summed)
+  if (history_summed) {
     std::fill(back_r0.begin(), back_r0.end(), 0.0);
-  bool done = false;
-#if defined(PERI_LATTICE_AVX512)
-  if (vector_kernels()) {
-    if (energy_sums) dilatation_avx512<true, false>(a);
-    else dilatation_avx512<false, false>(a);
-    if (history && energy_sums) dilatation_avx512<true, true>(a);
-    else if (history) dilatation_avx512<false, true>(a);
-    done = true;
+    if (history_back) std::fill(weight_d_d.begin(), weight_d_d.end(), 0.0);
   }
+  // the elastic bonds, then the history bonds (folded, or with eb in the force state)
+  const bool vector = vector_kernels();
+  auto pass = [&](auto energy, auto mode) {
+    constexpr bool ENERGY = decltype(energy)::value;
+    constexpr int HISTORY = decltype(mode)::value;
+#if defined(PERI_LATTICE_AVX512)
+    if (vector) return dilatation_avx512<ENERGY, HISTORY>(a);
 #endif
-  if (!done && energy_sums) dilatation_lanes<true, false>(a);
-  else if (!done) dilatation_lanes<false, false>(a);
-  if (!done && history && energy_sums) dilatation_lanes<true, true>(a);
-  else if (!done && history) dilatation_lanes<false, true>(a);
+    dilatation_lanes<ENERGY, HISTORY>(a);
+  };
+  auto passes = [&](auto energy) {
+    pass(energy, std::integral_constant<int, NO_HISTORY>());
+    if (history && history_back) pass(energy, std::integral_constant<int, BACK_HISTORY>());
+    else if (history) pass(energy, std::integral_constant<int, FOLDED_HISTORY>());
+  };
+  if (energy_sums) passes(std::true_type());
+  else passes(std::false_type());
   if (theta)
     for (int i = 0; i < nlocal; i++) theta[i] += theta_site[atom_site[i]];
 }
 
-void LatticeBonds::add_energy_sums(int nlocal, double *rows, int stride, int r0_e, int e_e) const
+void LatticeBonds::add_energy_sums(int nlocal, double *rows, int stride, int r0_e, int e_e,
+                                   int d_d, int r0_d) const
 {
+  const bool history = history_summed && history_back && d_d >= 0 && r0_d >= 0;
   for (int i = 0; i < nlocal; i++) {
     double *row = rows + (size_t) stride * i;
-    row[r0_e] += theta_site[atom_site[i]];
-    row[e_e] += weight_e_e[atom_site[i]];
+    const int s = atom_site[i];
+    row[r0_e] += theta_site[s];
+    row[e_e] += weight_e_e[s];
+    if (history) {
+      row[d_d] += weight_d_d[s];
+      row[r0_d] += back_r0[s];
+    }
   }
 }
 
-void LatticeBonds::forces(int nlocal, const double *end_coef, int stride, int sum, int shear,
-                          double contact_max, double **f, std::vector<Flagged> &flagged,
-                          double *tally, bool history, int back_energy)
+void LatticeBonds::forces(int nlocal, const EndCoefficients &c, double contact_max, double **f,
+                          std::vector<Flagged> &flagged, double *tally, bool history)
 {
-  const bool history_energy = history && tally && history_summed && back_energy >= 0;
+  // (the energy of a step that folds no history comes from the sums, add_energy_sums)
+  const bool history_energy = history && !history_back && tally && history_summed;
+  const bool back = history && history_back;
   for (int i = 0; i < nall; i++) {
     const int s = atom_site[i];
     if (s < 0) continue;
-    sum_term[s] = end_coef[(size_t) stride * i + sum];
-    shear_term[s] = end_coef[(size_t) stride * i + shear];
-    if (history_energy) back_energy_term[s] = end_coef[(size_t) stride * i + back_energy];
+    const double *row = c.coef + (size_t) c.stride * i;
+    sum_term[s] = row[c.sum];
+    shear_term[s] = row[c.shear];
+    if (back) back_term[s] = row[c.back];
+    if (history_energy) back_energy_term[s] = row[c.back_energy];
   }
   std::fill(fx.begin(), fx.end(), 0.0);
   std::fill(fy.begin(), fy.end(), 0.0);
@@ -752,20 +772,23 @@ void LatticeBonds::forces(int nlocal, const double *end_coef, int stride, int su
   }
   const GhostEnds ghosts = {centre, virial};
   const Arrays a = arrays();
-  bool done = false;
+  // the elastic bonds, then the history bonds (folded, or with eb in the force state)
+  const bool vector = vector_kernels();
+  auto pass = [&](auto virial, auto mode) {
+    constexpr bool VIRIAL = decltype(virial)::value;
+    constexpr int HISTORY = decltype(mode)::value;
 #if defined(PERI_LATTICE_AVX512)
-  if (vector_kernels()) {
-    if (tally) forces_avx512<true, false>(a, contact_max, flagged, ghosts);
-    else forces_avx512<false, false>(a, contact_max, flagged, ghosts);
-    if (history && tally) forces_avx512<true, true>(a, contact_max, flagged, ghosts);
-    else if (history) forces_avx512<false, true>(a, contact_max, flagged, ghosts);
-    done = true;
-  }
+    if (vector) return forces_avx512<VIRIAL, HISTORY>(a, contact_max, flagged, ghosts);
 #endif
-  if (!done && tally) force_lanes<true, false>(a, contact_max, flagged, ghosts);
-  else if (!done) force_lanes<false, false>(a, contact_max, flagged, ghosts);
-  if (!done && history && tally) force_lanes<true, true>(a, contact_max, flagged, ghosts);
-  else if (!done && history) force_lanes<false, true>(a, contact_max, flagged, ghosts);
+    force_lanes<VIRIAL, HISTORY>(a, contact_max, flagged, ghosts);
+  };
+  auto passes = [&](auto virial) {
+    pass(virial, std::integral_constant<int, NO_HISTORY>());
+    if (back) pass(virial, std::integral_constant<int, BACK_HISTORY>());
+    else if (history) pass(virial, std::integral_constant<int, FOLDED_HISTORY>());
+  };
+  if (tally) passes(std::true_type());
+  else passes(std::false_type());
   for (int i = 0; i < nlocal; i++) {
     const int s = atom_site[i];
     f[i][0] += fx[s];
@@ -797,7 +820,7 @@ double LatticeBonds::memory_usage() const
   double bytes = (double) (atom_site.capacity() + site_atom.capacity()) * sizeof(int);
   bytes += (double) site_coordinates.capacity() * sizeof(int);
   bytes += (double) intact.capacity() + block_bonded.capacity();
-  bytes += 18.0 * xs.capacity() * sizeof(double);
+  bytes += 20.0 * xs.capacity() * sizeof(double);
   bytes += (double) (history_block.capacity() + history_block_list.capacity()) * sizeof(int);
   bytes += (double) history_intact.capacity();
   bytes += (double) (back_extension.capacity() + folded_extension.capacity()) * sizeof(double);

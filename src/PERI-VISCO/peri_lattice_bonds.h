@@ -14,11 +14,12 @@
    and the processors' own gather and scatter instructions are slower still.
    bench/lattice_order.cpp measures the two layouts side by side.
 
-   The bonds with the split viscoelastic history folded into their extensions
-   (PairPeriLPSVisco: one deviatoric Prony term, the same G_1 / G at both ends) may come too, as
-   bits of their own in the blocks that hold any: per bond its back extension eb and its
-   extension less fold eb, in lattice order beside the bit, which the dilatation pass advances
-   as the pair list's lengths_and_terms_history does (the same arithmetic per bond).
+   The bonds with the split viscoelastic history (PairPeriLPSVisco: one deviatoric Prony term)
+   may come too, as bits of their own in the blocks that hold any: per bond its back extension
+   eb and its extension less fold eb, in lattice order beside the bit, which the dilatation pass
+   advances as the pair list's lengths_and_terms_history does (the same arithmetic per bond).
+   Where every such bond has the same G_1 / G at both ends, eb folds into the extension and the
+   force state is an elastic bond's; else (fold 0) it takes eb.
 
    What it keeps: per site its particle's position, the force-state coefficients A and b of
    PeriVisco::bond_force_state, its volume and failure screen, and the sums it forms (theta's,
@@ -66,14 +67,16 @@ namespace PeriVisco {
     std::string begin_bonds(double reach);
     // the bonds of particle i with particles partner[0 .. n - 1]: each one's bit set, its
     // offset into offset[m], or -1 where it is not a stencil offset (its bit not set); with
-    // 'history' as bonds with the folded split history (their eb and e - fold eb 0 until
-    // set_history)
-    void add_bonds(int i, const int *partner, int n, int *offset, bool history = false);
+    // 'place' as bonds with the split history (their eb and e - fold eb 0 until set_history),
+    // each one's place among the history bonds' values into place[m], -1 where it has none
+    void add_bonds(int i, const int *partner, int n, int *offset, long *place = nullptr);
     // after the bonds, per site: volume, and the smallest failure thresholds of its type (the
     // screen of PeriVisco::TensionCompressionFailure, e > s_t r0 or e < -s_c r0), and the
-    // fold G_1 / G of the history bonds (null: none)
+    // fold G_1 / G of the history bonds (null: none); 'back': their history is not folded
+    // (fold 0), their force state takes eb (PeriVisco::bond_force_state with eb)
     void finish_bonds(int nlocal, const double *volume, const double *screen_tension,
-                      const double *screen_compression, const double *fold = nullptr);
+                      const double *screen_compression, const double *fold = nullptr,
+                      bool back = false);
 
     int offsets() const { return (int) offset_site.size(); }
     // the offset's lattice vector (in spacings)
@@ -97,11 +100,19 @@ namespace PeriVisco {
     bool has_bonds() const { return bonded_blocks > 0; }
     // some site holds a bond with history (when placed)
     bool has_history_bonds() const { return !history_block_list.empty(); }
-    // the history bond of particles i and j (local or ghost): its back extension eb and its
-    // extension less fold eb, e - fold eb, of the last dilatation pass; false where it is none
-    // of the lattice's (the pair list's copy, PairPeriLPSVisco::lattice_history_to_list)
-    bool get_history(int i, int j, double &back, double &folded) const;
-    bool set_history(int i, int j, double back, double folded);
+    // at a history bond's place (add_bonds) its back extension eb and its extension less fold
+    // eb, e - fold eb, of the last dilatation pass (the pair list's copy,
+    // PairPeriLPSVisco::lattice_history_to_list). A place holds until the bonds are begun again
+    void get_history(long place, double &back, double &folded) const
+    {
+      back = back_extension[place];
+      folded = folded_extension[place];
+    }
+    void set_history(long place, double back, double folded)
+    {
+      back_extension[place] = back;
+      folded_extension[place] = folded;
+    }
     // the offset's other end of a site
     int partner_site(int site, int k) const { return site + offset_site[k]; }
 
@@ -110,13 +121,17 @@ namespace PeriVisco {
     // positions x of all; with energy_sums also each site's sum w e^2
     // With 'history' the history bonds too, whose eb advance by 'step'
     // (RelaxationStep::advance(e_old, e, eb), e_old = the kept e - fold eb plus fold eb) and
-    // whose E = e - fold eb is kept for the force pass; with energy_sums their sums of
-    // w (E^2 + f (1 - f) eb^2) (with the elastic bonds' w e^2) and of w r0 eb
+    // whose E = e - fold eb is kept for the force pass; with energy_sums, folded, their sums of
+    // w (E^2 + f (1 - f) eb^2) (with the elastic bonds' w e^2) and of w r0 eb, or not folded,
+    // w e^2, w d^2 and w r0 d (add_energy_sums)
     void dilatation(int nlocal, double **x, double *theta, bool energy_sums,
                     bool history = false, const RelaxationStep *step = nullptr);
     // the last dilatation pass's sums of the local particles added to rows of 'stride' values
-    // (PeriVisco::DeviatoricEnergySum): sum w r0 e at 'r0_e', sum w e^2 at 'e_e'
-    void add_energy_sums(int nlocal, double *rows, int stride, int r0_e, int e_e) const;
+    // (PeriVisco::DeviatoricEnergySum): sum w r0 e at 'r0_e', sum w e^2 at 'e_e', and where it
+    // took history bonds whose force state takes eb, their sums w d^2 at 'd_d' and w r0 d at
+    // 'r0_d', d = e - eb
+    void add_energy_sums(int nlocal, double *rows, int stride, int r0_e, int e_e, int d_d = -1,
+                         int r0_d = -1) const;
     // the force pass (the positions of the dilatation pass of the same step) with the
     // coefficients of PeriVisco::bond_force_state (end_coef: stride 'stride', SUM_TERM and
     // SHEAR_TERM at 'sum' and 'shear', local and ghost particles) added to f of the local
@@ -126,12 +141,17 @@ namespace PeriVisco {
     // A_i sum w r0 e + b_i sum w e^2; where it took them) added to tally[0], the virial of the
     // bonds (half of a bond with a ghost end, ev_tally's share) to tally[1 .. 6]
     // With 'history' the history bonds too, their force states those of elastic bonds of the
-    // kept extension E = e - fold eb (the screen from e itself); with tally and the dilatation
-    // pass's sums their halves' energy (PeriVisco::folded_bond_energy_from_force, with the
-    // coefficient C at 'back_energy' of end_coef) and virial
-    void forces(int nlocal, const double *end_coef, int stride, int sum, int shear,
-                double contact_max, double **f, std::vector<Flagged> &flagged,
-                double *tally = nullptr, bool history = false, int back_energy = -1);
+    // kept extension E = e - fold eb, or (finish_bonds's 'back') with eb, less (g_p + g_q) eb
+    // (the screen from e itself); with tally and the dilatation pass's sums the folded bonds'
+    // energy (PeriVisco::folded_bond_energy_from_force), and the virial of all
+    struct EndCoefficients {
+      // per particle (local and ghost) 'stride' values: A at 'sum', b at 'shear', and for the
+      // history bonds g at 'back', C at 'back_energy'
+      const double *coef;
+      int stride, sum, shear, back, back_energy;
+    };
+    void forces(int nlocal, const EndCoefficients &coefficients, double contact_max, double **f,
+                std::vector<Flagged> &flagged, double *tally = nullptr, bool history = false);
 
     // the AVX-512 loops where the processor has them (and lanes_only is false)
     bool vector_kernels() const;
@@ -171,8 +191,10 @@ namespace PeriVisco {
     // pass's sum w r0 eb
     std::vector<double> fold_product, back_energy_term, back_r0;
     bool history_summed = false;    // the last dilatation pass summed the history bonds' energy
-    // the place of the bond of i and j in back_extension, -1 where it is not a history bond
-    long history_place(int i, int j) const;
+    // the history is not folded: per site g (BACK_TERM) of the force state, and the dilatation
+    // pass's sum w d^2 (its sum w r0 d in back_r0)
+    bool history_back = false;
+    std::vector<double> back_term, weight_d_d;
 
     int set_bond(int i, int j, bool bonded);
     int vector_of(int i, int j, int &p) const;
