@@ -445,10 +445,11 @@ void PairPeriLPSVisco::begin_lattice_bonds()
 // the pair list's bonds first .. end - 1 of particle i, its elastic ones (or, with 'places', its
 // bonds with history, their places appended to lattice_history_places; room for one per bond):
 // those with a weight (all, as just listed, unless a partner has no volume) into the lattice,
-// each checked against its offset; scratch holds 3 ints per bond. With coded reference lengths a bond's r0 and
-// omega beta are its code's and pair of types' (refresh_bond_cache), its weights those times
-// the volumes: the check of one bond of a code, pair of types and length class holds for the
-// others (to the round-off of the products with the volumes), which are not checked again
+// each checked against its offset; scratch holds 3 ints per bond. With coded reference lengths
+// a bond's r0 and omega beta are its code's and pair of types' (refresh_bond_cache), its
+// weights those times the volumes: the check of one bond of a code, pair of types and length
+// class holds for the others (to the round-off of the products with the volumes), which are not
+// checked again
 void PairPeriLPSVisco::add_lattice_bonds(int i, int first, int end, int *scratch, long *places)
 {
   const BondList &l = pair_bonds;
