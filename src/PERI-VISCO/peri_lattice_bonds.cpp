@@ -14,7 +14,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <type_traits>
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define PERI_LATTICE_AVX512 1
@@ -660,6 +659,55 @@ AVX512 static void forces_avx512(const Arrays &a, double contact_max,
 }
 #endif
 
+/* ----------------------------------------------------------------------
+   a pass's loops: the AVX-512 ones where 'vector', else lane by lane; the elastic bonds, then
+   the history bonds of 'mode' (none, folded, with eb in the force state)
+------------------------------------------------------------------------- */
+
+template <bool ENERGY, int HISTORY> static void dilatation_pass(const Arrays &a, bool vector)
+{
+#if defined(PERI_LATTICE_AVX512)
+  if (vector) {
+    dilatation_avx512<ENERGY, HISTORY>(a);
+    return;
+  }
+#endif
+  (void) vector;
+  dilatation_lanes<ENERGY, HISTORY>(a);
+}
+
+template <bool ENERGY> static void dilatation_passes(const Arrays &a, bool vector, int mode)
+{
+  dilatation_pass<ENERGY, NO_HISTORY>(a, vector);
+  if (mode == BACK_HISTORY) dilatation_pass<ENERGY, BACK_HISTORY>(a, vector);
+  else if (mode == FOLDED_HISTORY) dilatation_pass<ENERGY, FOLDED_HISTORY>(a, vector);
+}
+
+template <bool VIRIAL, int HISTORY>
+static void force_pass(const Arrays &a, bool vector, double contact_max,
+                       std::vector<LatticeBonds::Flagged> &flagged, const GhostEnds &ghosts)
+{
+#if defined(PERI_LATTICE_AVX512)
+  if (vector) {
+    forces_avx512<VIRIAL, HISTORY>(a, contact_max, flagged, ghosts);
+    return;
+  }
+#endif
+  (void) vector;
+  force_lanes<VIRIAL, HISTORY>(a, contact_max, flagged, ghosts);
+}
+
+template <bool VIRIAL>
+static void force_passes(const Arrays &a, bool vector, int mode, double contact_max,
+                         std::vector<LatticeBonds::Flagged> &flagged, const GhostEnds &ghosts)
+{
+  force_pass<VIRIAL, NO_HISTORY>(a, vector, contact_max, flagged, ghosts);
+  if (mode == BACK_HISTORY)
+    force_pass<VIRIAL, BACK_HISTORY>(a, vector, contact_max, flagged, ghosts);
+  else if (mode == FOLDED_HISTORY)
+    force_pass<VIRIAL, FOLDED_HISTORY>(a, vector, contact_max, flagged, ghosts);
+}
+
 bool LatticeBonds::lanes_only = false;
 
 bool LatticeBonds::vector_kernels() const
@@ -704,22 +752,9 @@ void LatticeBonds::dilatation(int nlocal, double **x, double *theta, bool energy
     if (history_back) std::fill(weight_d_d.begin(), weight_d_d.end(), 0.0);
   }
   // the elastic bonds, then the history bonds (folded, or with eb in the force state)
-  const bool vector = vector_kernels();
-  auto pass = [&](auto energy, auto mode) {
-    constexpr bool ENERGY = decltype(energy)::value;
-    constexpr int HISTORY = decltype(mode)::value;
-#if defined(PERI_LATTICE_AVX512)
-    if (vector) return dilatation_avx512<ENERGY, HISTORY>(a);
-#endif
-    dilatation_lanes<ENERGY, HISTORY>(a);
-  };
-  auto passes = [&](auto energy) {
-    pass(energy, std::integral_constant<int, NO_HISTORY>());
-    if (history && history_back) pass(energy, std::integral_constant<int, BACK_HISTORY>());
-    else if (history) pass(energy, std::integral_constant<int, FOLDED_HISTORY>());
-  };
-  if (energy_sums) passes(std::true_type());
-  else passes(std::false_type());
+  const int mode = !history ? NO_HISTORY : history_back ? BACK_HISTORY : FOLDED_HISTORY;
+  if (energy_sums) dilatation_passes<true>(a, vector_kernels(), mode);
+  else dilatation_passes<false>(a, vector_kernels(), mode);
   if (theta)
     for (int i = 0; i < nlocal; i++) theta[i] += theta_site[atom_site[i]];
 }
@@ -773,22 +808,9 @@ void LatticeBonds::forces(int nlocal, const EndCoefficients &c, double contact_m
   const GhostEnds ghosts = {centre, virial};
   const Arrays a = arrays();
   // the elastic bonds, then the history bonds (folded, or with eb in the force state)
-  const bool vector = vector_kernels();
-  auto pass = [&](auto virial, auto mode) {
-    constexpr bool VIRIAL = decltype(virial)::value;
-    constexpr int HISTORY = decltype(mode)::value;
-#if defined(PERI_LATTICE_AVX512)
-    if (vector) return forces_avx512<VIRIAL, HISTORY>(a, contact_max, flagged, ghosts);
-#endif
-    force_lanes<VIRIAL, HISTORY>(a, contact_max, flagged, ghosts);
-  };
-  auto passes = [&](auto virial) {
-    pass(virial, std::integral_constant<int, NO_HISTORY>());
-    if (back) pass(virial, std::integral_constant<int, BACK_HISTORY>());
-    else if (history) pass(virial, std::integral_constant<int, FOLDED_HISTORY>());
-  };
-  if (tally) passes(std::true_type());
-  else passes(std::false_type());
+  const int mode = !history ? NO_HISTORY : back ? BACK_HISTORY : FOLDED_HISTORY;
+  if (tally) force_passes<true>(a, vector_kernels(), mode, contact_max, flagged, ghosts);
+  else force_passes<false>(a, vector_kernels(), mode, contact_max, flagged, ghosts);
   for (int i = 0; i < nlocal; i++) {
     const int s = atom_site[i];
     f[i][0] += fx[s];
