@@ -320,8 +320,9 @@ inline int world_size()
 }
 
 // a block of glass-like material on a simple cubic lattice, SI units
-inline std::string block_deck(int nx, int ny, int nz, double spacing, int ntypes = 1,
-                              const std::string &boundary = "s s s")
+// the box of a block_deck without its particles (a scene that places its own)
+inline std::string box_deck(int nx, int ny, int nz, double spacing, int ntypes = 1,
+                            const std::string &boundary = "s s s")
 {
   char buf[1024];
   snprintf(buf, sizeof(buf),
@@ -331,12 +332,18 @@ inline std::string block_deck(int nx, int ny, int nz, double spacing, int ntypes
            "atom_modify map array\n"
            "lattice sc %.17g\n"
            "region box block 0 %d 0 %d 0 %d\n"
-           "create_box %d box\n"
-           "create_atoms 1 box\n"
-           "set group all density 2500\n"
-           "set group all volume %.17g\n",
-           boundary.c_str(), spacing, nx, ny, nz, ntypes, spacing * spacing * spacing);
+           "create_box %d box\n",
+           boundary.c_str(), spacing, nx, ny, nz, ntypes);
   return buf;
+}
+inline std::string block_deck(int nx, int ny, int nz, double spacing, int ntypes = 1,
+                              const std::string &boundary = "s s s")
+{
+  return box_deck(nx, ny, nz, spacing, ntypes, boundary) +
+      fmt::format("create_atoms 1 box\n"
+                  "set group all density 2500\n"
+                  "set group all volume {:.17g}\n",
+                  spacing * spacing * spacing);
 }
 
 }    // namespace PeriTesting

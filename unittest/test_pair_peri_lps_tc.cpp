@@ -230,10 +230,7 @@ TEST(PairPeriLPSTC, PmbLawAgreesWithLammpsPeriPMB)
 static void separate_bodies_agree(const std::string &exclude, bool contact)
 {
   auto deck = [&exclude](const std::string &pair_lines) {
-    return std::string("units si\nboundary s s s\natom_style peri\natom_modify map array\n") +
-        fmt::format("lattice sc {:.17g}\n", LC) +
-        "region box block 0 16 0 4 0 4\n"
-        "create_box 1 box\n"
+    return box_deck(16, 4, 4, LC) +
         "region a block 0 6 INF INF INF INF\n"
         "region b block 10 16 INF INF INF INF\n"
         "create_atoms 1 region a\n"
@@ -379,10 +376,7 @@ TEST(PairPeriLPSTC, ContactListFollowsMotionBetweenNeighborLists)
 {
   auto run = [](const std::string &skin) {
     Instance lmp;
-    lmp.commands(std::string("units si\nboundary s s s\natom_style peri\natom_modify map array\n") +
-                 fmt::format("lattice sc {:.17g}\n", LC) +
-                 "region box block 0 17 0 4 0 4\n"
-                 "create_box 1 box\n"
+    lmp.commands(box_deck(17, 4, 4, LC) +
                  "region a block 0 6 INF INF INF INF\n"
                  "region b block 11 17 INF INF INF INF\n"
                  "create_atoms 1 region a\n"
@@ -439,10 +433,7 @@ TEST(PairPeriLPSTC, ContactSearchedWhenFragmentsMeet)
   auto run = [](const std::string &pair_options, bool every_step, long &searches) {
     LAMMPS_NS::PairPeriLPSVisco::contact_refresh_every_step = every_step;
     Instance lmp(MPI_COMM_WORLD);
-    lmp.commands(std::string("units si\nboundary s s s\natom_style peri\natom_modify map array\n") +
-                 fmt::format("lattice sc {:.17g}\n", LC) +
-                 "region box block 0 26 0 15 0 15\n"
-                 "create_box 1 box\n"
+    lmp.commands(box_deck(26, 15, 15, LC) +
                  "region block block 0 9 INF INF INF INF\n"
                  "region a block 12 13 7 8 7 8\n"
                  "region b block 16 17 7 8 7 8\n"
