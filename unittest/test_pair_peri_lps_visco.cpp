@@ -792,6 +792,21 @@ TEST(Laminated, LatticeKernelTakesTheSplitHistory)
     EXPECT_EQ(max_abs_diff(lanes.pe, lattice.pe), 0.0);
     EXPECT_EQ(max_abs_diff(lanes.press, lattice.press), 0.0);
 
+    // the passes write the lists' per-step values before they read them (a rebuild leaves them
+    // unwritten, PeriVisco::StepValues): NaN in all of them at every rebuild changes no bit, in
+    // the lattice's runs (whose pair list takes the dump's steps) and the pair lists' alone
+    LAMMPS_NS::PairPeriLPSVisco::poison_step_values = true;
+    const Run poisoned_fast = run(""), poisoned_lattice = run("kernel lattice"),
+              poisoned_generic = run("kernel generic");
+    LAMMPS_NS::PairPeriLPSVisco::poison_step_values = false;
+    const Run generic = run("kernel generic");
+    EXPECT_EQ(max_abs_diff(poisoned_fast.x, fast.x), 0.0);
+    EXPECT_EQ(max_abs_diff(poisoned_fast.pe, fast.pe), 0.0);
+    EXPECT_EQ(max_abs_diff(poisoned_lattice.x, lattice.x), 0.0);
+    EXPECT_EQ(max_abs_diff(poisoned_lattice.pe, lattice.pe), 0.0);
+    EXPECT_EQ(max_abs_diff(poisoned_generic.x, generic.x), 0.0);
+    EXPECT_EQ(max_abs_diff(poisoned_generic.press, generic.press), 0.0);
+
     // the restart file carries the lattice's history (through the family's copies)
     const std::string file =
         "peri_visco_lattice_history_" + std::to_string(world_size()) + ".restart";

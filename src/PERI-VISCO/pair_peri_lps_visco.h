@@ -18,6 +18,7 @@ PairStyle(peri/lps-visco,PairPeriLPSVisco);
 #include "peri_material.h"
 #include "peri_pair_search.h"
 #include "peri_surface_correction.h"
+#include "peri_step_values.h"
 
 #include <cstdint>
 #include <cstdio>
@@ -140,9 +141,11 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
     static constexpr int SLOT_MAX = 32767;
     std::vector<int> start, partner;
     std::vector<Slot> slot;
+    std::vector<double> length0, weight, weight_partner;
     // per step: the deformed length r (the list from both ends) or the extension e = r - r0
-    // (the pair list, whose force pass needs r only where a bond may break or touch), and 1 / r
-    std::vector<double> length0, weight, weight_partner, length, extension, inverse_length;
+    // (the pair list, whose force pass needs r only where a bond may break or touch), and 1 / r,
+    // not filled at a rebuild (PeriVisco::StepValues: the lattice's bonds' take no memory)
+    PeriVisco::StepValues length, extension, inverse_length;
     // per local particle: 1 where one of its bonds here has a ghost partner (whose virial the
     // force pass corrects, PeriVisco::add_ghost_bond_virial)
     std::vector<char> ghost_partner;
@@ -224,6 +227,9 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
  public:
   // the tests' switch: false rebuilds the lists where the ghosts alone changed (the same lists)
   static bool renumbering_enabled;
+  // the tests' switch: every per-step value of the lists (BondList's StepValues) NaN at each
+  // rebuild, so that a pass reading one it has not written shows in its results
+  static bool poison_step_values;
 
  protected:
   void break_bond(int i, int b, int kind, double partner_volume);

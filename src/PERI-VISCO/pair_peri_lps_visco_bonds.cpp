@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -27,13 +28,14 @@ using namespace PeriVisco;
    It is made 1/64 larger than asked: late in the plate particles cross between the ranks at
    nearly every reneighbouring, and a list that grows by a few hundred bonds would be freed,
    made again and filled with zeros each time; the spare capacity is not written, so that it
-   takes no memory until a list grows into it
+   takes no memory until a list grows into it (nor do the per-step arrays' new elements,
+   PeriVisco::StepValues, until a pass writes them)
 ------------------------------------------------------------------------- */
 
-template <class T> static void size_for_rebuild(std::vector<T> &v, size_t count)
+template <class Vector> static void size_for_rebuild(Vector &v, size_t count)
 {
   if (count > v.capacity()) {
-    std::vector<T>().swap(v);
+    Vector().swap(v);
     v.reserve(count + count / 64);
   }
   v.resize(count);
@@ -54,7 +56,12 @@ void PairPeriLPSVisco::BondList::resize(int nlocal, size_t count, bool pairs,
   size_for_rebuild(length, pairs ? 0 : count);
   size_for_rebuild(extension, pairs ? count : 0);
   size_for_rebuild(inverse_length, count);
+  if (poison_step_values)
+    for (StepValues *v : {&length, &extension, &inverse_length})
+      std::fill(v->begin(), v->end(), std::numeric_limits<double>::quiet_NaN());
 }
+
+bool PairPeriLPSVisco::poison_step_values = false;
 
 /* ----------------------------------------------------------------------
    the compact bond lists: the intact bonds of each local particle with what depends only on
