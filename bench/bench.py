@@ -476,6 +476,8 @@ def full_plate_section():
             how += f", kernel {f['kernel']}"
         if f.get("cuts", "lammps") != "lammps":
             how += f", cuts {f['cuts']}"
+        if f.get("skin", 0.25) != 0.25:
+            how += f", skin {f['skin']:g} dx"
         # the release from the run's provenance (scripts/results.py); the measurements stored
         # before it was recorded were all made with 2021
         release = f.get("lammps") or f.get("provenance", {}).get("lammps", "29 Sep 2021")
@@ -507,6 +509,16 @@ def full_plate_section():
         if any(r.get(key, default) == value for r in rows):
             text += (f"\n{key} {value} (pair_style ... {key} {value}, measure_full.py --{key} "
                      f"{value}): {note}\n")
+    skins = sorted({r["skin"] for r in rows if r.get("skin", 0.25) != 0.25})
+    if skins:
+        text += (f"\nskin {', '.join(f'{v:g}' for v in skins)} dx (in.lg-plate -var skin, "
+                 "measure_full.py --skin; the neighbor skin in lattice spacings, 0.25 by default): "
+                 "late in the run particles cross between the two ranks at nearly every "
+                 "reneighbouring, and each crossing builds the bond lists again (about 0.55 s "
+                 "per rank); a wider skin reneighbours less often. The same scene to round-off "
+                 "(the steps of the exchanges and the atom sorts move), which its contact and "
+                 "fracture amplify as they do a 1e-9 dx jitter (doc/results.md, the spread "
+                 "study); doc/performance-experiments.md compares the runs.\n")
     family = f.get("family_bytes_per_bond", 0)
     text += (f"\nThe bond family's arrays take {family:.0f} bytes per bond of these: per "
              "particle, maxpartner entries of the partner's tag and of a two-byte code of its "
@@ -514,7 +526,9 @@ def full_plate_section():
              "(PeriVisco::ReferenceLengthTable, bit for bit); the partners' local indices are "
              "looked up when the bond lists are built, not stored. The pair list takes about 19 "
              "(r0, weight, e, 1 / r, the partner's index and its two-byte slot in the family per "
-             "pair bond). LAMMPS's "
+             "pair bond; with kernel lattice the lattice's bonds' e and 1 / r only once a step "
+             "takes the pair list: PeriVisco::StepValues, whose pages a rebuild does not "
+             "touch). LAMMPS's "
              "occasional neighbor lists, the bond family's and the adhesion fixes', each about "
              "0.5 GB on one rank, are emptied once used (PeriVisco::release_list_pages), and "
              "the bond lists no longer keep the partner's type. Until 9ac40e8 the plate took "
@@ -523,7 +537,8 @@ def full_plate_section():
              "the family's entries, 2.56 and 4.65 GB (2026-12-18); until 24d403d, with a "
              "four-byte slot, every pair the contact search found kept for its filter (33.5 MB "
              "per rank) and the particle dump's text (17 MB), 2.05 GB per rank on 2 ranks "
-             "(2026-12-18).\n")
+             "(2026-12-18); until bca683f, with the lattice's bonds' e and 1 / r filled with "
+             "zeros at each rebuild, 2.14 GB per rank with kernel lattice (2026-12-25).\n")
     # where its time goes: examples/lg-plate/profile_full.py's breakdowns (stored with --out)
     folder = os.path.join(top, "doc", "results", "lg-plate")
     profiles = sorted(p for p in os.listdir(folder) if p.startswith("profile") and

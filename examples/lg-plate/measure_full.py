@@ -17,7 +17,10 @@ styles on N OpenMP threads per rank (-sf omp -pk omp N). The outputs (pictures a
 the paper's times, history.dat) go to runs/full-dx<dx>mm, for plot.py. --surface pals-theta
 runs it with the pair style's surface correction (runs/full-dx<dx>mm-pals-theta), --kernel
 lattice with the glass's bonds in lattice order (runs/full-dx<dx>mm-lattice), --cuts planes with
-the processors' cuts between the planes of particles (runs/full-dx<dx>mm-...-planes).
+the processors' cuts between the planes of particles (runs/full-dx<dx>mm-...-planes), --skin S
+with a neighbor skin of S lattice spacings (default 0.25; runs/full-dx<dx>mm-...-skin<S>): late
+in the run particles cross between the ranks at nearly every reneighbouring, each crossing
+rebuilds the bond lists, and a wider skin reneighbours less often.
 """
 import argparse
 import os
@@ -41,10 +44,23 @@ PAIR_SETTINGS = (("surface", ("none", "pals-theta"), "the pair style's surface c
                  ("cuts", ("lammps", "planes"), "the processors' cuts"))
 
 
+# in.lg-plate's neighbor skin in lattice spacings
+SKIN = 0.25
+
+
 def pair_settings(args):
-    """the settings of args other than the defaults, in PAIR_SETTINGS' order"""
-    return {name: getattr(args, name) for name, choices, _ in PAIR_SETTINGS
-            if getattr(args, name) != choices[0]}
+    """the settings of args other than the defaults, in PAIR_SETTINGS' order, then the skin"""
+    settings = {name: getattr(args, name) for name, choices, _ in PAIR_SETTINGS
+                if getattr(args, name) != choices[0]}
+    if args.skin != SKIN:
+        settings["skin"] = f"{args.skin:g}"
+    return settings
+
+
+def settings_suffix(args):
+    """the run folder's name's end: each setting of pair_settings, -lattice, -planes, -skin0.67"""
+    return "".join(f"-{name}{value}" if name == "skin" else f"-{value}"
+                   for name, value in pair_settings(args).items())
 
 
 def add_run_arguments(parser, ranks):
@@ -56,6 +72,8 @@ def add_run_arguments(parser, ranks):
     for name, choices, what in PAIR_SETTINGS:
         parser.add_argument(f"--{name}", choices=choices, default=choices[0],
                             help=f"{what} (in.lg-plate's {name})")
+    parser.add_argument("--skin", type=float, default=SKIN,
+                        help="the neighbor skin in lattice spacings (in.lg-plate's skin)")
     parser.add_argument("--runs", default=os.path.join(HERE, "runs"), help="folder of the runs")
 
 
@@ -92,7 +110,7 @@ def main():
     args = parser.parse_args()
     out = os.path.join(args.runs, f"full-dx{args.dx * 1e3:g}mm" +
                        ("" if args.threads == 1 else f"-threads{args.threads}") +
-                       "".join(f"-{value}" for value in pair_settings(args).values()))
+                       settings_suffix(args))
     if args.out is None:
         args.out = os.path.join(out, "full-resolution.json")
     os.makedirs(out, exist_ok=True)
@@ -102,7 +120,7 @@ def main():
     rss = re.search(r"Maximum resident set size \(kbytes\): (\d+)", result.stderr)
     facts.update({
         "np": args.np, "threads": args.threads, "dx": args.dx, "steps_run": args.steps,
-        **{name: getattr(args, name) for name, _, _ in PAIR_SETTINGS},
+        **{name: getattr(args, name) for name, _, _ in PAIR_SETTINGS}, "skin": args.skin,
         "wall_s": wall, "date": time.strftime("%Y-%m-%d"),
         "setup_s": wall - facts["loop_s"],
         "seconds_per_step": facts["loop_s"] / args.steps,

@@ -21,7 +21,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 import pdcases  # noqa: E402
-from measure_full import add_run_arguments, pair_settings, plate_command, run_plate  # noqa: E402
+from measure_full import add_run_arguments, plate_command, run_plate, settings_suffix  # noqa: E402
 
 # the parts of a step, by symbol (the first pattern that matches; searched in order)
 PARTS = [
@@ -84,7 +84,7 @@ def main():
     if not shutil.which("perf"):
         sys.exit("profile_full.py: perf is not installed (Debian: apt-get install linux-perf)")
     out = os.path.join(args.runs, f"profile-dx{args.dx * 1e3:g}mm-np{args.np}-t{args.threads}" +
-                       "".join(f"-{value}" for value in pair_settings(args).values()))
+                       settings_suffix(args))
     os.makedirs(out, exist_ok=True)
     if args.out is None:
         args.out = os.path.join(out, "profile.md")
