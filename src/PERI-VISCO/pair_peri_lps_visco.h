@@ -17,8 +17,8 @@ PairStyle(peri/lps-visco,PairPeriLPSVisco);
 #include "peri_lps_kernel.h"
 #include "peri_material.h"
 #include "peri_pair_search.h"
-#include "peri_surface_correction.h"
 #include "peri_step_values.h"
+#include "peri_surface_correction.h"
 
 #include <cstdint>
 #include <cstdio>
