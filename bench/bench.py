@@ -302,9 +302,9 @@ block_styles = [
      dict(glass=f"bulk {KG} shear {GG} horizon {D} s0t 1e-4 density 2500",
           pvb=f"bulk {KP} shear {GP} horizon {D} lambda 0.5 tau 2e-4 density 1000",
           interface="bonded"), "peri/ves"),
-    # the elastic bonds in lattice order (pair_style ... kernel lattice): all of peri/lps-tc's,
-    # the glass's of peri/lps-visco (the PVB's and the glass/PVB bonds stay in the pair list: the
-    # glass/PVB bonds' ends have other G_1 / G, so the PVB's history does not fold)
+    # the bonds in lattice order (pair_style ... kernel lattice): all of peri/lps-tc's, and all
+    # of peri/lps-visco's, the PVB's and the glass/PVB bonds with their eb in the force state
+    # (the glass/PVB bonds' ends have other G_1 / G, so the PVB's history does not fold)
     ("peri/lps-tc kernel lattice",
      dict(glass=f"bulk {KG} shear {GG} horizon {D} s0t 1e-4 density 2500",
           pvb=f"bulk {KP} shear {GP} horizon {D} density 1000", interface="bonded"), "peri/lps"),
