@@ -44,6 +44,7 @@ static const char FAMILY_FIX_ID[] = "PERI_NEIGH_VISCO";
 /* ---------------------------------------------------------------------- */
 
 bool PairPeriLPSVisco::renumbering_enabled = true;
+bool PairPeriLPSVisco::poison_step_values = false;
 bool PairPeriLPSVisco::contact_refresh_every_step = false;
 
 PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)

@@ -61,8 +61,6 @@ void PairPeriLPSVisco::BondList::resize(int nlocal, size_t count, bool pairs,
       std::fill(v->begin(), v->end(), std::numeric_limits<double>::quiet_NaN());
 }
 
-bool PairPeriLPSVisco::poison_step_values = false;
-
 /* ----------------------------------------------------------------------
    the compact bond lists: the intact bonds of each local particle with what depends only on
    the reference configuration (the influence function, the partial-volume factor and the

@@ -9,9 +9,10 @@
    step (the paper's plate: on all of them), and the list's per-step arrays of those bonds are
    written only on a step that takes the pair list. Their pages are not touched until then, so
    they take no memory: about 0.3 GB per process of the plate's two (which took 4.28 GB in all
-   before, 3.64 after, with a wider skin too: doc/performance-experiments.md). A vector's zero-fill at each rebuild touched them
-   all. Values a list keeps from step to step (the split history's e - f eb in the pair
-   list's extension) are written at the list's build (load_bond_history), as they were.
+   before, 3.64 after, with a wider skin too: doc/performance-experiments.md). A vector's
+   zero-fill at each rebuild touched them all. Values a list keeps from step to step (the split
+   history's e - f eb in the pair list's extension) are written at the list's build
+   (load_bond_history), as they were.
 ------------------------------------------------------------------------- */
 
 #ifndef LMP_PERI_STEP_VALUES_H
