@@ -530,6 +530,51 @@ TEST(PairPeriLPSTC, IndentedCylinderSearchesContactWhenDue)
   }
 }
 
+// kernel lattice numbers the sites with the axis fastest along which fewer blocks of eight sites
+// hold particles (PeriVisco::LatticeBonds::choose_axis_order): LAMMPS's cylinder along y takes y
+// fastest, a box x y z as before. Either way the run is the pair kernel's to round-off: the
+// cylinder pulled apart along its axis and sheared (no bond breaks), 200 steps
+TEST(PairPeriLPSTC, LatticeNumbersARoundBodyAlongItsAxis)
+{
+  auto run = [](const std::string &region, const std::string &kernel, int *axes) {
+    Instance lmp;
+    lmp.commands("units si\nboundary s s s\natom_style peri\natom_modify map array\n"
+                 "lattice sc 0.0005\n" + region +
+                 "create_box 1 body\n"
+                 "create_atoms 1 region body\n"
+                 "pair_style peri/lps-tc " + kernel + "\n"
+                 "pair_coeff * * bulk 14.9e9 shear 14.9e9 horizon 0.0015001\n"
+                 "set group all density 2200\n"
+                 "set group all volume 1.25e-10\n"
+                 "velocity all ramp vy -2.0 2.0 y -0.0025 0.0025 units box\n"
+                 "velocity all ramp vx -1.0 1.0 z -0.005 0.005 units box sum yes\n"
+                 "fix 1 all nve\n"
+                 "timestep 1.0e-7\n"
+                 "thermo 0\n"
+                 "run 200 pre no post no\n");
+    auto *pair = dynamic_cast<LAMMPS_NS::PairPeriLPSVisco *>(lmp.lmp->force->pair);
+    for (int d = 0; d < 3 && pair; d++) axes[d] = pair->lattice_numbering_axis(d);
+    return lmp.gather_by_position("x", 3);
+  };
+  const std::string cylinder =
+      "region body cylinder y 0.0 0.0 0.0050 -0.0025 0.0025 units box\n";
+  const std::string box = "region body block -0.005 0.005 -0.0025 0.0025 -0.005 0.005 units box\n";
+  for (const std::string &region : {cylinder, box}) {
+    SCOPED_TRACE(region == cylinder ? "cylinder" : "box");
+    int fast_axes[3] = {-1, -1, -1}, axes[3] = {-1, -1, -1};
+    const std::vector<double> x_fast = run(region, "kernel fast", fast_axes),
+                              x_lattice = run(region, "kernel lattice", axes);
+    if (world_size() == 1) EXPECT_EQ(axes[0], region == cylinder ? 1 : 0);
+    if (region == box) {
+      EXPECT_EQ(axes[1], 1);
+      EXPECT_EQ(axes[2], 2);
+    }
+    ASSERT_EQ(x_fast.size(), x_lattice.size());
+    EXPECT_GT(max_abs_diff(x_fast, x_lattice), 0.0) << "the lattice should take the bonds";
+    EXPECT_LT(max_abs_diff(x_fast, x_lattice), 1.0e-12 * 0.0005);
+  }
+}
+
 // Uniaxial stretch e along x: x-aligned bonds have stretch exactly e, all others less.
 // Just above s0t every x-aligned bond breaks in tension, just below none does; the same for
 // -s0c in compression.

@@ -412,6 +412,8 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   // back (lattice_history_from_list, lattice_history_to_list)
   bool lattice_takes_history() const { return lattice_history; }
   bigint lattice_history_copies[2];
+  // kernel lattice: the lattice axis numbered d-th fastest (0 x, 1 y, 2 z; LatticeBonds)
+  int lattice_numbering_axis(int d) const { return lattice_bonds.numbering_axis(d); }
 
  protected:
   void compute_contact_unbonded(int ilo, int ihi, int jlo, int jhi, double *f_other, int eflag,

@@ -53,19 +53,67 @@ std::string LatticeBonds::place_sites(int n, double **x0, double lc)
   // a box mostly empty would cost more than the bonds it holds (and a huge one memory)
   if (sites > 16 * (std::int64_t) std::max(n, 1) + 4096 || sites > (1 << 30))
     return "the particles fill less than 1/16 of the box of lattice sites they take";
-  box_nx = (int) extent[0];
-  box_ny = (int) extent[1];
-  box_nz = (int) extent[2];
+  // the lattice's axes in the order of the numbering: that of the fewest blocks of eight
+  // sites with a particle (choose_axis_order), x y z unless another has 5 % fewer
+  choose_axis_order(n, extent, axis_order);
+  const int *axis = axis_order;
+  box_nx = (int) extent[axis[0]];
+  box_ny = (int) extent[axis[1]];
+  box_nz = (int) extent[axis[2]];
+  for (int a = 0; a < n; a++) {
+    int *c = &site_coordinates[3 * (size_t) a];
+    const int physical[3] = {c[0], c[1], c[2]};
+    for (int d = 0; d < 3; d++) c[d] = physical[axis[d]];
+  }
   nsites = (int) sites;
   site_atom.assign(nsites, -1);
   for (int a = 0; a < n; a++) {
     const int *c = &site_coordinates[3 * (size_t) a];
-    const std::int64_t s = c[0] + extent[0] * (c[1] + extent[1] * c[2]);
+    const std::int64_t s = c[0] + (std::int64_t) box_nx * (c[1] + (std::int64_t) box_ny * c[2]);
     if (site_atom[s] >= 0) return "two particles have the same reference position";
     site_atom[s] = a;
     atom_site[a] = (int) s;
   }
   return "";
+}
+
+/* ----------------------------------------------------------------------
+   the order of the lattice's axes in the site numbering (axis[0] fastest): the passes take
+   eight consecutive sites at a time, so a block of eight that holds few particles (the ends of
+   the rows of a round or slanted body) costs nearly as much as a full one. Each of the six
+   orders is counted by its blocks with a particle: x y z is kept unless another has 5 % fewer,
+   so that a scene whose order gains little keeps its sums' order (a box of particles has the
+   same count in every order; the paper's plate, examples/lg-plate, with its supports, has 4.5 %
+   fewer with y fastest at dx 1 mm, 0.4 % at 0.3 mm, 6 % and 0.8 % per rank on 2 ranks).
+   LAMMPS's examples/peri cylinder, its axis along y: 555 blocks in x y z, 457 with y fastest,
+   28,356 against 24,381 offsets of blocks with a bond (lanes 74 % against 86 % full); its 1000
+   steps of bench/in.cylinder 1.14x faster (peri/lps-visco and peri/lps-tc, kernel lattice)
+------------------------------------------------------------------------- */
+
+void LatticeBonds::choose_axis_order(int n, const std::int64_t *extent, int *axis) const
+{
+  static const int orders[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1},
+                                   {2, 1, 0}};
+  const std::int64_t sites = extent[0] * extent[1] * extent[2];
+  std::vector<unsigned char> taken((size_t) ((sites + LANES - 1) / LANES));
+  std::int64_t best = -1;
+  for (int o = 0; o < 6; o++) {
+    const int *order = orders[o];
+    std::fill(taken.begin(), taken.end(), 0);
+    std::int64_t count = 0;
+    for (int a = 0; a < n; a++) {
+      const int *c = &site_coordinates[3 * (size_t) a];
+      const std::int64_t s =
+          c[order[0]] + extent[order[0]] * (c[order[1]] + extent[order[1]] * c[order[2]]);
+      unsigned char &t = taken[(size_t) (s / LANES)];
+      count += !t;
+      t = 1;
+    }
+    if (o == 0 || 100 * count < 95 * best) {
+      best = count;
+      for (int d = 0; d < 3; d++) axis[d] = order[d];
+    }
+  }
 }
 
 std::string LatticeBonds::begin_bonds(double reach)

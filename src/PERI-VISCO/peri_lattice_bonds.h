@@ -3,7 +3,8 @@
 
    The elastic bonds of the pair list in lattice order (pair_style ... kernel lattice): the
    particles of one process, local and ghost, as the sites of one simple cubic lattice (their
-   reference positions), numbered lexicographically (x fastest) in the box of sites they take;
+   reference positions), numbered lexicographically in the box of sites they take (x fastest, or
+   the axis along which the rows fill more blocks of eight: choose_axis_order);
    each bond as one bit, at the site with the smaller number and the stencil offset to the other
    end. The dilatation and force passes take eight consecutive sites at a time and one offset
    after another: the eight partners are eight consecutive sites, read and written with plain
@@ -79,6 +80,8 @@ namespace PeriVisco {
                       bool back = false);
 
     int offsets() const { return (int) offset_site.size(); }
+    // the axis (0 x, 1 y, 2 z) that the site numbering takes d-th fastest (choose_axis_order)
+    int numbering_axis(int d) const { return axis_order[d]; }
     // the offset's lattice vector (in spacings)
     void offset_vector(int k, int &di, int &dj, int &dk) const
     {
@@ -163,14 +166,17 @@ namespace PeriVisco {
     struct Arrays;
 
    private:
+    void choose_axis_order(int n, const std::int64_t *extent, int *axis) const;
+
     int nall = 0, nsites = 0, blocks = 0, site_pad = 0;
-    int box_nx = 0, box_ny = 0, box_nz = 0;
+    int box_nx = 0, box_ny = 0, box_nz = 0;    // along axis_order[0], [1], [2]
+    int axis_order[3] = {0, 1, 2};
     int stencil = 0;    // offsets within +-stencil sites in each direction
     std::vector<int> atom_site, site_atom;
     std::vector<int> offset_site, offset_di, offset_dj, offset_dk;
     std::vector<int> offset_index;    // by lattice vector, -1 for none
-    // the atoms' lattice coordinates, x y z of atom a at 3 a .. 3 a + 2 (in spacings from the
-    // box's corner: less than 2^30)
+    // the atoms' lattice coordinates at 3 a .. 3 a + 2 (in spacings from the box's corner: less
+    // than 2^30), in the numbering's order of the axes (fastest first: choose_axis_order)
     std::vector<int> site_coordinates;
     // per block of eight sites and offset: the lanes with a bond
     std::vector<unsigned char> intact;
