@@ -46,6 +46,7 @@ static const char FAMILY_FIX_ID[] = "PERI_NEIGH_VISCO";
 bool PairPeriLPSVisco::renumbering_enabled = true;
 bool PairPeriLPSVisco::poison_step_values = false;
 bool PairPeriLPSVisco::contact_refresh_every_step = false;
+bool PairPeriLPSVisco::idle_lists_keep_broken_bonds = true;
 
 PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
 {
@@ -70,6 +71,7 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   dt_reported = -1.0;
   contact_skin = 0.0;
   contact_refreshes = 0;
+  bond_list_builds = 0;
   lattice_history_copies[0] = lattice_history_copies[1] = 0;
   contact_search_work = contact_test_work = 0.0;
   bond_cache_generation = contact_generation = lists_reneighbouring = -1;
@@ -97,6 +99,7 @@ PairPeriLPSVisco::PairPeriLPSVisco(LAMMPS *lmp) : Pair(lmp)
   tally_dissipation = steps_untallied = false;
   generic_kernel = false;
   lattice_kernel = lattice_step = false;
+  pair_list_history = lists_idle = false;
   lattice_history = lattice_history_step = lattice_history_back = false;
   lattice_codes = 0;
   lattice_history_behind = list_history_behind = false;
@@ -561,8 +564,13 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   lists_reneighbouring = fix_family->neighbor_refreshes;
   const size_t listed = pair_bonds.partner.size() + directed_bonds.partner.size();
   bool lists_rebuilt = false;
+  // (where the lattice's passes took every bond on the last step, lists_idle, the broken ones
+  // cost its loops nothing, nor those of the lists: they stay until the lists are built again
+  // for an exchange or a sort; LAMMPS's cylinder of bench/ rebuilt 9 times for them in 1000
+  // steps, 10 ms each)
   if (fix_family->atom_index_generation != bond_cache_generation ||
-      (reneighboured && 32 * bonds_broken_in_lists > listed)) {
+      (reneighboured && 32 * bonds_broken_in_lists > listed &&
+       !(lists_idle && idle_lists_keep_broken_bonds))) {
     refresh_bond_cache();
     lists_rebuilt = true;
   } else if (fix_family->ghost_index_generation != ghost_cache_generation) {
@@ -629,6 +637,7 @@ void PairPeriLPSVisco::compute(int eflag, int vflag)
   pair_list_end = lattice_history_step ? pair_bonds.start.data()
       : lattice_step                   ? pair_elastic_first.data()
                                        : pair_bonds.start.data() + 1;
+  lists_idle = lattice_history_step || (lattice_step && !pair_list_history);
   const int threads = (threads_wanted > 1 && !generic_kernel && !lattice_step &&
                        (!ev || tallies_threaded)) ? threads_wanted : 1;
   partition_threads(threads);

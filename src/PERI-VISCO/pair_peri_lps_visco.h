@@ -193,6 +193,11 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   // step (start[i + 1]; on a lattice step its viscoelastic bonds alone)
   std::vector<int> pair_elastic_first;
   const int *pair_list_end;
+  // the pair list holds bonds with a viscoelastic half (refresh_bond_cache); the step's passes
+  // take no bond of the lists but the lattice's (a lattice step that takes the history bonds
+  // too, or whose list has none): the lists' loops are not made, and a bond broken since costs
+  // nothing (the next step's rebuild reads this step's)
+  bool pair_list_history, lists_idle;
   std::vector<PeriVisco::LatticeBonds::Flagged> lattice_flagged;
   // the lattice's bonds, made with the pair list's (refresh_bond_cache)
   void begin_lattice_bonds();
@@ -230,6 +235,11 @@ class PairPeriLPSVisco : public Pair, public PeriVisco::BondFamilyOwner {
   // the tests' switch: every per-step value of the lists (BondList's StepValues) NaN at each
   // rebuild, so that a pass reading one it has not written shows in its results
   static bool poison_step_values;
+  // the tests' switch: false rebuilds the lists for bonds broken since (1/32 of them) where
+  // the lattice takes every bond too (lists_idle), as where the lists' loops take them
+  static bool idle_lists_keep_broken_bonds;
+  // the bond lists' builds on this process (refresh_bond_cache; since the pair style was made)
+  bigint bond_list_builds;
 
  protected:
   void break_bond(int i, int b, int kind, double partner_volume);

@@ -73,6 +73,7 @@ void PairPeriLPSVisco::BondList::resize(int nlocal, size_t count, bool pairs,
 
 void PairPeriLPSVisco::refresh_bond_cache()
 {
+  bond_list_builds++;
   store_bond_history();
   weight_r0_sq_current = false;
   bond_cache_generation = fix_family->atom_index_generation;
@@ -235,6 +236,9 @@ void PairPeriLPSVisco::refresh_bond_cache()
     }
   }
   for (int k = 0; k < 2; k++) lists[k]->start[nlocal] = (int) next[k];
+  pair_list_history = false;
+  for (int i = 0; i < nlocal && !pair_list_history; i++)
+    pair_list_history = pair_elastic_first[i] > pair_bonds.start[i];
   // the correction's sum of w r0^2 over each particle's intact bonds (a pair bond's to both
   // local ends, with each end's weight): it moves only when one breaks (break_bond,
   // break_pair_bond), not each step

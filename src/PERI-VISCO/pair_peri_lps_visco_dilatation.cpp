@@ -513,7 +513,8 @@ void PairPeriLPSVisco::compute_dilatation(int threads)
         v.resize(DEVIATORIC_ENERGY_SUMS * (size_t) nmax);
   }
   if (threads == 1) {
-    dilatation_pairs(0, nlocal, nullptr, nullptr, nullptr);
+    // (where the lattice takes every bond, lists_idle, the pair list's pass has none to take)
+    if (!lists_idle) dilatation_pairs(0, nlocal, nullptr, nullptr, nullptr);
     // with the global energy from the force states (compute(): energy_from_forces), the sums
     // it takes from this pass; with the energy from the pair list's sums (energy_from_sums),
     // theta's and w e^2 into their rows (DeviatoricEnergySum), theta's copied from there below

@@ -82,9 +82,11 @@ void PairPeriLPSVisco::compute_pair_forces(int threads, int eflag)
       if (vflag_global)
         for (int k = 0; k < 6; k++) virial[k] += tally[1 + k];
     }
-    double dissipated;
-    if (!ev) dissipated = pair_bond_steps(visco_steps, 0, nlocal, nullptr);
-    else dissipated = pair_bond_steps_tallied(visco, 0, nlocal, nullptr, nullptr);
+    // (the pair list's loop has no bond to take where the lattice took them all, lists_idle)
+    double dissipated = 0.0;
+    if (!lists_idle)
+      dissipated = ev ? pair_bond_steps_tallied(visco, 0, nlocal, nullptr, nullptr)
+                      : pair_bond_steps(visco_steps, 0, nlocal, nullptr);
     if (tally_dissipation) energy_dissipated += dissipated;
     return;
   }
