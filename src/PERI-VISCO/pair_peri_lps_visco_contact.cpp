@@ -274,15 +274,20 @@ void PairPeriLPSVisco::compute_contact_unbonded(int ilo, int ihi, int jlo, int j
   const int *start = contact_start.data();
   const int *partner_index = contact_partner.data();
 
+  const double *xp = x[0];
+  const double contact_max_sq = contact_max * contact_max;
   for (int i = ilo; i < ihi; i++) {
     const int itype = type[i];
+    // (i's position read once: the stores to the forces below could alias it, for all the
+    // compiler knows; most pairs are beyond the contact distance, the loop's test alone)
+    const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
     for (int k = start[i]; k < start[i + 1]; k++) {
       const int j = partner_index[k];
-      const double delx = x[i][0] - x[j][0];
-      const double dely = x[i][1] - x[j][1];
-      const double delz = x[i][2] - x[j][2];
+      const double delx = xi - xp[3 * j];
+      const double dely = yi - xp[3 * j + 1];
+      const double delz = zi - xp[3 * j + 2];
       const double rsq = delx * delx + dely * dely + delz * delz;
-      if (rsq >= contact_max * contact_max) continue;
+      if (rsq >= contact_max_sq) continue;
       double delx0 = x0[i][0] - x0[j][0];
       double dely0 = x0[i][1] - x0[j][1];
       double delz0 = x0[i][2] - x0[j][2];

@@ -869,19 +869,29 @@ void LatticeBonds::forces(int nlocal, const EndCoefficients &c, double contact_m
   // the local sites' sum of w e t over their halves, A sum w r0 e + b sum w e^2 (the force
   // state's half t_p = r0 A_p + b_p e, PeriVisco::bond_energy_from_force), and the virial of
   // the forces left on them
+  // (the sums in locals, the same operations in the same order: a sum through tally[0] waited
+  // on its store at each particle, and the arrays' pointers were read again after it)
+  const int *site_of = atom_site.data();
+  const double *a_term = sum_term.data(), *b_term = shear_term.data();
+  const double *c_term = back_energy_term.data();
+  const double *th = theta_site.data(), *ee = weight_e_e.data(), *eb = back_r0.data();
+  const double *fold = fold_site.data(), *v = volume.data();
+  const double *px = xs.data(), *py = ys.data(), *pz = zs.data();
+  const double *gx = fx.data(), *gy = fy.data(), *gz = fz.data();
+  double energy = tally[0];
   for (int i = 0; i < nlocal; i++) {
-    const int s = atom_site[i];
-    if (energy_summed) tally[0] += sum_term[s] * theta_site[s] + shear_term[s] * weight_e_e[s];
+    const int s = site_of[i];
+    if (energy_summed) energy += a_term[s] * th[s] + b_term[s] * ee[s];
     // a history bond's half, PeriVisco::folded_bond_energy_from_force's
     //   w (E t_p + eb (f (1 - f) b_p eb + r0 C_p)),  t_p = r0 A_p + b_p E,  E = e - f eb:
     // A sum w r0 E + b sum w (E^2 + f (1 - f) eb^2) + C sum w r0 eb, where sum w r0 E is
     // theta's sum w r0 e less f sum w r0 eb (to round-off), and sum w E^2 + ... is weight_e_e's
-    if (history_energy)
-      tally[0] += (back_energy_term[s] - sum_term[s] * fold_site[s]) * back_r0[s];
-    const double arm[3] = {xs[s] - centre[0], ys[s] - centre[1], zs[s] - centre[2]};
-    const double force[3] = {fx[s] * volume[s], fy[s] * volume[s], fz[s] * volume[s]};
+    if (history_energy) energy += (c_term[s] - a_term[s] * fold[s]) * eb[s];
+    const double arm[3] = {px[s] - centre[0], py[s] - centre[1], pz[s] - centre[2]};
+    const double force[3] = {gx[s] * v[s], gy[s] * v[s], gz[s] * v[s]};
     add_force_virial(virial, arm, force);
   }
+  tally[0] = energy;
   for (int k = 0; k < 6; k++) tally[1 + k] += virial[k];
 }
 
