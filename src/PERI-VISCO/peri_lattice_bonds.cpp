@@ -337,21 +337,33 @@ using Arrays = LatticeBonds::Arrays;
 
 // the virial of the forces the pass leaves on the local sites, sum (x_p - c) (x) F_p, counts a
 // bond with a ghost end whole at its local end, where ev_tally's share is half of del (x) F:
-// PeriVisco::add_ghost_bond_virial adds the difference, bond by bond (the lanes of a
-// process's boundary)
+// PeriVisco::add_ghost_bond_virial's difference, (del / 2 - (x_i - c)) (x) F_i, is added bond by
+// bond (the lanes of a process's boundary), each lane's into its own sums, lane_virial[6][LANES]
+// in the bonds' order, so that the AVX-512 loop takes the eight lanes at once (the bonds with a
+// ghost end took the block's force pass 1.07x its time on 2 ranks, one by one)
 struct GhostEnds {
   const double *centre;
-  double *virial;
-  void add(const Arrays &a, int i, int j, double dx, double dy, double dz, double force_i,
-           double force_j) const
+  double *lane_virial;
+  // lane l's bond from site i to site j, whose forces are force_i and force_j (per volume)
+  void add(const Arrays &a, int l, int i, int j, double dx, double dy, double dz,
+           double force_i, double force_j) const
   {
-    if (a.local[i] != 0.0) {
-      const double arm[3] = {a.xs[i] - centre[0], a.ys[i] - centre[1], a.zs[i] - centre[2]};
-      add_ghost_bond_virial(virial, arm, dx, dy, dz, force_i * a.volume[i]);
-    } else {
-      const double arm[3] = {a.xs[j] - centre[0], a.ys[j] - centre[1], a.zs[j] - centre[2]};
-      add_ghost_bond_virial(virial, arm, -dx, -dy, -dz, force_j * a.volume[j]);
-    }
+    const bool local_i = a.local[i] != 0.0;
+    const int end = local_i ? i : j;
+    const double sign = local_i ? 1.0 : -1.0;
+    const double del[3] = {sign * dx, sign * dy, sign * dz};
+    const double fpair = local_i ? force_i * a.volume[i] : force_j * a.volume[j];
+    const double arm[3] = {0.5 * del[0] - (a.xs[end] - centre[0]),
+                           0.5 * del[1] - (a.ys[end] - centre[1]),
+                           0.5 * del[2] - (a.zs[end] - centre[2])};
+    const double force[3] = {del[0] * fpair, del[1] * fpair, del[2] * fpair};
+    double *v = lane_virial + l;
+    v[0 * LANES] += arm[0] * force[0];
+    v[1 * LANES] += arm[1] * force[1];
+    v[2 * LANES] += arm[2] * force[2];
+    v[3 * LANES] += arm[0] * force[1];
+    v[4 * LANES] += arm[0] * force[2];
+    v[5 * LANES] += arm[1] * force[2];
   }
 };
 }    // namespace
@@ -499,7 +511,7 @@ static void force_lanes(const Arrays &a, double contact_max,
         if ((e > st * r0) | (e < -(sc * r0)) | ((r < contact_max) & (r < 0.9 * r0)))
           flagged.push_back({i, k});
         if (VIRIAL && a.local[i] != a.local[j])
-          ghosts.add(a, i, j, dx, dy, dz, force_i, force_j);
+          ghosts.add(a, l, i, j, dx, dy, dz, force_i, force_j);
       }
     }
     for (int l = 0; l < LANES; l++) {
@@ -683,20 +695,33 @@ AVX512 static void forces_avx512(const Arrays &a, double contact_max,
         for (int l = 0; l < LANES; l++)
           if (flag >> l & 1) flagged.push_back({p + l, k});
       if (VIRIAL) {
-        // the lanes with one local end (rare: the process's boundary), in lane order
+        // the lanes with one local end (rare: the process's boundary), each into its own sums
         const __mmask8 local_q =
             _mm512_cmp_pd_mask(_mm512_loadu_pd(a.local + q), zero, _CMP_NEQ_OQ);
-        const unsigned mixed = (unsigned) (m & (local_p ^ local_q));
+        const __mmask8 mixed = m & (local_p ^ local_q);
         if (mixed) {
-          alignas(64) double v[5][LANES];
-          _mm512_store_pd(v[0], dx);
-          _mm512_store_pd(v[1], dy);
-          _mm512_store_pd(v[2], dz);
-          _mm512_store_pd(v[3], force_p);
-          _mm512_store_pd(v[4], force_q);
-          for (int l = 0; l < LANES; l++)
-            if (mixed >> l & 1)
-              ghosts.add(a, p + l, q + l, v[0][l], v[1][l], v[2][l], v[3][l], v[4][l]);
+          // GhostEnds::add, lane by lane the same operations: the local end's arm, the bond
+          // from it and its force per unit of del
+          const __mmask8 from_p = mixed & local_p;
+          const __m512d half = _mm512_set1_pd(0.5);
+          const __m512d fpair =
+              _mm512_mask_blend_pd(from_p, _mm512_mul_pd(force_q, _mm512_loadu_pd(a.volume + q)),
+                                   _mm512_mul_pd(force_p, volume_p));
+          __m512d del[3], arm[3], f[3];
+          const __m512d d[3] = {dx, dy, dz};
+          const double *pos[3] = {a.xs, a.ys, a.zs};
+          for (int c = 0; c < 3; c++) {
+            del[c] = _mm512_mask_blend_pd(from_p, negate(d[c]), d[c]);
+            const __m512d at = _mm512_mask_blend_pd(from_p, _mm512_loadu_pd(pos[c] + q),
+                                                    _mm512_loadu_pd(pos[c] + p));
+            arm[c] = _mm512_sub_pd(_mm512_mul_pd(half, del[c]),
+                                   _mm512_sub_pd(at, _mm512_set1_pd(ghosts.centre[c])));
+            f[c] = _mm512_mul_pd(del[c], fpair);
+          }
+          const __m512d terms[6] = {_mm512_mul_pd(arm[0], f[0]), _mm512_mul_pd(arm[1], f[1]),
+                                    _mm512_mul_pd(arm[2], f[2]), _mm512_mul_pd(arm[0], f[1]),
+                                    _mm512_mul_pd(arm[0], f[2]), _mm512_mul_pd(arm[1], f[2])};
+          for (int c = 0; c < 6; c++) add_to_sites(ghosts.lane_virial + c * LANES, mixed, terms[c]);
         }
       }
     }
@@ -853,7 +878,8 @@ void LatticeBonds::forces(int nlocal, const EndCoefficients &c, double contact_m
     }
     for (double &c : centre) c /= std::max(nlocal, 1);
   }
-  const GhostEnds ghosts = {centre, virial};
+  alignas(64) double lane_virial[6 * LANES] = {};
+  const GhostEnds ghosts = {centre, lane_virial};
   const Arrays a = arrays();
   // the elastic bonds, then the history bonds (folded, or with eb in the force state)
   const int mode = !history ? NO_HISTORY : back ? BACK_HISTORY : FOLDED_HISTORY;
@@ -866,6 +892,8 @@ void LatticeBonds::forces(int nlocal, const EndCoefficients &c, double contact_m
     f[i][2] += fz[s];
   }
   if (!tally) return;
+  for (int c = 0; c < 6; c++)
+    for (int l = 0; l < LANES; l++) virial[c] += lane_virial[c * LANES + l];
   // the local sites' sum of w e t over their halves, A sum w r0 e + b sum w e^2 (the force
   // state's half t_p = r0 A_p + b_p e, PeriVisco::bond_energy_from_force), and the virial of
   // the forces left on them
