@@ -892,8 +892,8 @@ void LatticeBonds::forces(int nlocal, const EndCoefficients &c, double contact_m
     f[i][2] += fz[s];
   }
   if (!tally) return;
-  for (int c = 0; c < 6; c++)
-    for (int l = 0; l < LANES; l++) virial[c] += lane_virial[c * LANES + l];
+  for (int k = 0; k < 6; k++)
+    for (int l = 0; l < LANES; l++) virial[k] += lane_virial[k * LANES + l];
   // the local sites' sum of w e t over their halves, A sum w r0 e + b sum w e^2 (the force
   // state's half t_p = r0 A_p + b_p e, PeriVisco::bond_energy_from_force), and the virial of
   // the forces left on them
