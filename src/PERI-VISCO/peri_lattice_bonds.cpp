@@ -351,19 +351,9 @@ struct GhostEnds {
     const bool local_i = a.local[i] != 0.0;
     const int end = local_i ? i : j;
     const double sign = local_i ? 1.0 : -1.0;
-    const double del[3] = {sign * dx, sign * dy, sign * dz};
+    const double arm[3] = {a.xs[end] - centre[0], a.ys[end] - centre[1], a.zs[end] - centre[2]};
     const double fpair = local_i ? force_i * a.volume[i] : force_j * a.volume[j];
-    const double arm[3] = {0.5 * del[0] - (a.xs[end] - centre[0]),
-                           0.5 * del[1] - (a.ys[end] - centre[1]),
-                           0.5 * del[2] - (a.zs[end] - centre[2])};
-    const double force[3] = {del[0] * fpair, del[1] * fpair, del[2] * fpair};
-    double *v = lane_virial + l;
-    v[0 * LANES] += arm[0] * force[0];
-    v[1 * LANES] += arm[1] * force[1];
-    v[2 * LANES] += arm[2] * force[2];
-    v[3 * LANES] += arm[0] * force[1];
-    v[4 * LANES] += arm[0] * force[2];
-    v[5 * LANES] += arm[1] * force[2];
+    add_ghost_bond_virial(lane_virial + l, arm, sign * dx, sign * dy, sign * dz, fpair, LANES);
   }
 };
 }    // namespace

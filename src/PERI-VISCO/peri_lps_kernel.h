@@ -300,21 +300,23 @@ namespace PeriVisco {
   // with a ghost): add_ghost_bond_virial adds the difference, (del / 2 - (x_i - c)) (x) F_i,
   // with F_i = fpair del. The order of components is that of Pair::virial_fdotr_compute.
   // a particle's part of that sum: its arm x_i - c and the force F = f V its bonds left on it
-  inline void add_force_virial(double *virial, const double *arm, const double *force)
+  // (its six components 'stride' apart: a lane's sums among eight lanes', LatticeBonds)
+  inline void add_force_virial(double *virial, const double *arm, const double *force,
+                               int stride = 1)
   {
-    virial[0] += arm[0] * force[0];
-    virial[1] += arm[1] * force[1];
-    virial[2] += arm[2] * force[2];
-    virial[3] += arm[0] * force[1];
-    virial[4] += arm[0] * force[2];
-    virial[5] += arm[1] * force[2];
+    virial[0 * stride] += arm[0] * force[0];
+    virial[1 * stride] += arm[1] * force[1];
+    virial[2 * stride] += arm[2] * force[2];
+    virial[3 * stride] += arm[0] * force[1];
+    virial[4 * stride] += arm[0] * force[2];
+    virial[5 * stride] += arm[1] * force[2];
   }
   inline void add_ghost_bond_virial(double *virial, const double *arm_i, double delx,
-                                    double dely, double delz, double fpair)
+                                    double dely, double delz, double fpair, int stride = 1)
   {
     const double arm[3] = {0.5 * delx - arm_i[0], 0.5 * dely - arm_i[1], 0.5 * delz - arm_i[2]};
     const double force[3] = {delx * fpair, dely * fpair, delz * fpair};
-    add_force_virial(virial, arm, force);
+    add_force_virial(virial, arm, force, stride);
   }
 
   // An elastic particle's strain energy from its bonds' force states. W_i is a homogeneous
